@@ -1,0 +1,1 @@
+//! Microfacet distributions (placeholder).

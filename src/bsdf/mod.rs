@@ -1,0 +1,85 @@
+//! Bidirectional scattering distribution functions, in Mitsuba 3's conventions: both
+//! directions point away from the surface and are given in the local shading frame (normal =
+//! +Z); `eval` includes the foreshortening factor |cos theta_o|.
+//!
+//! Each plugin file documents its XML parameters at the top and reads them once, in its
+//! `from_props` constructor; [`from_node`] dispatches on the plugin name.
+
+use crate::error::Result;
+use crate::math::Rgb;
+use crate::scene::LoadContext;
+use crate::scene::node::Node;
+use glam::{Vec2, Vec3};
+use std::fmt::Debug;
+use std::sync::Arc;
+
+/// The result of sampling a BSDF.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BsdfSample {
+    /// The sampled direction (local frame).
+    pub wo: Vec3,
+    /// Its density: solid angle for smooth lobes; for a delta lobe, the discrete probability of
+    /// having chosen it.
+    pub pdf: f32,
+    /// `eval(wi, wo) / pdf` (for a delta lobe, the lobe's weight over its probability).
+    pub weight: Rgb,
+    /// Relative index of refraction along the sampled path (1 for reflection).
+    pub eta: f32,
+    /// True when `wo` came from a Dirac delta lobe (no emitter-sampling counterpart).
+    pub delta: bool,
+}
+
+/// A surface scattering model.
+pub trait Bsdf: Send + Sync + Debug {
+    /// Samples an outgoing direction for incident `wi`. `u_lobe` chooses between lobes, `u`
+    /// the direction within one. `None` when no direction can be produced (e.g. `wi` below a
+    /// one-sided surface).
+    fn sample(&self, uv: Vec2, wi: Vec3, u_lobe: f32, u: Vec2) -> Option<BsdfSample>;
+
+    /// f(wi, wo) |cos theta_o| of the smooth (non-delta) components.
+    fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> Rgb;
+
+    /// Solid-angle density with which `sample` produces `wo` through its smooth components
+    /// (including the probability of choosing them).
+    fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32;
+
+    /// True when the BSDF has a smooth component, so that emitter sampling can help.
+    fn has_smooth(&self) -> bool;
+
+    /// A reflectance colour for the albedo AOV (diffuse reflectance, or the specular tint of
+    /// a purely specular material), for the side `wi` is on.
+    fn albedo(&self, uv: Vec2, wi: Vec3) -> Rgb;
+}
+
+pub mod conductor;
+pub mod dielectric;
+pub mod diffuse;
+pub mod fresnel;
+pub mod microfacet;
+pub mod plastic;
+pub mod roughconductor;
+pub mod roughplastic;
+pub mod twosided;
+
+/// Builds the BSDF a `<bsdf>` declaration describes. Referenced declarations are built once
+/// and shared (cached in `ctx` by node identity).
+pub fn from_node(node: &Arc<Node>, ctx: &mut LoadContext) -> Result<Arc<dyn Bsdf>> {
+    let key = Arc::as_ptr(node) as usize;
+    if let Some(b) = ctx.bsdfs.get(&key) {
+        return Ok(b.clone());
+    }
+    let props = crate::scene::props::Props::new(node);
+    let bsdf: Arc<dyn Bsdf> = match node.plugin.as_str() {
+        "diffuse" => Arc::new(diffuse::Diffuse::from_props(&props, ctx)?),
+        "twosided" => Arc::new(twosided::TwoSided::from_props(&props, ctx)?),
+        "conductor" => Arc::new(conductor::Conductor::from_props(&props, ctx)?),
+        "roughconductor" => Arc::new(roughconductor::RoughConductor::from_props(&props, ctx)?),
+        "plastic" => Arc::new(plastic::Plastic::from_props(&props, ctx)?),
+        "roughplastic" => Arc::new(roughplastic::RoughPlastic::from_props(&props, ctx)?),
+        "dielectric" => Arc::new(dielectric::Dielectric::from_props(&props, ctx)?),
+        other => return Err(props.error(format!("unknown bsdf plugin \"{other}\""))),
+    };
+    props.finish()?;
+    ctx.bsdfs.insert(key, bsdf.clone());
+    Ok(bsdf)
+}

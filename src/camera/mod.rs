@@ -1,0 +1,5 @@
+//! Cameras: from a film position to a primary ray.
+
+pub mod perspective;
+
+pub use perspective::Perspective;

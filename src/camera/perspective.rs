@@ -1,0 +1,182 @@
+//! `perspective`: a pinhole camera, with Mitsuba 3's conventions.
+//!
+//! Parameters (`<sensor type="perspective">`):
+//! - `fov` (float, degrees): the field of view along `fov_axis`. Absent, Mitsuba's default
+//!   lens applies: a 50 mm focal length on a 36 mm wide frame (39.6 degrees along x).
+//! - `fov_axis` (string, `x`): `x`, `y`, `diagonal`, `smaller` or `larger`.
+//! - `near_clip` (float, 0.01), `far_clip` (float, 10000): distances along the ray direction
+//!   projected on the view axis, as Mitsuba measures them.
+//! - `to_world` (transform): camera to world; the camera looks down local +Z, local +X is the
+//!   image's left and local +Y its top (what `lookat` builds). It must not scale.
+//! - nested `film` (see [`crate::film::FilmConfig`]) and `sampler`
+//!   (see [`crate::sampler::SamplerConfig`]).
+
+use crate::error::Result;
+use crate::film::FilmConfig;
+use crate::sampler::SamplerConfig;
+use crate::scene::node::Node;
+use crate::scene::props::Props;
+use glam::{Mat4, Vec2, Vec3};
+
+/// A pinhole camera.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Perspective {
+    /// Camera to world (rigid).
+    pub to_world: Mat4,
+    /// tan(fov_x / 2).
+    pub tan_half_x: f32,
+    /// tan(fov_y / 2).
+    pub tan_half_y: f32,
+    /// Near clip distance.
+    pub near_clip: f32,
+    /// Far clip distance.
+    pub far_clip: f32,
+}
+
+/// A primary ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraRay {
+    /// Origin (the camera position).
+    pub origin: Vec3,
+    /// Unit world direction.
+    pub dir: Vec3,
+    /// First valid distance along `dir`.
+    pub t_min: f32,
+    /// Last valid distance along `dir`.
+    pub t_max: f32,
+    /// cos of the angle between `dir` and the view axis: depth = t * `cos_view`.
+    pub cos_view: f32,
+}
+
+impl Perspective {
+    /// The camera for an image of `width x height` with field of view `fov_deg` along `axis`.
+    pub fn new(to_world: Mat4, fov_deg: f32, axis: &str, width: u32, height: u32, near: f32, far: f32) -> Self {
+        let aspect = width as f32 / height as f32;
+        let t = (fov_deg.to_radians() * 0.5).tan();
+        let axis = match axis {
+            "smaller" => if aspect > 1.0 { "y" } else { "x" },
+            "larger" => if aspect > 1.0 { "x" } else { "y" },
+            a => a,
+        };
+        let tan_half_x = match axis {
+            "y" => t * aspect,
+            // The diagonal half-extent t splits into x and y in the ratio of the image.
+            "diagonal" => t / (1.0 + 1.0 / (aspect * aspect)).sqrt(),
+            _ => t,
+        };
+        Self { to_world, tan_half_x, tan_half_y: tan_half_x / aspect, near_clip: near, far_clip: far }
+    }
+
+    /// Reads a `<sensor type="perspective">` and its nested film and sampler.
+    pub fn from_node(node: &Node) -> Result<(Self, FilmConfig, SamplerConfig)> {
+        let props = Props::new(node);
+        if node.plugin != "perspective" {
+            return Err(props.error(format!("unknown sensor plugin \"{}\" (supported: perspective)", node.plugin)));
+        }
+        let films = props.children("film");
+        let film = match films.as_slice() {
+            [] => FilmConfig::default(),
+            [f] => FilmConfig::from_node(f)?,
+            [_, f, ..] => return Err(crate::error::Error::at(&f.loc, "a sensor takes only one film")),
+        };
+        let samplers = props.children("sampler");
+        let sampler = match samplers.as_slice() {
+            [] => SamplerConfig::default(),
+            [s] => SamplerConfig::from_node(s)?,
+            [_, s, ..] => return Err(crate::error::Error::at(&s.loc, "a sensor takes only one sampler")),
+        };
+        let (fov, default_axis) = match props.float_opt("fov")? {
+            Some(f) => (f, "x"),
+            None => (2.0 * (18.0f32 / 50.0).atan().to_degrees(), "x"),
+        };
+        if !(fov > 0.0 && fov < 180.0) {
+            return Err(props.error(format!("fov must be in (0, 180) degrees, got {fov}")));
+        }
+        let axis = props.string("fov_axis", default_axis)?;
+        if !["x", "y", "diagonal", "smaller", "larger"].contains(&axis.as_str()) {
+            return Err(props.error(format!("unknown fov_axis \"{axis}\" (x, y, diagonal, smaller, larger)")));
+        }
+        let near = props.float("near_clip", 0.01)?;
+        let far = props.float("far_clip", 10000.0)?;
+        if !(near > 0.0 && far > near) {
+            return Err(props.error(format!("need 0 < near_clip < far_clip, got {near} and {far}")));
+        }
+        let to_world = props.transform("to_world")?;
+        let scale = Vec3::new(
+            to_world.x_axis.truncate().length(),
+            to_world.y_axis.truncate().length(),
+            to_world.z_axis.truncate().length(),
+        );
+        if !to_world.is_finite() || (scale - Vec3::ONE).abs().max_element() > 1e-3 {
+            return Err(props.error("to_world must be a finite rigid transform (no scaling)"));
+        }
+        props.finish()?;
+        Ok((Self::new(to_world, fov, &axis, film.width, film.height, near, far), film, sampler))
+    }
+
+    /// The world position of the camera.
+    pub fn origin(&self) -> Vec3 {
+        self.to_world.w_axis.truncate()
+    }
+
+    /// The ray through film position `s` in \[0,1\]^2 (x to the right, y down).
+    #[inline]
+    pub fn ray(&self, s: Vec2) -> CameraRay {
+        // Image left is local +X and the top row is local +Y.
+        let d = Vec3::new((1.0 - 2.0 * s.x) * self.tan_half_x, (1.0 - 2.0 * s.y) * self.tan_half_y, 1.0);
+        let inv_len = 1.0 / d.length();
+        let local = d * inv_len;
+        let dir = self.to_world.transform_vector3(local).normalize();
+        CameraRay {
+            origin: self.origin(),
+            dir,
+            t_min: self.near_clip / local.z,
+            t_max: self.far_clip / local.z,
+            cos_view: local.z,
+        }
+    }
+
+    /// The film position in \[0,1\]^2 of world point `p`, if it is in front of the camera.
+    pub fn project(&self, p: Vec3) -> Option<Vec2> {
+        let l = self.to_world.inverse().transform_point3(p);
+        if l.z <= 0.0 {
+            return None;
+        }
+        Some(Vec2::new(0.5 * (1.0 - l.x / (l.z * self.tan_half_x)), 0.5 * (1.0 - l.y / (l.z * self.tan_half_y))))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fov_axes_agree_with_their_definitions() {
+        let (w, h) = (400, 200);
+        let x = Perspective::new(Mat4::IDENTITY, 60.0, "x", w, h, 0.01, 1e4);
+        assert!((x.tan_half_x - 30f32.to_radians().tan()).abs() < 1e-6);
+        let y = Perspective::new(Mat4::IDENTITY, 60.0, "y", w, h, 0.01, 1e4);
+        assert!((y.tan_half_y - 30f32.to_radians().tan()).abs() < 1e-6);
+        let d = Perspective::new(Mat4::IDENTITY, 60.0, "diagonal", w, h, 0.01, 1e4);
+        let diag = (d.tan_half_x.powi(2) + d.tan_half_y.powi(2)).sqrt();
+        assert!((diag - 30f32.to_radians().tan()).abs() < 1e-6);
+        let s = Perspective::new(Mat4::IDENTITY, 60.0, "smaller", w, h, 0.01, 1e4);
+        assert_eq!(s, y);
+        let l = Perspective::new(Mat4::IDENTITY, 60.0, "larger", w, h, 0.01, 1e4);
+        assert_eq!(l, x);
+    }
+
+    #[test]
+    fn centre_ray_looks_down_z_and_projection_inverts() {
+        let c = Perspective::new(Mat4::IDENTITY, 45.0, "x", 64, 48, 0.01, 1e4);
+        let r = c.ray(Vec2::splat(0.5));
+        assert!((r.dir - Vec3::Z).length() < 1e-6);
+        let s = Vec2::new(0.2, 0.7);
+        let r = c.ray(s);
+        let p = r.origin + r.dir * 3.0;
+        assert!((c.project(p).unwrap() - s).length() < 1e-5);
+        // Top-left of the image is +X, +Y in camera space.
+        let tl = c.ray(Vec2::ZERO).dir;
+        assert!(tl.x > 0.0 && tl.y > 0.0);
+    }
+}

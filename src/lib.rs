@@ -1,0 +1,26 @@
+//! dynadog: photorealistic synthetic images of dogs with exact labels, rendered by a physically
+//! based path tracer.
+//!
+//! The modules follow the pipeline: a scene description ([`scene`]) of shapes ([`shape`]),
+//! materials ([`bsdf`], [`texture`]), emitters ([`emitter`]) and a camera ([`camera`]) goes into
+//! an acceleration structure ([`accel`]); the integrator ([`integrator`]) estimates radiance per
+//! pixel into a film of beauty and AOV channels ([`film`]), which the writers ([`output`]) store
+//! as EXR and tonemapped PNG. [`render`] drives it all in parallel.
+#![warn(missing_docs)]
+
+pub mod accel;
+pub mod bsdf;
+pub mod camera;
+pub mod emitter;
+pub mod error;
+pub mod film;
+pub mod integrator;
+pub mod math;
+pub mod output;
+pub mod render;
+pub mod sampler;
+pub mod scene;
+pub mod shape;
+pub mod texture;
+
+pub use error::{Error, Result};

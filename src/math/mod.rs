@@ -1,0 +1,10 @@
+//! Small numeric building blocks shared by every stage: colours, frames, sampling warps and
+//! discrete distributions.
+
+pub mod distribution;
+pub mod frame;
+pub mod sampling;
+pub mod spectrum;
+
+pub use frame::Frame;
+pub use spectrum::Rgb;

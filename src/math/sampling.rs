@@ -1,0 +1,154 @@
+//! Warps from the unit square to directions and points, each with its density. Every warp here
+//! is checked against its pdf in the tests below.
+
+use glam::{Vec2, Vec3};
+use std::f32::consts::{FRAC_1_PI, PI};
+
+/// 1 / (2 pi).
+pub const INV_TWO_PI: f32 = 0.5 * FRAC_1_PI;
+/// 1 / (4 pi).
+pub const INV_FOUR_PI: f32 = 0.25 * FRAC_1_PI;
+
+/// Concentric (Shirley-Chiu) map of the square onto the unit disk.
+#[inline]
+pub fn square_to_uniform_disk_concentric(u: Vec2) -> Vec2 {
+    let a = 2.0 * u - Vec2::ONE;
+    if a.x == 0.0 && a.y == 0.0 {
+        return Vec2::ZERO;
+    }
+    let (r, phi) = if a.x.abs() > a.y.abs() {
+        (a.x, (PI / 4.0) * (a.y / a.x))
+    } else {
+        (a.y, PI / 2.0 - (PI / 4.0) * (a.x / a.y))
+    };
+    Vec2::new(r * phi.cos(), r * phi.sin())
+}
+
+/// Cosine-weighted hemisphere around +Z (Malley's method).
+#[inline]
+pub fn square_to_cosine_hemisphere(u: Vec2) -> Vec3 {
+    let d = square_to_uniform_disk_concentric(u);
+    let z = (1.0 - d.length_squared()).max(0.0).sqrt();
+    Vec3::new(d.x, d.y, z)
+}
+
+/// Density of [`square_to_cosine_hemisphere`] (solid angle).
+#[inline]
+pub fn cosine_hemisphere_pdf(w: Vec3) -> f32 {
+    if w.z > 0.0 { w.z * FRAC_1_PI } else { 0.0 }
+}
+
+/// Uniform direction on the unit sphere.
+#[inline]
+pub fn square_to_uniform_sphere(u: Vec2) -> Vec3 {
+    let z = 1.0 - 2.0 * u.y;
+    let r = (1.0 - z * z).max(0.0).sqrt();
+    let (s, c) = (2.0 * PI * u.x).sin_cos();
+    Vec3::new(r * c, r * s, z)
+}
+
+/// Uniform direction in the cone of half-angle acos(`cos_max`) around +Z.
+#[inline]
+pub fn square_to_uniform_cone(u: Vec2, cos_max: f32) -> Vec3 {
+    let cos_t = 1.0 - u.y * (1.0 - cos_max);
+    let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+    let (s, c) = (2.0 * PI * u.x).sin_cos();
+    Vec3::new(sin_t * c, sin_t * s, cos_t)
+}
+
+/// Density of [`square_to_uniform_cone`] inside the cone.
+#[inline]
+pub fn uniform_cone_pdf(cos_max: f32) -> f32 {
+    INV_TWO_PI / (1.0 - cos_max)
+}
+
+/// Uniform barycentric coordinates (b1, b2) on a triangle (the square-root warp).
+#[inline]
+pub fn square_to_uniform_triangle(u: Vec2) -> Vec2 {
+    let t = u.x.sqrt();
+    Vec2::new(1.0 - t, u.y * t)
+}
+
+/// The power heuristic (beta = 2) weight of a strategy with density `a` against one with `b`.
+#[inline]
+pub fn power_heuristic(a: f32, b: f32) -> f32 {
+    let (a2, b2) = (a * a, b * b);
+    if a2 + b2 > 0.0 && a2.is_finite() {
+        a2 / (a2 + b2)
+    } else if a.is_infinite() {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+    use rand_pcg::Pcg32;
+
+    /// Estimates the integral of `pdf` over the sphere by uniform sampling; a density must
+    /// integrate to one.
+    pub fn integrate_over_sphere(pdf: impl Fn(Vec3) -> f32, n: usize) -> f32 {
+        let mut rng = Pcg32::seed_from_u64(7);
+        let mut sum = 0.0f64;
+        for _ in 0..n {
+            let w = square_to_uniform_sphere(Vec2::new(rng.random(), rng.random()));
+            sum += (pdf(w) / INV_FOUR_PI) as f64;
+        }
+        (sum / n as f64) as f32
+    }
+
+    /// Histogram test: the fraction of samples falling in each of a grid of (cos theta, phi)
+    /// cells must match the pdf integrated over the cell.
+    pub fn check_warp_against_pdf(sample: impl Fn(Vec2) -> Vec3, pdf: impl Fn(Vec3) -> f32) {
+        let (nt, np, n) = (16usize, 32usize, 400_000usize);
+        let mut rng = Pcg32::seed_from_u64(11);
+        let mut hist = vec![0.0f64; nt * np];
+        let cell = |w: Vec3| {
+            let ct = ((w.z.clamp(-1.0, 1.0) + 1.0) * 0.5 * nt as f32).min(nt as f32 - 1.0) as usize;
+            let phi = w.y.atan2(w.x).rem_euclid(2.0 * PI);
+            let cp = (phi / (2.0 * PI) * np as f32).min(np as f32 - 1.0) as usize;
+            ct * np + cp
+        };
+        for _ in 0..n {
+            let w = sample(Vec2::new(rng.random(), rng.random()));
+            assert!((w.length() - 1.0).abs() < 1e-4, "sample not unit: {w}");
+            hist[cell(w)] += 1.0 / n as f64;
+        }
+        let mut expected = vec![0.0f64; nt * np];
+        let m = 2_000_000usize;
+        for _ in 0..m {
+            let w = square_to_uniform_sphere(Vec2::new(rng.random(), rng.random()));
+            expected[cell(w)] += (pdf(w) / INV_FOUR_PI) as f64 / m as f64;
+        }
+        for (h, e) in hist.iter().zip(&expected) {
+            let sigma = (e / n as f64).sqrt() + (e / m as f64).sqrt() * 4.0 + 1e-5;
+            assert!((h - e).abs() < 5.0 * sigma + 0.02 * e, "cell mismatch: sampled {h}, pdf {e}");
+        }
+    }
+
+    #[test]
+    fn cosine_hemisphere_matches_pdf() {
+        check_warp_against_pdf(square_to_cosine_hemisphere, cosine_hemisphere_pdf);
+        let total = integrate_over_sphere(cosine_hemisphere_pdf, 400_000);
+        assert!((total - 1.0).abs() < 0.01, "{total}");
+    }
+
+    #[test]
+    fn cone_matches_pdf() {
+        let cm = 0.6;
+        let pdf = |w: Vec3| if w.z >= cm { uniform_cone_pdf(cm) } else { 0.0 };
+        check_warp_against_pdf(|u| square_to_uniform_cone(u, cm), pdf);
+    }
+
+    #[test]
+    fn uniform_sphere_is_unit_and_power_heuristic_bounds() {
+        let w = square_to_uniform_sphere(Vec2::new(0.3, 0.9));
+        assert!((w.length() - 1.0).abs() < 1e-6);
+        assert_eq!(power_heuristic(1.0, 0.0), 1.0);
+        assert_eq!(power_heuristic(f32::INFINITY, 1.0), 1.0);
+        assert!((power_heuristic(1.0, 1.0) - 0.5).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,1 @@
+//! Writers: EXR and PNG (placeholder).

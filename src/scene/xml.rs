@@ -1,0 +1,1 @@
+//! The Mitsuba XML reader (placeholder).

@@ -1,0 +1,126 @@
+//! The triangle mesh every shape is turned into, and the surface data at a hit point.
+
+use crate::bsdf::Bsdf;
+use glam::{Mat4, Vec2, Vec3};
+use std::f32::consts::PI;
+use std::sync::Arc;
+
+/// Exact surface description kept for shapes that are tessellated for intersection.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Analytic {
+    /// A sphere: shading normal `(p - center) / radius`; uv from spherical angles in object
+    /// space, as Mitsuba's `sphere`.
+    Sphere {
+        /// World-space centre.
+        center: Vec3,
+        /// World-space radius (positive).
+        radius: f32,
+        /// World to object space (object space: unit sphere at the origin).
+        to_object: Mat4,
+        /// True when normals point inwards (`flip_normals`).
+        flip: bool,
+    },
+    /// A disk: uv = (r, phi / 2 pi) in object space, as Mitsuba's `disk`.
+    Disk {
+        /// World to object space (object space: unit disk at z = 0).
+        to_object: Mat4,
+    },
+}
+
+/// A triangle mesh in world space with its material and (optional) area emitter.
+#[derive(Clone, Debug)]
+pub struct Mesh {
+    /// The shape's `id` attribute, if any (used by `--mask`).
+    pub id: Option<String>,
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Per-vertex shading normals (unit); empty for flat shading.
+    pub normals: Vec<Vec3>,
+    /// Per-vertex texture coordinates; empty when the shape has none.
+    pub uvs: Vec<Vec2>,
+    /// Vertex indices, counter-clockwise seen from the front.
+    pub triangles: Vec<[u32; 3]>,
+    /// The surface's BSDF.
+    pub bsdf: Arc<dyn Bsdf>,
+    /// Index of this shape's area emitter in `Scene::emitters`.
+    pub emitter: Option<usize>,
+    /// Exact shape, for spheres and disks.
+    pub analytic: Option<Analytic>,
+}
+
+/// Geometry of a surface point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfacePoint {
+    /// Geometric normal of the triangle (unit, front side).
+    pub ng: Vec3,
+    /// Shading normal (unit).
+    pub ns: Vec3,
+    /// Texture coordinates.
+    pub uv: Vec2,
+}
+
+impl Mesh {
+    /// Area of triangle `i`.
+    pub fn triangle_area(&self, i: usize) -> f32 {
+        let [a, b, c] = self.corners(i);
+        0.5 * (b - a).cross(c - a).length()
+    }
+
+    /// The three corners of triangle `i`.
+    #[inline]
+    pub fn corners(&self, i: usize) -> [Vec3; 3] {
+        let t = self.triangles[i];
+        [self.positions[t[0] as usize], self.positions[t[1] as usize], self.positions[t[2] as usize]]
+    }
+
+    /// Surface data at barycentrics (b1, b2) of triangle `i`, world point `p`.
+    #[inline]
+    pub fn surface(&self, i: usize, b1: f32, b2: f32, p: Vec3) -> SurfacePoint {
+        let t = self.triangles[i];
+        let (i0, i1, i2) = (t[0] as usize, t[1] as usize, t[2] as usize);
+        let b0 = 1.0 - b1 - b2;
+        let (p0, p1, p2) = (self.positions[i0], self.positions[i1], self.positions[i2]);
+        let ng = (p1 - p0).cross(p2 - p0).normalize_or_zero();
+        match self.analytic {
+            Some(Analytic::Sphere { center, radius, to_object, flip }) => {
+                let mut n = ((p - center) / radius).normalize_or_zero();
+                if flip {
+                    n = -n;
+                }
+                let l = to_object.transform_point3(p);
+                let mut phi = l.y.atan2(l.x);
+                if phi < 0.0 {
+                    phi += 2.0 * PI;
+                }
+                let theta = l.z.clamp(-1.0, 1.0).acos();
+                let ng = if ng.dot(n) < 0.0 { -ng } else { ng };
+                SurfacePoint { ng, ns: n, uv: Vec2::new(phi / (2.0 * PI), theta / PI) }
+            }
+            Some(Analytic::Disk { to_object }) => {
+                let l = to_object.transform_point3(p);
+                let r = (l.x * l.x + l.y * l.y).sqrt();
+                let mut phi = l.y.atan2(l.x);
+                if phi < 0.0 {
+                    phi += 2.0 * PI;
+                }
+                SurfacePoint { ng, ns: ng, uv: Vec2::new(r, phi / (2.0 * PI)) }
+            }
+            None => {
+                let ns = if self.normals.is_empty() {
+                    ng
+                } else {
+                    let n = self.normals[i0] * b0 + self.normals[i1] * b1 + self.normals[i2] * b2;
+                    let n = n.normalize_or_zero();
+                    if n == Vec3::ZERO { ng } else { n }
+                };
+                let uv = if self.uvs.is_empty() {
+                    // Mitsuba's default parametrisation when a mesh has no uvs.
+                    Vec2::new(b1, b2)
+                } else {
+                    self.uvs[i0] * b0 + self.uvs[i1] * b1 + self.uvs[i2] * b2
+                };
+                SurfacePoint { ng, ns, uv }
+            }
+        }
+    }
+}

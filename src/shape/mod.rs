@@ -1,0 +1,9 @@
+//! Shapes. Every shape becomes a triangle [`Mesh`] in world space; spheres and disks keep their
+//! analytic description so that shading normals and (u, v) are exact.
+
+pub mod mesh;
+pub mod obj;
+pub mod ply;
+pub mod primitives;
+
+pub use mesh::{Analytic, Mesh};

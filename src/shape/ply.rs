@@ -1,0 +1,1 @@
+//! PLY reader (placeholder).

@@ -1,0 +1,1 @@
+//! rectangle, disk, cube, sphere (placeholder).

@@ -1,0 +1,62 @@
+//! Reading images (PNG, JPEG, OpenEXR, Radiance HDR) into float RGB, with a note of whether the
+//! values are sRGB-encoded (8- and 16-bit formats) or already linear (EXR, HDR).
+
+use crate::error::{Error, Result};
+use crate::math::Rgb;
+use crate::math::spectrum::srgb_to_linear;
+use std::path::Path;
+
+/// A decoded image, row-major from the top row.
+#[derive(Clone, Debug)]
+pub struct RgbImage {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// Pixel values as stored (see `srgb`).
+    pub pixels: Vec<Rgb>,
+    /// True when the values are sRGB-encoded in \[0,1\] (integer formats).
+    pub srgb: bool,
+}
+
+impl RgbImage {
+    /// Converts sRGB-encoded values to linear in place (no-op for linear images).
+    pub fn linearize(&mut self) {
+        if self.srgb {
+            for p in &mut self.pixels {
+                *p = Rgb::new(srgb_to_linear(p.x), srgb_to_linear(p.y), srgb_to_linear(p.z));
+            }
+            self.srgb = false;
+        }
+    }
+
+    /// The pixel at column `x`, row `y` (from the top).
+    #[inline]
+    pub fn at(&self, x: usize, y: usize) -> Rgb {
+        self.pixels[y * self.width + x]
+    }
+}
+
+/// Reads an image file; the error names the file and says what is wrong with it.
+pub fn load_rgb(path: &Path) -> Result<RgbImage> {
+    let reader = image::ImageReader::open(path)
+        .map_err(|e| Error::file(path, format!("cannot open image: {e}")))?
+        .with_guessed_format()
+        .map_err(|e| Error::file(path, format!("cannot read image: {e}")))?;
+    let img = reader.decode().map_err(|e| Error::file(path, format!("cannot decode image: {e}")))?;
+    let srgb = !matches!(img.color(), image::ColorType::Rgb32F | image::ColorType::Rgba32F);
+    let (width, height) = (img.width() as usize, img.height() as usize);
+    if width == 0 || height == 0 {
+        return Err(Error::file(path, "image has no pixels"));
+    }
+    let rgb = img.into_rgb32f();
+    let mut pixels = Vec::with_capacity(width * height);
+    for p in rgb.pixels() {
+        let c = Rgb::new(p.0[0], p.0[1], p.0[2]);
+        if !c.is_finite() {
+            return Err(Error::file(path, "image contains NaN or infinite values"));
+        }
+        pixels.push(c);
+    }
+    Ok(RgbImage { width, height, pixels, srgb })
+}

@@ -1,0 +1,63 @@
+//! Textures: colours that vary over a surface's (u, v), usable wherever a colour parameter is.
+
+use crate::error::Result;
+use crate::math::Rgb;
+use crate::scene::LoadContext;
+use crate::scene::props::Props;
+use glam::Vec2;
+use std::fmt::Debug;
+use std::sync::Arc;
+
+pub mod bitmap;
+pub mod checkerboard;
+pub mod image;
+
+/// A colour over texture space.
+pub trait Texture: Send + Sync + Debug {
+    /// The colour at `uv`.
+    fn eval(&self, uv: Vec2) -> Rgb;
+    /// The mean colour over \[0,1\]^2.
+    fn mean(&self) -> Rgb;
+}
+
+/// A uniform colour.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Constant(pub Rgb);
+
+impl Texture for Constant {
+    fn eval(&self, _uv: Vec2) -> Rgb {
+        self.0
+    }
+    fn mean(&self) -> Rgb {
+        self.0
+    }
+}
+
+/// Reads a colour-valued parameter: an `<rgb>`/`<float>` value, or a nested or referenced
+/// `<texture>` (bitmap, checkerboard). Absent: the grey `default`.
+pub fn spectrum_param(props: &Props, name: &str, default: f32, ctx: &mut LoadContext) -> Result<Arc<dyn Texture>> {
+    if let Some(node) = props.object(name)? {
+        if node.kind != "texture" {
+            return Err(crate::error::Error::at(&node.loc, format!("\"{name}\" must be a colour or a texture, not a {}", node.kind)));
+        }
+        return from_node(node, ctx);
+    }
+    Ok(Arc::new(Constant(props.rgb(name, Rgb::splat(default))?)))
+}
+
+/// Builds the texture a `<texture>` declaration describes (cached by node identity).
+pub fn from_node(node: &Arc<crate::scene::node::Node>, ctx: &mut LoadContext) -> Result<Arc<dyn Texture>> {
+    let key = Arc::as_ptr(node) as usize;
+    if let Some(t) = ctx.textures.get(&key) {
+        return Ok(t.clone());
+    }
+    let props = Props::new(node);
+    let tex: Arc<dyn Texture> = match node.plugin.as_str() {
+        "bitmap" => Arc::new(bitmap::Bitmap::from_props(&props, ctx)?),
+        "checkerboard" => Arc::new(checkerboard::Checkerboard::from_props(&props, ctx)?),
+        other => return Err(props.error(format!("unknown texture plugin \"{other}\""))),
+    };
+    props.finish()?;
+    ctx.textures.insert(key, tex.clone());
+    Ok(tex)
+}
