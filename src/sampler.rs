@@ -89,10 +89,22 @@ mod tests {
 
     #[test]
     fn streams_are_reproducible_and_distinct() {
-        let a: Vec<f32> = { let mut s = Sampler::new(1, 2, 3); (0..8).map(|_| s.next_1d()).collect() };
-        let b: Vec<f32> = { let mut s = Sampler::new(1, 2, 3); (0..8).map(|_| s.next_1d()).collect() };
-        let c: Vec<f32> = { let mut s = Sampler::new(1, 2, 4); (0..8).map(|_| s.next_1d()).collect() };
-        let d: Vec<f32> = { let mut s = Sampler::new(1, 3, 3); (0..8).map(|_| s.next_1d()).collect() };
+        let a: Vec<f32> = {
+            let mut s = Sampler::new(1, 2, 3);
+            (0..8).map(|_| s.next_1d()).collect()
+        };
+        let b: Vec<f32> = {
+            let mut s = Sampler::new(1, 2, 3);
+            (0..8).map(|_| s.next_1d()).collect()
+        };
+        let c: Vec<f32> = {
+            let mut s = Sampler::new(1, 2, 4);
+            (0..8).map(|_| s.next_1d()).collect()
+        };
+        let d: Vec<f32> = {
+            let mut s = Sampler::new(1, 3, 3);
+            (0..8).map(|_| s.next_1d()).collect()
+        };
         assert_eq!(a, b);
         assert_ne!(a, c);
         assert_ne!(a, d);

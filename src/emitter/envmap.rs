@@ -1,15 +1,198 @@
-//! `envmap` emitter (placeholder until implemented).
+//! `envmap`: environment radiance from an equirectangular (latitude-longitude) image.
+//!
+//! Parameters: `filename` (string; EXR, HDR, or an LDR image, which is linearised), `scale`
+//! (float, 1), `to_world` (transform, a rotation).
+//!
+//! Conventions (Mitsuba 3.9.1): an emitter-space direction d maps to u = atan2(d.x, -d.z) / 2pi,
+//! v = acos(d.y) / pi, so +Y is the top row and the image centre faces +Z. The lookup is
+//! bilinear on a grid whose columns are texel centres ((i + 0.5) / width, wrapping around) and
+//! whose rows run from the top pole (v = 0) to the bottom pole (v = 1) inclusive.
+//!
+//! Sampling draws grid cells in proportion to their brightest corner times sin(theta), then a
+//! uniform point in the cell: positive wherever the bilinear radiance is.
 
-use crate::error::Result;
+use super::EmitterSample;
+use crate::error::{Error, Result};
+use crate::math::Rgb;
+use crate::math::distribution::Distribution2D;
 use crate::scene::props::Props;
+use crate::texture::image::load_rgb;
+use glam::{Mat3, Vec2, Vec3};
+use std::f32::consts::PI;
 
-/// The `envmap` emitter.
+/// An image-based environment.
 #[derive(Debug)]
-pub struct EnvMap;
+pub struct EnvMap {
+    /// Grid values, `(width + 1) x height`, the last column repeating the first.
+    data: Vec<Rgb>,
+    /// Image width (grid has one more column).
+    width: usize,
+    /// Image height.
+    height: usize,
+    scale: f32,
+    to_world: Mat3,
+    to_local: Mat3,
+    dist: Distribution2D,
+}
 
 impl EnvMap {
-    /// Reads the plugin's parameters.
+    /// Reads the plugin's parameters and the image.
     pub fn from_props(props: &Props) -> Result<Self> {
-        Err(props.error("not implemented yet"))
+        let (path, _) = props.path("filename")?.ok_or_else(|| props.error("missing \"filename\""))?;
+        let scale = props.float("scale", 1.0)?;
+        if scale < 0.0 {
+            return Err(props.error(format!("scale must be non-negative, got {scale}")));
+        }
+        let m = props.transform("to_world")?;
+        let to_world = Mat3::from_mat4(m);
+        if !to_world.is_finite() || to_world.determinant().abs() < 1e-12 {
+            return Err(props.error("to_world must be an invertible, finite transform"));
+        }
+        let mut img = load_rgb(&path)?;
+        if img.width < 2 || img.height < 3 {
+            return Err(Error::file(&path, "an environment map must be at least 2x3 pixels"));
+        }
+        img.linearize();
+        Ok(Self::from_pixels(&img.pixels, img.width, img.height, scale, to_world))
+    }
+
+    /// An environment from linear RGB pixels (row-major from the top row).
+    pub fn from_pixels(pixels: &[Rgb], width: usize, height: usize, scale: f32, to_world: Mat3) -> Self {
+        let gw = width + 1;
+        let mut data = Vec::with_capacity(gw * height);
+        for row in pixels.chunks(width) {
+            data.extend_from_slice(row);
+            data.push(row[0]);
+        }
+        // Cells lie between grid columns i, i+1 and rows j, j+1.
+        let (cw, ch) = (width, height - 1);
+        let mut weights = vec![0.0f32; cw * ch];
+        for j in 0..ch {
+            let sin_theta = ((j as f32 + 0.5) / ch as f32 * PI).sin();
+            for i in 0..cw {
+                let c = [data[j * gw + i], data[j * gw + i + 1], data[(j + 1) * gw + i], data[(j + 1) * gw + i + 1]];
+                let peak = c.iter().map(|v| v.max_element()).fold(0.0f32, f32::max);
+                weights[j * cw + i] = peak * sin_theta;
+            }
+        }
+        let dist = Distribution2D::new(&weights, cw, ch);
+        Self { data, width, height, scale, to_world, to_local: to_world.inverse(), dist }
+    }
+
+    /// Bilinear lookup at grid coordinates (x in \[0, width\], y in \[0, height - 1\]).
+    #[inline]
+    fn lookup(&self, x: f32, y: f32) -> Rgb {
+        let gw = self.width + 1;
+        let xi = (x as usize).min(self.width - 1);
+        let yi = (y as usize).min(self.height - 2);
+        let (fx, fy) = (x - xi as f32, y - yi as f32);
+        let i = yi * gw + xi;
+        let top = self.data[i] * (1.0 - fx) + self.data[i + 1] * fx;
+        let bottom = self.data[i + gw] * (1.0 - fx) + self.data[i + gw + 1] * fx;
+        (top * (1.0 - fy) + bottom * fy) * self.scale
+    }
+
+    /// Grid coordinates of an emitter-space unit direction.
+    #[inline]
+    fn grid_coords(&self, d: Vec3) -> Vec2 {
+        let u = d.x.atan2(-d.z) * (0.5 / PI) - 0.5 / self.width as f32;
+        let v = d.y.clamp(-1.0, 1.0).acos() / PI;
+        let x = (u - u.floor()) * self.width as f32;
+        Vec2::new(x.min(self.width as f32), v * (self.height - 1) as f32)
+    }
+
+    /// Radiance arriving from world direction `d` (pointing away from the scene).
+    #[inline]
+    pub fn eval(&self, d: Vec3) -> Rgb {
+        let l = (self.to_local * d).normalize_or_zero();
+        let g = self.grid_coords(l);
+        self.lookup(g.x, g.y)
+    }
+
+    /// Draws a direction in proportion to the environment's brightness.
+    pub fn sample(&self, u: Vec2) -> Option<EmitterSample> {
+        let (c, pdf_cells) = self.dist.sample(u);
+        let (x, y) = (c.x * self.width as f32, c.y * (self.height - 1) as f32);
+        let uu = x / self.width as f32 + 0.5 / self.width as f32;
+        let v = c.y;
+        let (theta, phi) = (v * PI, uu * 2.0 * PI);
+        let (st, ct) = theta.sin_cos();
+        let (sp, cp) = phi.sin_cos();
+        if st <= 1e-7 || pdf_cells <= 0.0 {
+            return None;
+        }
+        let local = Vec3::new(sp * st, ct, -cp * st);
+        let wi = (self.to_world * local).normalize();
+        let pdf = pdf_cells / (2.0 * PI * PI * st);
+        let value = self.lookup(x, y);
+        Some(EmitterSample { wi, dist: f32::INFINITY, value, pdf, delta: false })
+    }
+
+    /// Solid-angle density of [`Self::sample`] for world direction `d`.
+    pub fn pdf(&self, d: Vec3) -> f32 {
+        let l = (self.to_local * d).normalize_or_zero();
+        let st = (l.x * l.x + l.z * l.z).sqrt();
+        if st <= 1e-7 {
+            return 0.0;
+        }
+        let g = self.grid_coords(l);
+        let c = Vec2::new(g.x / self.width as f32, g.y / (self.height - 1) as f32);
+        self.dist.pdf(c.min(Vec2::splat(1.0 - f32::EPSILON))) / (2.0 * PI * PI * st)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::sampling::tests::{check_warp_against_pdf, integrate_over_sphere};
+
+    fn test_map() -> EnvMap {
+        // A non-symmetric map: a bright patch right of centre, a dark band, a zero corner.
+        let (w, h) = (16, 9);
+        let mut px = vec![Rgb::splat(0.2); w * h];
+        px[3 * w + 10] = Rgb::new(20.0, 10.0, 5.0);
+        for x in 0..w {
+            px[6 * w + x] = Rgb::new(0.0, 0.05, 0.0);
+        }
+        px[0] = Rgb::ZERO;
+        let rot = Mat3::from_rotation_y(0.7) * Mat3::from_rotation_x(0.3);
+        EnvMap::from_pixels(&px, w, h, 1.5, rot)
+    }
+
+    #[test]
+    fn image_centre_faces_plus_z_and_top_is_plus_y() {
+        let (w, h) = (8, 5);
+        let mut px = vec![Rgb::ZERO; w * h];
+        // Texel centres of columns 3 and 4 straddle u = 0.5; the middle row is the horizon.
+        px[2 * w + 3] = Rgb::ONE;
+        px[2 * w + 4] = Rgb::ONE;
+        for x in 0..w {
+            px[x] = Rgb::new(0.0, 0.0, 7.0);
+        }
+        let e = EnvMap::from_pixels(&px, w, h, 1.0, Mat3::IDENTITY);
+        assert!((e.eval(Vec3::Z) - Rgb::ONE).length() < 1e-5);
+        assert!(e.eval(-Vec3::Z).length() < 1e-6);
+        assert!((e.eval(Vec3::Y) - Rgb::new(0.0, 0.0, 7.0)).length() < 1e-5);
+    }
+
+    #[test]
+    fn sampling_matches_pdf_and_pdf_integrates_to_one() {
+        let e = test_map();
+        let total = integrate_over_sphere(|d| e.pdf(d), 1_000_000);
+        assert!((total - 1.0).abs() < 0.01, "{total}");
+        check_warp_against_pdf(|u| e.sample(u).map(|s| s.wi).unwrap_or(Vec3::Z), |d| e.pdf(d));
+    }
+
+    #[test]
+    fn sample_reports_the_radiance_and_pdf_of_its_direction() {
+        let e = test_map();
+        for k in 0..200 {
+            let u = Vec2::new((k as f32 * 0.618).fract(), (k as f32 * 0.377 + 0.1).fract());
+            if let Some(s) = e.sample(u) {
+                assert!((s.value - e.eval(s.wi)).length() <= 1e-3 * (1.0 + s.value.length()));
+                let p = e.pdf(s.wi);
+                assert!((p - s.pdf).abs() <= 1e-2 * s.pdf, "{p} vs {}", s.pdf);
+            }
+        }
     }
 }

@@ -1,5 +1,10 @@
 //! Emitters: area lights on shapes, the environment (`constant`, `envmap`), and the delta
 //! lights (`directional`, `point`).
+//!
+//! Every emitter answers the two questions next-event estimation with MIS asks: draw a
+//! direction towards it from a point ([`Emitter::sample`]), and the solid-angle density with
+//! which that strategy would have produced a direction found otherwise ([`Emitter::pdf_env`],
+//! [`AreaLight::pdf_hit`]).
 
 pub mod area;
 pub mod constant;
@@ -8,9 +13,12 @@ pub mod envmap;
 pub mod point;
 
 use crate::error::Result;
+use crate::math::Rgb;
 use crate::scene::LoadContext;
 use crate::scene::node::Node;
 use crate::scene::props::Props;
+use crate::shape::Mesh;
+use glam::{Vec2, Vec3};
 
 pub use area::AreaLight;
 pub use constant::ConstantLight;
@@ -33,10 +41,62 @@ pub enum Emitter {
     Point(PointLight),
 }
 
+/// A direction drawn towards an emitter from a reference point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EmitterSample {
+    /// Unit world direction from the reference point towards the emitter.
+    pub wi: Vec3,
+    /// Distance to the sampled point (infinite for the environment and directional lights).
+    pub dist: f32,
+    /// The emitted quantity arriving along `wi`: radiance for area and environment
+    /// emitters, irradiance (directional) or intensity / r^2 (point) for delta lights.
+    pub value: Rgb,
+    /// Solid-angle density of `wi` (1 for delta lights).
+    pub pdf: f32,
+    /// True for delta lights (no MIS counterpart).
+    pub delta: bool,
+}
+
 impl Emitter {
     /// True for the environment emitters (seen by rays that escape the scene).
     pub fn is_environment(&self) -> bool {
         matches!(self, Emitter::Constant(_) | Emitter::Envmap(_))
+    }
+
+    /// Draws a direction towards the emitter from `p`, whose surface normal on the side the
+    /// light is gathered from is `n` (zero when there is none). `None` when the emitter
+    /// contributes nothing from there.
+    #[inline]
+    pub fn sample(&self, meshes: &[Mesh], p: Vec3, n: Vec3, u: Vec2) -> Option<EmitterSample> {
+        match self {
+            Emitter::Area(a) => a.sample(&meshes[a.mesh], p, u),
+            Emitter::Constant(c) => c.sample(n, u),
+            Emitter::Envmap(e) => e.sample(u),
+            Emitter::Directional(d) => Some(d.sample()),
+            Emitter::Point(l) => l.sample(p),
+        }
+    }
+
+    /// Radiance arriving along world direction `d` from an environment emitter (zero for
+    /// others).
+    #[inline]
+    pub fn eval_env(&self, d: Vec3) -> Rgb {
+        match self {
+            Emitter::Constant(c) => c.radiance,
+            Emitter::Envmap(e) => e.eval(d),
+            _ => Rgb::ZERO,
+        }
+    }
+
+    /// Density with which [`Emitter::sample`] from a point with normal `n` produces the
+    /// escaping direction `d` (environment emitters only).
+    #[inline]
+    pub fn pdf_env(&self, n: Vec3, d: Vec3) -> f32 {
+        match self {
+            Emitter::Constant(c) => c.pdf(n, d),
+            Emitter::Envmap(e) => e.pdf(d),
+            _ => 0.0,
+        }
     }
 }
 
@@ -54,4 +114,13 @@ pub fn from_node(node: &Node, _ctx: &mut LoadContext) -> Result<Emitter> {
     };
     props.finish()?;
     Ok(e)
+}
+
+/// Reads a non-negative, finite colour parameter.
+pub(crate) fn emission_param(props: &Props, name: &str, default: f32) -> Result<Rgb> {
+    let c = props.rgb(name, Rgb::splat(default))?;
+    if !c.is_finite() || c.min_element() < 0.0 {
+        return Err(props.error(format!("\"{name}\" must be finite and non-negative, got {c}")));
+    }
+    Ok(c)
 }

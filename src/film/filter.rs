@@ -65,7 +65,10 @@ impl Filter {
         let weights: Vec<f32> = (0..TABLE_BINS)
             .map(|i| {
                 // Integral of the profile over the bin by a fine midpoint rule.
-                let (a, b) = (-radius + 2.0 * radius * i as f32 / TABLE_BINS as f32, -radius + 2.0 * radius * (i + 1) as f32 / TABLE_BINS as f32);
+                let (a, b) = (
+                    -radius + 2.0 * radius * i as f32 / TABLE_BINS as f32,
+                    -radius + 2.0 * radius * (i + 1) as f32 / TABLE_BINS as f32,
+                );
                 (0..8).map(|k| gaussian_profile(a + (b - a) * (k as f32 + 0.5) / 8.0, stddev)).sum::<f32>()
             })
             .collect();
@@ -167,7 +170,9 @@ mod tests {
             sum += w as f64;
             sum2 += (w as f64) * (w as f64);
         }
-        let integral: f64 = (0..200_000).map(|k| gaussian_profile(-2.0 + 4.0 * (k as f32 + 0.5) / 200_000.0, 0.5) as f64 * 4.0 / 200_000.0).sum();
+        let integral: f64 = (0..200_000)
+            .map(|k| gaussian_profile(-2.0 + 4.0 * (k as f32 + 0.5) / 200_000.0, 0.5) as f64 * 4.0 / 200_000.0)
+            .sum();
         let mean = sum / n as f64;
         assert!((mean - integral).abs() < 1e-3 * integral, "{mean} vs {integral}");
         // Near-exact sampling: the weights hardly vary, so the filter adds almost no noise.

@@ -69,7 +69,10 @@ pub fn check_size(width: i64, height: i64) -> std::result::Result<(), String> {
     if width < 1 || height < 1 {
         return Err(format!("film size must be positive, got {width} x {height}"));
     }
-    if width > MAX_FILM_SIDE as i64 || height > MAX_FILM_SIDE as i64 || (width as u64) * (height as u64) > MAX_FILM_PIXELS {
+    if width > MAX_FILM_SIDE as i64
+        || height > MAX_FILM_SIDE as i64
+        || (width as u64) * (height as u64) > MAX_FILM_PIXELS
+    {
         return Err(format!(
             "film size {width} x {height} is too large (at most {MAX_FILM_SIDE} per side and {MAX_FILM_PIXELS} pixels)"
         ));

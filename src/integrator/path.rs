@@ -1,12 +1,25 @@
-//! `path`: unidirectional path tracing with next-event estimation and MIS (placeholder body).
+//! `path`: unidirectional path tracing with next-event estimation of every emitter and
+//! multiple importance sampling (power heuristic) against BSDF sampling, with Mitsuba 3's
+//! depth and Russian roulette conventions.
 //!
 //! Parameters (`<integrator type="path">`): `max_depth` (integer, -1 = unbounded; 1 = only
-//! emitters seen directly, 2 = direct lighting), `rr_depth` (integer, 5), `hide_emitters`
-//! (boolean, false: when true, emitters seen directly by the camera are black).
+//! emitters seen directly, 2 = direct lighting), `rr_depth` (integer, 5: from this depth a path
+//! survives with probability min(max(throughput) * eta^2, 0.95)), `hide_emitters` (boolean,
+//! false: when true, emitters seen directly by the camera are black).
 
+use crate::accel::{Accel, RaySegment};
+use crate::camera::perspective::CameraRay;
+use crate::emitter::Emitter;
 use crate::error::Result;
+use crate::film::Aov;
+use crate::math::sampling::power_heuristic;
+use crate::math::spectrum::finite_or_zero;
+use crate::math::{Frame, Rgb};
+use crate::sampler::Sampler;
+use crate::scene::Scene;
 use crate::scene::node::Node;
 use crate::scene::props::Props;
+use glam::Vec3;
 
 /// Path tracer settings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -43,5 +56,172 @@ impl PathConfig {
         let hide_emitters = props.bool("hide_emitters", false)?;
         props.finish()?;
         Ok(Self { max_depth: max_depth as i32, rr_depth: rr_depth as i32, hide_emitters })
+    }
+}
+
+/// Mitsuba's ray epsilon: spawned rays start this far (relative to the point's magnitude)
+/// off the surface.
+const RAY_EPSILON: f32 = f32::EPSILON * 0.5 * 1500.0;
+/// Shadow rays stop this fraction short of their target.
+const SHADOW_EPSILON: f32 = RAY_EPSILON * 10.0;
+
+/// Origin for a ray leaving surface point `p` with geometric normal `ng` along `d`.
+#[inline]
+fn offset_origin(p: Vec3, ng: Vec3, d: Vec3) -> Vec3 {
+    let mag = (1.0 + p.abs().max_element()) * RAY_EPSILON;
+    if ng.dot(d) >= 0.0 { p + ng * mag } else { p - ng * mag }
+}
+
+/// The path tracer bound to one scene.
+pub struct PathTracer<'a> {
+    scene: &'a Scene,
+    accel: &'a dyn Accel,
+    /// Per mesh: counts towards `mask.Y`.
+    masked: Vec<bool>,
+    /// Probability of picking any one emitter for next-event estimation.
+    pick_pdf: f32,
+    max_depth: u32,
+}
+
+impl<'a> PathTracer<'a> {
+    /// Binds the integrator to `scene` and its acceleration structure; `masked[i]` says whether
+    /// mesh `i` counts towards the silhouette channel.
+    pub fn new(scene: &'a Scene, accel: &'a dyn Accel, masked: Vec<bool>) -> Self {
+        let n = scene.emitters.len();
+        let max_depth = if scene.integrator.max_depth < 0 { u32::MAX } else { scene.integrator.max_depth as u32 };
+        Self { scene, accel, masked, pick_pdf: if n > 0 { 1.0 / n as f32 } else { 0.0 }, max_depth }
+    }
+
+    fn environment(&self) -> Option<&'a Emitter> {
+        self.scene.environment.map(|i| &self.scene.emitters[i])
+    }
+
+    /// Estimates the radiance along a camera ray, and what the ray saw first.
+    pub fn li(&self, cam: &CameraRay, sampler: &mut Sampler) -> (Rgb, Aov) {
+        let scene = self.scene;
+        let cfg = &scene.integrator;
+        let mut aov = Aov::default();
+        let mut l = Rgb::ZERO;
+        let mut throughput = Rgb::ONE;
+        let mut eta = 1.0f32;
+        let mut ray = RaySegment { origin: cam.origin, dir: cam.dir, t_min: cam.t_min, t_max: cam.t_max };
+        // State of the previous vertex, for MIS of emitters found by BSDF sampling.
+        let mut prev_pdf = 1.0f32;
+        let mut prev_delta = true;
+        let mut prev_n = Vec3::ZERO;
+        let mut depth: u32 = 0;
+
+        if self.max_depth == 0 {
+            return (l, aov);
+        }
+        loop {
+            let hit = self.accel.intersect(&ray);
+            let show_emitters = depth > 0 || !cfg.hide_emitters;
+            let Some(hit) = hit else {
+                if show_emitters && let Some(env) = self.environment() {
+                    let le = env.eval_env(ray.dir);
+                    let w = if prev_delta {
+                        1.0
+                    } else {
+                        power_heuristic(prev_pdf, self.pick_pdf * env.pdf_env(prev_n, ray.dir))
+                    };
+                    l += throughput * le * w;
+                }
+                break;
+            };
+            let mesh = &scene.meshes[hit.mesh as usize];
+            let p = ray.origin + ray.dir * hit.t;
+            let sp = mesh.surface(hit.triangle as usize, hit.b1, hit.b2, p);
+            let frame = Frame::from_normal(sp.ns);
+            let wi = frame.to_local(-ray.dir);
+            if depth == 0 {
+                aov = Aov {
+                    hit: 1.0,
+                    depth: hit.t * cam.cos_view,
+                    mask: if self.masked[hit.mesh as usize] { 1.0 } else { 0.0 },
+                    normal: sp.ns,
+                    albedo: mesh.bsdf.albedo(sp.uv, wi),
+                };
+            }
+
+            // Emission found by the previous bounce (or seen directly).
+            if show_emitters
+                && let Some(ei) = mesh.emitter
+                && let Emitter::Area(area) = &scene.emitters[ei]
+            {
+                let le = area.eval(sp.ns, ray.dir);
+                if le != Rgb::ZERO {
+                    let w = if prev_delta {
+                        1.0
+                    } else {
+                        power_heuristic(prev_pdf, self.pick_pdf * area.pdf_hit(hit.t, ray.dir, sp.ng))
+                    };
+                    l += throughput * le * w;
+                }
+            }
+
+            if depth + 1 >= self.max_depth {
+                break;
+            }
+            let bsdf = &mesh.bsdf;
+            // The side of the surface light is gathered on.
+            let side_n = if wi.z < 0.0 { -sp.ns } else { sp.ns };
+
+            // Next-event estimation.
+            if bsdf.has_smooth() && !scene.emitters.is_empty() {
+                let u = sampler.next_1d();
+                let n = scene.emitters.len();
+                let idx = ((u * n as f32) as usize).min(n - 1);
+                let u2 = sampler.next_2d();
+                if let Some(es) = scene.emitters[idx].sample(&scene.meshes, p, side_n, u2) {
+                    let wo = frame.to_local(es.wi);
+                    let f = bsdf.eval(sp.uv, wi, wo);
+                    if f != Rgb::ZERO {
+                        let origin = offset_origin(p, sp.ng, es.wi);
+                        let t_max = if es.dist.is_finite() {
+                            ((es.dist - (origin - p).dot(es.wi)) * (1.0 - SHADOW_EPSILON)).max(0.0)
+                        } else {
+                            f32::INFINITY
+                        };
+                        let shadow = RaySegment { origin, dir: es.wi, t_min: 0.0, t_max };
+                        if !self.accel.occluded(&shadow) {
+                            let light_pdf = es.pdf * self.pick_pdf;
+                            let w = if es.delta { 1.0 } else { power_heuristic(light_pdf, bsdf.pdf(sp.uv, wi, wo)) };
+                            l += throughput * f * es.value * (w / light_pdf);
+                        }
+                    }
+                }
+            }
+
+            // BSDF sampling.
+            let u_lobe = sampler.next_1d();
+            let u = sampler.next_2d();
+            let Some(bs) = bsdf.sample(sp.uv, wi, u_lobe, u) else { break };
+            let weight = finite_or_zero(bs.weight);
+            if weight == Rgb::ZERO {
+                break;
+            }
+            throughput *= weight;
+            eta *= bs.eta;
+            let d = frame.to_world(bs.wo).normalize();
+            ray = RaySegment { origin: offset_origin(p, sp.ng, d), dir: d, t_min: 0.0, t_max: f32::INFINITY };
+            prev_pdf = bs.pdf;
+            prev_delta = bs.delta;
+            prev_n = side_n;
+            depth += 1;
+
+            // Russian roulette.
+            if depth as i64 >= cfg.rr_depth as i64 {
+                let q = (throughput.max_element() * eta * eta).min(0.95);
+                if !(sampler.next_1d() < q) {
+                    break;
+                }
+                throughput /= q;
+            }
+            if throughput == Rgb::ZERO {
+                break;
+            }
+        }
+        (finite_or_zero(l), aov)
     }
 }

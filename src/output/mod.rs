@@ -1,1 +1,30 @@
-//! Writers: EXR and PNG (placeholder).
+//! Writers: the EXR of all channels, and the tonemapped PNG of the beauty. Every writer goes
+//! through [`atomic_write`], so a failed or interrupted write never leaves a half-written file
+//! under the final name.
+
+pub mod exr;
+pub mod png;
+
+use crate::error::{Error, Result};
+use std::path::{Path, PathBuf};
+
+/// Runs `write` on a temporary file beside `path`, then renames it into place. On failure the
+/// temporary file is removed and `path` is untouched.
+pub fn atomic_write(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    let tmp = temp_name(path);
+    let result = write(&tmp).and_then(|()| {
+        std::fs::rename(&tmp, path)
+            .map_err(|e| Error::file(path, format!("cannot move the finished file into place: {e}")))
+    });
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// `dir/.name.tmp-PID` for `dir/name`: same directory (so the rename is atomic), hidden, and
+/// unique per process.
+fn temp_name(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "out".into());
+    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}

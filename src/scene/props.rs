@@ -245,7 +245,10 @@ impl<'a> Props<'a> {
         }
         for (c, used) in self.node.children.iter().zip(self.children_used.borrow().iter()) {
             if !used {
-                return Err(Error::at(&c.loc, format!("{} is not allowed inside {}", c.describe(), self.node.describe())));
+                return Err(Error::at(
+                    &c.loc,
+                    format!("{} is not allowed inside {}", c.describe(), self.node.describe()),
+                ));
             }
         }
         Ok(())

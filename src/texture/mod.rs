@@ -38,7 +38,10 @@ impl Texture for Constant {
 pub fn spectrum_param(props: &Props, name: &str, default: f32, ctx: &mut LoadContext) -> Result<Arc<dyn Texture>> {
     if let Some(node) = props.object(name)? {
         if node.kind != "texture" {
-            return Err(crate::error::Error::at(&node.loc, format!("\"{name}\" must be a colour or a texture, not a {}", node.kind)));
+            return Err(crate::error::Error::at(
+                &node.loc,
+                format!("\"{name}\" must be a colour or a texture, not a {}", node.kind),
+            ));
         }
         return from_node(node, ctx);
     }
