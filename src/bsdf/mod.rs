@@ -59,6 +59,8 @@ pub mod microfacet;
 pub mod plastic;
 pub mod roughconductor;
 pub mod roughplastic;
+#[cfg(test)]
+pub(crate) mod testing;
 pub mod twosided;
 
 /// Builds the BSDF a `<bsdf>` declaration describes. Referenced declarations are built once

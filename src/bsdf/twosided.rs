@@ -1,37 +1,147 @@
-//! `twosided` (placeholder until implemented).
+//! `twosided`: makes one-sided reflection models reflect on both sides. The back side sees
+//! its directions mirrored through the surface (z negated), as Mitsuba's adapter does.
+//!
+//! XML parameters (nested, unnamed):
+//! - one `<bsdf>`: used for both sides; or two: the first for the front, the second for the
+//!   back. Transmissive models (`dielectric`) cannot be nested, as in Mitsuba.
 
 use super::{Bsdf, BsdfSample};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::scene::LoadContext;
 use crate::scene::props::Props;
 use glam::{Vec2, Vec3};
+use std::sync::Arc;
 
 /// The `twosided` BSDF.
 #[derive(Debug)]
-pub struct TwoSided;
+pub struct TwoSided {
+    front: Arc<dyn Bsdf>,
+    back: Arc<dyn Bsdf>,
+}
+
+/// Mirrors a direction through the surface plane.
+#[inline]
+fn flip(w: Vec3) -> Vec3 {
+    Vec3::new(w.x, w.y, -w.z)
+}
 
 impl TwoSided {
-    /// Reads the plugin's parameters.
-    pub fn from_props(props: &Props, _ctx: &mut LoadContext) -> Result<Self> {
-        Err(props.error("not implemented yet"))
+    /// Reads the plugin's parameters (builds the nested BSDFs).
+    pub fn from_props(props: &Props, ctx: &mut LoadContext) -> Result<Self> {
+        let nested = props.children("bsdf");
+        if nested.is_empty() {
+            return Err(props.error("a nested one-sided <bsdf> is required"));
+        }
+        if nested.len() > 2 {
+            return Err(Error::at(&nested[2].loc, format!("{}: at most two nested BSDFs", props.node().describe())));
+        }
+        for n in &nested {
+            if n.plugin == "dielectric" {
+                return Err(Error::at(&n.loc, "only materials without transmission can be made two-sided"));
+            }
+        }
+        let front = super::from_node(nested[0], ctx)?;
+        let back = match nested.get(1) {
+            Some(n) => super::from_node(n, ctx)?,
+            None => front.clone(),
+        };
+        Ok(Self { front, back })
+    }
+
+    /// The adapter around explicit front and back models.
+    pub fn new(front: Arc<dyn Bsdf>, back: Arc<dyn Bsdf>) -> Self {
+        Self { front, back }
     }
 }
 
 impl Bsdf for TwoSided {
-    fn sample(&self, _uv: Vec2, _wi: Vec3, _u_lobe: f32, _u: Vec2) -> Option<BsdfSample> {
-        None
+    fn sample(&self, uv: Vec2, wi: Vec3, u_lobe: f32, u: Vec2) -> Option<BsdfSample> {
+        if wi.z > 0.0 {
+            self.front.sample(uv, wi, u_lobe, u)
+        } else if wi.z < 0.0 {
+            let mut s = self.back.sample(uv, flip(wi), u_lobe, u)?;
+            s.wo = flip(s.wo);
+            Some(s)
+        } else {
+            None
+        }
     }
-    fn eval(&self, _uv: Vec2, _wi: Vec3, _wo: Vec3) -> Rgb {
-        Rgb::ZERO
+
+    fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> Rgb {
+        if wi.z > 0.0 {
+            self.front.eval(uv, wi, wo)
+        } else if wi.z < 0.0 {
+            self.back.eval(uv, flip(wi), flip(wo))
+        } else {
+            Rgb::ZERO
+        }
     }
-    fn pdf(&self, _uv: Vec2, _wi: Vec3, _wo: Vec3) -> f32 {
-        0.0
+
+    fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+        if wi.z > 0.0 {
+            self.front.pdf(uv, wi, wo)
+        } else if wi.z < 0.0 {
+            self.back.pdf(uv, flip(wi), flip(wo))
+        } else {
+            0.0
+        }
     }
+
     fn has_smooth(&self) -> bool {
-        false
+        self.front.has_smooth() || self.back.has_smooth()
     }
-    fn albedo(&self, _uv: Vec2, _wi: Vec3) -> Rgb {
-        Rgb::ZERO
+
+    fn albedo(&self, uv: Vec2, wi: Vec3) -> Rgb {
+        if wi.z >= 0.0 { self.front.albedo(uv, wi) } else { self.back.albedo(uv, flip(wi)) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bsdf::testing::*;
+    use crate::scene::node::Node;
+
+    fn twosided(children: Vec<Arc<Node>>) -> Result<Arc<dyn Bsdf>> {
+        let mut n = (*node("bsdf", "twosided", vec![])).clone();
+        n.children = children;
+        build(&Arc::new(n))
+    }
+
+    #[test]
+    fn both_sides_reflect() {
+        let one = twosided(vec![node("bsdf", "diffuse", vec![rgb("reflectance", 0.3, 0.6, 0.9)])]).unwrap();
+        let two = twosided(vec![
+            node("bsdf", "diffuse", vec![float("reflectance", 0.25)]),
+            node("bsdf", "roughconductor", vec![string("distribution", "ggx"), float("alpha", 0.4)]),
+        ])
+        .unwrap();
+        for (i, wi) in incident_dirs().into_iter().enumerate() {
+            for (side, w) in [("front", wi), ("back", flip(wi))] {
+                let r = check_bsdf(&format!("twosided {side} {i}"), one.as_ref(), Vec2::ZERO, w);
+                assert!((r.albedo - Rgb::new(0.3, 0.6, 0.9)).abs().max_element() < 1e-5);
+                let r = check_bsdf(&format!("twosided pair {side} {i}"), two.as_ref(), Vec2::ZERO, w);
+                if side == "front" {
+                    assert!((r.albedo - Rgb::splat(0.25)).abs().max_element() < 1e-5);
+                } else {
+                    assert!(r.albedo.x > 0.5, "the metal is on the back: {}", r.albedo);
+                }
+            }
+        }
+        // Reflection stays on the side it came from.
+        let s = one.sample(Vec2::ZERO, Vec3::new(0.0, 0.6, -0.8), 0.5, Vec2::new(0.3, 0.6)).unwrap();
+        assert!(s.wo.z < 0.0);
+        assert_eq!(one.eval(Vec2::ZERO, -Vec3::Z, Vec3::Z), Rgb::ZERO);
+        assert_eq!(two.albedo(Vec2::ZERO, -Vec3::Z), Rgb::ONE);
+        assert_eq!(two.albedo(Vec2::ZERO, Vec3::Z), Rgb::splat(0.25));
+    }
+
+    #[test]
+    fn twosided_errors() {
+        assert!(twosided(vec![]).unwrap_err().to_string().contains("required"));
+        let d = || node("bsdf", "diffuse", vec![]);
+        assert!(twosided(vec![d(), d(), d()]).unwrap_err().to_string().contains("at most two"));
+        assert!(twosided(vec![node("bsdf", "dielectric", vec![])]).unwrap_err().to_string().contains("transmission"));
     }
 }

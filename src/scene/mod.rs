@@ -47,4 +47,6 @@ pub struct LoadContext {
     pub bsdfs: HashMap<usize, Arc<dyn Bsdf>>,
     /// Textures built so far.
     pub textures: HashMap<usize, Arc<dyn Texture>>,
+    /// Decoded images by (path, raw), so that textures on one file share its pixels.
+    pub images: HashMap<(std::path::PathBuf, bool), Arc<crate::texture::image::RgbImage>>,
 }

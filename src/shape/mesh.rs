@@ -87,7 +87,8 @@ impl Mesh {
                 if flip {
                     n = -n;
                 }
-                let l = to_object.transform_point3(p);
+                // Projected onto the unit sphere: the tessellation lies slightly inside it.
+                let l = to_object.transform_point3(p).normalize_or_zero();
                 let mut phi = l.y.atan2(l.x);
                 if phi < 0.0 {
                     phi += 2.0 * PI;

@@ -1,28 +1,95 @@
-//! `checkerboard` texture (placeholder until implemented).
+//! `checkerboard`: a procedural two-colour checkerboard with 2x2 checks per unit of (u, v),
+//! as Mitsuba 3's.
+//!
+//! XML parameters:
+//! - `color0` (rgb, float or texture; default 0.4): the checks where frac(u) and frac(v) are
+//!   on the same side of 0.5 (including the one at the origin).
+//! - `color1` (rgb, float or texture; default 0.2): the others.
+//! - `to_uv` (transform, default identity): applied to (u, v) first (see `bitmap`). Nested
+//!   textures are looked up at the untransformed (u, v), as Mitsuba does.
 
-use super::Texture;
+use super::bitmap::UvTransform;
+use super::{Texture, spectrum_param};
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::scene::LoadContext;
 use crate::scene::props::Props;
 use glam::Vec2;
+use std::sync::Arc;
 
 /// The `checkerboard` texture.
 #[derive(Debug)]
-pub struct Checkerboard;
+pub struct Checkerboard {
+    color0: Arc<dyn Texture>,
+    color1: Arc<dyn Texture>,
+    to_uv: UvTransform,
+}
 
 impl Checkerboard {
     /// Reads the plugin's parameters.
-    pub fn from_props(props: &Props, _ctx: &mut LoadContext) -> Result<Self> {
-        Err(props.error("not implemented yet"))
+    pub fn from_props(props: &Props, ctx: &mut LoadContext) -> Result<Self> {
+        Ok(Self {
+            color0: spectrum_param(props, "color0", 0.4, ctx)?,
+            color1: spectrum_param(props, "color1", 0.2, ctx)?,
+            to_uv: UvTransform::from_props(props)?,
+        })
     }
 }
 
 impl Texture for Checkerboard {
-    fn eval(&self, _uv: Vec2) -> Rgb {
-        Rgb::ZERO
+    fn eval(&self, uv: Vec2) -> Rgb {
+        let p = self.to_uv.apply(uv);
+        let upper_u = p.x - p.x.floor() > 0.5;
+        let upper_v = p.y - p.y.floor() > 0.5;
+        if upper_u == upper_v { self.color0.eval(uv) } else { self.color1.eval(uv) }
     }
+
     fn mean(&self) -> Rgb {
-        Rgb::ZERO
+        0.5 * (self.color0.mean() + self.color1.mean())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::node::{Node, Property, Value};
+    use glam::Mat4;
+    use std::path::PathBuf;
+
+    fn loc() -> crate::error::Location {
+        crate::error::Location::new(Arc::new(PathBuf::from("scene.xml")), 1)
+    }
+
+    fn build(props: Vec<Property>) -> Arc<dyn Texture> {
+        let mut n = Node::new("texture", "checkerboard", loc());
+        n.props = props;
+        crate::texture::from_node(&Arc::new(n), &mut LoadContext::default()).unwrap()
+    }
+
+    #[test]
+    fn checks_alternate_with_color0_at_the_origin() {
+        let t = build(vec![]);
+        let (c0, c1) = (Rgb::splat(0.4), Rgb::splat(0.2));
+        assert_eq!(t.eval(Vec2::new(0.25, 0.25)), c0);
+        assert_eq!(t.eval(Vec2::new(0.75, 0.75)), c0);
+        assert_eq!(t.eval(Vec2::new(0.75, 0.25)), c1);
+        assert_eq!(t.eval(Vec2::new(0.25, 0.75)), c1);
+        // Period one in both directions, also for negative coordinates.
+        assert_eq!(t.eval(Vec2::new(-0.75, 1.25)), c0);
+        assert_eq!(t.eval(Vec2::new(-0.25, 0.25)), c1);
+        assert!((t.mean() - Rgb::splat(0.3)).abs().max_element() < 1e-6);
+    }
+
+    #[test]
+    fn colours_and_to_uv_are_read() {
+        let scale = Mat4::from_scale(glam::Vec3::new(2.0, 2.0, 1.0));
+        let t = build(vec![
+            Property { name: "color0".into(), value: Value::Rgb(Rgb::new(1.0, 0.0, 0.0)), loc: loc() },
+            Property { name: "color1".into(), value: Value::Float(0.9), loc: loc() },
+            Property { name: "to_uv".into(), value: Value::Transform(scale), loc: loc() },
+        ]);
+        // (0.3, 0.1) becomes (0.6, 0.2): a color1 check.
+        assert_eq!(t.eval(Vec2::new(0.3, 0.1)), Rgb::splat(0.9));
+        assert_eq!(t.eval(Vec2::new(0.1, 0.1)), Rgb::new(1.0, 0.0, 0.0));
     }
 }

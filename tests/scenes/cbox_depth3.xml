@@ -13,10 +13,10 @@
     </integrator>
 
     <sensor type="perspective">
-        <float name="fov" value="44"/>
+        <float name="fov" value="38"/>
         <string name="fov_axis" value="x"/>
         <transform name="to_world">
-            <lookat origin="0.55, 1.25, 3.3" target="0, 0.9, 0" up="0, 1, 0"/>
+            <lookat origin="0.3, 1.15, 3.4" target="0, 0.95, 0" up="0, 1, 0"/>
         </transform>
         <sampler type="independent">
             <integer name="sample_count" value="$spp"/>

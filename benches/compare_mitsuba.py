@@ -1,0 +1,215 @@
+#!/usr/bin/env python3
+"""Speed and efficiency of dynadog against Mitsuba 3 on the cross-check scenes.
+
+Not a test: a measurement to run by hand, on an otherwise idle machine.
+
+    cargo build --release
+    .venv/bin/python benches/compare_mitsuba.py                       # all scenes, 64 spp
+    .venv/bin/python benches/compare_mitsuba.py --spp 256 cbox glass  # some scenes
+    .venv/bin/python benches/compare_mitsuba.py --variants scalar_rgb llvm_ad_rgb
+
+For every scene in tests/scenes/ it renders, at the same spp, on the same cores:
+
+  * dynadog:  target/release/dynadog render SCENE -o OUT.exr --spp N --seed S -D spp=N
+    (wall-clock time of the whole process: parse, build, render, write);
+  * Mitsuba, per variant, in a fresh Python process: mi.load_file + mi.render (wall-clock of
+    load + render, the import of mitsuba excluded), output kept as float32.
+
+and compares each image with the Mitsuba reference (tests/reference/<scene>.{a,b}.exr, the
+mean of both halves, rendered at thousands of spp by tests/reference/render_references.py):
+
+  MSE      mean over pixels and R, G, B of (image - reference)^2, minus the reference's own
+           noise variance (estimated from its two halves), i.e. an unbiased estimate of the
+           image's error against the converged image;
+  eff      (t_mitsuba * MSE_mitsuba) / (t_dynadog * MSE_dynadog): > 1 means dynadog reaches a
+           given error in less time (Monte Carlo error falls as 1/time, so time x MSE is the
+           usual figure of merit).
+
+Caveats, printed with the table: per-pixel MSE favours Mitsuba's splatting a little (a
+gaussian-splatted sample lands in up to 16 pixels, so pixel noise is lower but correlated
+between neighbours; dynadog samples each pixel's filter independently), and with llvm_ad_rgb
+the first render of a scene includes JIT compilation (use --warmup to time a second run;
+kernels are also cached on disk in ~/.drjit).
+
+llvm_ad_rgb needs LLVM: apt-get install libllvm19; the script sets
+DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1 when that file exists. Variants
+that cannot be loaded are reported and skipped.
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+SCENES = os.path.join(ROOT, "tests", "scenes")
+REFERENCE = os.path.join(ROOT, "tests", "reference")
+LLVM = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
+
+
+def read_rgb(path):
+    """R, G, B of an EXR as an (H, W, 3) float64 array (any other channels are ignored)."""
+    try:
+        import OpenEXR
+
+        with OpenEXR.File(path) as f:
+            ch = f.channels()
+            if all(c in ch for c in "RGB"):
+                return np.stack([np.asarray(ch[c].pixels, np.float64) for c in "RGB"], -1)
+            for key in ("RGB", "RGBA"):
+                if key in ch:
+                    return np.asarray(ch[key].pixels, np.float64)[..., :3]
+            raise KeyError(f"{path}: no R, G, B channels in {list(ch)}")
+    except ImportError:
+        pass
+    import mitsuba as mi
+
+    mi.set_variant("scalar_rgb")
+    bmp = mi.Bitmap(path)
+    parts = dict(bmp.split())
+    if all(c in parts for c in "RGB"):
+        return np.stack([np.asarray(parts[c], np.float64)[..., 0] for c in "RGB"], -1)
+    return np.asarray(bmp, np.float64)[..., :3]
+
+
+def reference(scene):
+    a = read_rgb(os.path.join(REFERENCE, f"{scene}.a.exr"))
+    b = read_rgb(os.path.join(REFERENCE, f"{scene}.b.exr"))
+    return 0.5 * (a + b), 0.25 * (a - b) ** 2
+
+
+def mse(img, ref, ref_var):
+    if img.shape != ref.shape:
+        return float("nan")
+    return max(float(np.mean((img - ref) ** 2) - np.mean(ref_var)), 1e-30)
+
+
+def worker(args):
+    """Runs in a fresh process: one Mitsuba render, prints JSON timings."""
+    variant, scene_path, spp, seed, out, warmup = args
+    spp, seed, warmup = int(spp), int(seed), warmup == "1"
+    import mitsuba as mi
+
+    mi.set_variant(variant)
+    if warmup:
+        s = mi.load_file(scene_path, spp=str(spp), seed=str(seed))
+        mi.render(s, spp=spp, seed=seed + 1)
+    t0 = time.perf_counter()
+    s = mi.load_file(scene_path, spp=str(spp), seed=str(seed))
+    t1 = time.perf_counter()
+    img = mi.render(s, spp=spp, seed=seed)
+    arr = np.array(img, dtype=np.float32)  # forces evaluation for JIT variants
+    t2 = time.perf_counter()
+    mi.Bitmap(np.ascontiguousarray(arr[..., :3]), mi.Bitmap.PixelFormat.RGB).write(out)
+    print(json.dumps({"load": t1 - t0, "render": t2 - t1}))
+
+
+def run_mitsuba(variant, scene_path, spp, seed, out, warmup):
+    env = dict(os.environ)
+    if variant.startswith("llvm") and os.path.exists(LLVM):
+        env.setdefault("DRJIT_LIBLLVM_PATH", LLVM)
+    cmd = [sys.executable, os.path.abspath(__file__), "--worker", variant, scene_path, str(spp), str(seed), out, "1" if warmup else "0"]
+    p = subprocess.run(cmd, capture_output=True, text=True, env=env)
+    if p.returncode != 0:
+        return None, p.stderr.strip().splitlines()[-1] if p.stderr.strip() else f"exit {p.returncode}"
+    t = json.loads(p.stdout.strip().splitlines()[-1])
+    return t["load"] + t["render"], None
+
+
+def run_dynadog(exe, scene_path, spp, seed, out):
+    cmd = [exe, "render", scene_path, "-o", out, "--spp", str(spp), "--seed", str(seed), "-D", f"spp={spp}"]
+    t0 = time.perf_counter()
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    dt = time.perf_counter() - t0
+    if p.returncode != 0:
+        msg = (p.stderr.strip() or p.stdout.strip() or f"exit {p.returncode}").splitlines()[-1]
+        return None, msg
+    return dt, None
+
+
+def main():
+    if len(sys.argv) > 1 and sys.argv[1] == "--worker":
+        worker(sys.argv[2:])
+        return
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("scenes", nargs="*", help="scene names (default: every tests/scenes/*.xml)")
+    ap.add_argument("--spp", type=int, default=64, help="samples per pixel for both renderers")
+    ap.add_argument("--seed", type=int, default=12345)
+    ap.add_argument("--dynadog", default=os.path.join(ROOT, "target", "release", "dynadog"))
+    ap.add_argument("--variants", nargs="+", default=["scalar_rgb"], help="Mitsuba variants, e.g. scalar_rgb llvm_ad_rgb")
+    ap.add_argument("--warmup", action="store_true", help="render once untimed before timing Mitsuba (JIT variants)")
+    ap.add_argument("--json", help="also write the results to this file")
+    args = ap.parse_args()
+
+    scenes = args.scenes or sorted(f[:-4] for f in os.listdir(SCENES) if f.endswith(".xml"))
+    exe = args.dynadog
+    have_dynadog = os.path.exists(exe)
+    if not have_dynadog:
+        print(f"note: {exe} not found (cargo build --release); dynadog columns stay empty")
+
+    results = []
+    tmp = tempfile.mkdtemp(prefix="dynadog-bench-")
+    head = f"{'scene':18s} {'dynadog s':>9s} {'MSE':>9s}"
+    for v in args.variants:
+        head += f" | {v + ' s':>16s} {'MSE':>9s} {'eff':>7s}"
+    print(head)
+    print("-" * len(head))
+    for scene in scenes:
+        path = os.path.join(SCENES, scene + ".xml")
+        ref, ref_var = reference(scene)
+        row = {"scene": scene, "spp": args.spp}
+        line = f"{scene:18s}"
+        if have_dynadog:
+            out = os.path.join(tmp, f"{scene}.dynadog.exr")
+            t, err = run_dynadog(exe, path, args.spp, args.seed, out)
+            if err:
+                row["dynadog_error"] = err
+                line += f" {'error':>9s} {'':>9s}"
+            else:
+                row["dynadog_time"], row["dynadog_mse"] = t, mse(read_rgb(out), ref, ref_var)
+                line += f" {t:9.2f} {row['dynadog_mse']:9.2e}"
+        else:
+            line += f" {'-':>9s} {'-':>9s}"
+        for v in args.variants:
+            out = os.path.join(tmp, f"{scene}.{v}.exr")
+            t, err = run_mitsuba(v, path, args.spp, args.seed, out, args.warmup)
+            if err:
+                row[f"{v}_error"] = err
+                line += f" | {'unavailable':>16s} {'':>9s} {'':>7s}"
+                continue
+            m = mse(read_rgb(out), ref, ref_var)
+            row[f"{v}_time"], row[f"{v}_mse"] = t, m
+            eff = ""
+            if "dynadog_time" in row:
+                row[f"{v}_eff"] = (t * m) / (row["dynadog_time"] * row["dynadog_mse"])
+                eff = f"{row[f'{v}_eff']:7.2f}"
+            line += f" | {t:16.2f} {m:9.2e} {eff:>7s}"
+        print(line, flush=True)
+        results.append(row)
+
+    for v in args.variants:
+        effs = [r[f"{v}_eff"] for r in results if f"{v}_eff" in r]
+        if effs:
+            print(f"geometric mean efficiency vs {v}: {float(np.exp(np.mean(np.log(effs)))):.2f} over {len(effs)} scenes")
+        errs = {r["scene"]: r[f"{v}_error"] for r in results if f"{v}_error" in r}
+        if errs:
+            print(f"{v} failed on {len(errs)} scenes; first error: {next(iter(errs.values()))}")
+    errs = {r["scene"]: r["dynadog_error"] for r in results if "dynadog_error" in r}
+    for s, e in errs.items():
+        print(f"dynadog failed on {s}: {e}")
+    print(
+        "eff = (t_mitsuba * MSE_mitsuba) / (t_dynadog * MSE_dynadog), > 1: dynadog more efficient. Per-pixel MSE "
+        "slightly favours Mitsuba's splatting (correlated pixel noise); JIT variants include compilation unless --warmup."
+    )
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(results, f, indent=2)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,550 @@
+//! Test support for the BSDFs: accurate integration of densities over the sphere, a
+//! chi-square goodness-of-fit test of a sampling routine against its density, and one
+//! routine that checks everything a BSDF promises for one incident direction.
+
+use super::Bsdf;
+use crate::math::Rgb;
+use crate::scene::LoadContext;
+use crate::scene::node::{Node, Property, Value};
+use glam::{DVec3, Vec2, Vec3};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg32;
+use std::f64::consts::PI;
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Bins in theta (uniform in angle, so that peaked lobes get several bins) and in phi.
+const N_THETA: usize = 90;
+const N_PHI: usize = 180;
+
+/// Upper bound on the number of chi-square tests in the crate's BSDF tests; the significance
+/// level is divided by it (Bonferroni), so the whole family fails by chance with p < 1e-3.
+const BONFERRONI_TESTS: f64 = 150.0;
+const SIGNIFICANCE: f64 = 1e-3;
+
+fn dir(theta: f64, phi: f64) -> Vec3 {
+    let (st, ct) = theta.sin_cos();
+    let (sp, cp) = phi.sin_cos();
+    Vec3::new((st * cp) as f32, (st * sp) as f32, ct as f32)
+}
+
+/// 3-point Gauss-Legendre on [-1, 1].
+const GL3: [(f64, f64); 3] =
+    [(-0.774_596_669_241_483_4, 5.0 / 9.0), (0.0, 8.0 / 9.0), (0.774_596_669_241_483_4, 5.0 / 9.0)];
+
+fn gl3_cell(f: &dyn Fn(Vec3) -> f32, t0: f64, t1: f64, p0: f64, p1: f64) -> f64 {
+    let (tm, th, pm, ph) = (0.5 * (t0 + t1), 0.5 * (t1 - t0), 0.5 * (p0 + p1), 0.5 * (p1 - p0));
+    let mut s = 0.0;
+    for (xt, wt) in GL3 {
+        let t = tm + th * xt;
+        let st = t.sin();
+        for (xp, wp) in GL3 {
+            s += wt * wp * f(dir(t, pm + ph * xp)) as f64 * st;
+        }
+    }
+    s * th * ph
+}
+
+/// Integral of `f` (a solid-angle density) over a (theta, phi) cell, refined until 2x2
+/// subdivision no longer changes it.
+fn integrate_cell(f: &dyn Fn(Vec3) -> f32, t0: f64, t1: f64, p0: f64, p1: f64, coarse: f64, depth: u32) -> f64 {
+    let (tm, pm) = (0.5 * (t0 + t1), 0.5 * (p0 + p1));
+    let subs = [(t0, tm, p0, pm), (tm, t1, p0, pm), (t0, tm, pm, p1), (tm, t1, pm, p1)];
+    let parts = subs.map(|(a, b, c, d)| gl3_cell(f, a, b, c, d));
+    let fine: f64 = parts.iter().sum();
+    if depth == 0 || (fine - coarse).abs() <= 1e-4 * fine.abs() + 1e-10 {
+        return fine;
+    }
+    subs.iter().zip(parts).map(|(&(a, b, c, d), p)| integrate_cell(f, a, b, c, d, p, depth - 1)).sum()
+}
+
+/// The probability `pdf` assigns to each (theta, phi) cell, row-major in theta.
+fn cell_probabilities(pdf: &dyn Fn(Vec3) -> f32) -> Vec<f64> {
+    let (dt, dp) = (PI / N_THETA as f64, 2.0 * PI / N_PHI as f64);
+    let mut out = Vec::with_capacity(N_THETA * N_PHI);
+    for i in 0..N_THETA {
+        for j in 0..N_PHI {
+            let (t0, p0) = (i as f64 * dt, j as f64 * dp);
+            let coarse = gl3_cell(pdf, t0, t0 + dt, p0, p0 + dp);
+            out.push(integrate_cell(pdf, t0, t0 + dt, p0, p0 + dp, coarse, 7));
+        }
+    }
+    out
+}
+
+fn cell_of(w: Vec3) -> usize {
+    let theta = (w.z as f64).clamp(-1.0, 1.0).acos();
+    let phi = (w.y as f64).atan2(w.x as f64).rem_euclid(2.0 * PI);
+    let i = ((theta / PI * N_THETA as f64) as usize).min(N_THETA - 1);
+    let j = ((phi / (2.0 * PI) * N_PHI as f64) as usize).min(N_PHI - 1);
+    i * N_PHI + j
+}
+
+/// Integral of a solid-angle density over the whole sphere (adaptive cubature).
+pub fn integrate_sphere(pdf: impl Fn(Vec3) -> f32) -> f32 {
+    cell_probabilities(&pdf).iter().sum::<f64>() as f32
+}
+
+/// ln Gamma(x) for x > 0 (Lanczos).
+fn ln_gamma(x: f64) -> f64 {
+    const C: [f64; 6] = [
+        76.180_091_729_471_46,
+        -86.505_320_329_416_77,
+        24.014_098_240_830_91,
+        -1.231_739_572_450_155,
+        0.120_865_097_386_617_9e-2,
+        -0.539_523_938_495_3e-5,
+    ];
+    let tmp = x + 5.5 - (x + 0.5) * (x + 5.5).ln();
+    let mut ser = 1.000_000_000_190_015;
+    for (k, c) in C.iter().enumerate() {
+        ser += c / (x + 1.0 + k as f64);
+    }
+    -tmp + (2.506_628_274_631_000_5 * ser / x).ln()
+}
+
+/// The upper regularised incomplete gamma function Q(a, x).
+fn gamma_q(a: f64, x: f64) -> f64 {
+    if x <= 0.0 {
+        return 1.0;
+    }
+    let gln = ln_gamma(a);
+    if x < a + 1.0 {
+        // Series for P, Q = 1 - P.
+        let (mut ap, mut del) = (a, 1.0 / a);
+        let mut sum = del;
+        for _ in 0..100_000 {
+            ap += 1.0;
+            del *= x / ap;
+            sum += del;
+            if del.abs() < sum.abs() * 1e-15 {
+                break;
+            }
+        }
+        1.0 - sum * (-x + a * x.ln() - gln).exp()
+    } else {
+        // Continued fraction (modified Lentz).
+        let tiny = 1e-300;
+        let mut b = x + 1.0 - a;
+        let mut c = 1.0 / tiny;
+        let mut d = 1.0 / b;
+        let mut h = d;
+        for i in 1..100_000 {
+            let an = -(i as f64) * (i as f64 - a);
+            b += 2.0;
+            d = an * d + b;
+            if d.abs() < tiny {
+                d = tiny;
+            }
+            c = b + an / c;
+            if c.abs() < tiny {
+                c = tiny;
+            }
+            d = 1.0 / d;
+            let del = d * c;
+            h *= del;
+            if (del - 1.0).abs() < 1e-15 {
+                break;
+            }
+        }
+        (-x + a * x.ln() - gln).exp() * h
+    }
+}
+
+/// Relative slack allowed between the sampled fraction of smooth samples and the integral of
+/// `pdf`: Mitsuba's rational fit of Beckmann masking (< 0.35 % error) makes the density it
+/// reports differ from the visible-normal distribution it samples by a constant factor.
+const MASS_SLACK: f64 = 0.004;
+
+/// Chi-square goodness-of-fit test: `sample(u, u_lobe)` returns a direction and whether it
+/// came from a delta lobe (or `None` for a failed sample); the non-delta directions must be
+/// distributed with solid-angle density `pdf`. Two parts: the fraction of non-delta samples
+/// must match the integral of `pdf` (binomial, within [`MASS_SLACK`]), and their distribution
+/// over (theta, phi) cells must match `pdf`'s shape (chi-square, cells expecting fewer than 5
+/// samples pooled). Returns the integral of `pdf`.
+pub fn chi2_test(
+    name: &str,
+    mut sample: impl FnMut(Vec2, f32) -> Option<(Vec3, bool)>,
+    pdf: impl Fn(Vec3) -> f32,
+    n: usize,
+) -> f64 {
+    // A fixed seed per test name keeps runs reproducible and tests independent.
+    let seed = name.bytes().fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3));
+    let mut rng = Pcg32::seed_from_u64(seed);
+    let mut observed = vec![0.0f64; N_THETA * N_PHI];
+    let mut smooth = 0usize;
+    for _ in 0..n {
+        let u = Vec2::new(rng.random(), rng.random());
+        if let Some((w, false)) = sample(u, rng.random()) {
+            assert!((w.length() - 1.0).abs() < 1e-3, "{name}: sampled direction not unit: {w}");
+            observed[cell_of(w)] += 1.0;
+            smooth += 1;
+        }
+    }
+    let probs = cell_probabilities(&pdf);
+    let total: f64 = probs.iter().sum();
+    let nf = n as f64;
+    let sigma = (nf * total * (1.0 - total)).max(0.0).sqrt();
+    assert!(
+        (smooth as f64 - nf * total).abs() <= 5.0 * sigma + MASS_SLACK * total * nf + 1.0,
+        "{name}: {smooth} of {n} samples are smooth, the density integrates to {total:.5}"
+    );
+    if total == 0.0 || smooth == 0 {
+        return total;
+    }
+
+    let scale = smooth as f64 / total;
+    let (mut chi2, mut cells) = (0.0, 0usize);
+    let (mut pool_o, mut pool_e) = (0.0, 0.0);
+    let mut worst = (0.0, 0usize);
+    for (i, (&o, &p)) in observed.iter().zip(&probs).enumerate() {
+        let e = p * scale;
+        if e < 5.0 {
+            pool_o += o;
+            pool_e += e;
+        } else {
+            let c = (o - e) * (o - e) / e;
+            if c > worst.0 {
+                worst = (c, i);
+            }
+            chi2 += c;
+            cells += 1;
+        }
+    }
+    if pool_e > 0.0 {
+        chi2 += (pool_o - pool_e) * (pool_o - pool_e) / pool_e;
+        cells += 1;
+    } else {
+        assert!(pool_o == 0.0, "{name}: {pool_o} samples where the density is zero");
+    }
+    if cells < 2 {
+        return total;
+    }
+    let dof = (cells - 1) as f64;
+    let p = gamma_q(0.5 * dof, 0.5 * chi2);
+    let alpha = SIGNIFICANCE / BONFERRONI_TESTS;
+    let (wt, wp) = (worst.1 / N_PHI, worst.1 % N_PHI);
+    assert!(
+        p >= alpha,
+        "{name}: chi-square {chi2:.1} with {dof} dof, p = {p:.3e} < {alpha:.1e}; worst cell theta {wt} phi {wp}: \
+         observed {}, expected {:.1}; pooled {pool_o} vs {pool_e:.1}; total pdf {total:.5}",
+        observed[worst.1],
+        probs[worst.1] * scale,
+    );
+    total
+}
+
+/// What [`check_bsdf`] measured.
+#[derive(Debug)]
+pub struct BsdfReport {
+    /// Directional albedo estimated by sampling (mean weight, failures count as zero).
+    pub albedo: Rgb,
+    /// Its standard error per channel.
+    pub albedo_err: Rgb,
+    /// Mean weight of transmitted samples divided by the radiance scale 1/eta^2, plus reflected
+    /// ones: the energy actually crossing or leaving the interface.
+    pub energy: Rgb,
+    /// Integral of the smooth density over the sphere.
+    pub pdf_total: f64,
+    /// Fraction of samples from delta lobes.
+    pub delta_fraction: f64,
+}
+
+/// Samples per check, as the acceptance criteria ask.
+pub const SAMPLES: usize = 1_000_000;
+
+/// Checks a BSDF at one incident direction: the chi-square fit of sampled directions to
+/// `pdf` (smooth part), `weight == eval / pdf` and `pdf == pdf(wo)` for smooth samples, a
+/// sensible delta pdf, energy conservation of the sampled albedo and a density integrating
+/// to at most one.
+pub fn check_bsdf(name: &str, bsdf: &dyn Bsdf, uv: Vec2, wi: Vec3) -> BsdfReport {
+    let (mut sum, mut sum2, mut energy) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+    let mut deltas = 0usize;
+    let total = chi2_test(
+        name,
+        |u, u_lobe| {
+            let s = bsdf.sample(uv, wi, u_lobe, u)?;
+            assert!(s.weight.is_finite() && s.weight.min_element() >= 0.0, "{name}: bad weight {:?}", s);
+            assert!(s.pdf > 0.0 && s.pdf.is_finite(), "{name}: bad pdf {:?}", s);
+            let w = s.weight.as_dvec3();
+            sum += w;
+            sum2 += w * w;
+            // Refraction scales radiance by 1/eta^2; undo it to measure energy.
+            let crossed = s.wo.z * wi.z < 0.0;
+            energy += if crossed { w * (s.eta * s.eta) as f64 } else { w };
+            if s.delta {
+                deltas += 1;
+                assert!(s.pdf <= 1.0 + 1e-6, "{name}: delta lobe probability {}", s.pdf);
+            } else {
+                let (f, p) = (bsdf.eval(uv, wi, s.wo), bsdf.pdf(uv, wi, s.wo));
+                assert!((p - s.pdf).abs() <= 2e-3 * p.max(s.pdf) + 1e-6, "{name}: pdf {} vs sample pdf {}", p, s.pdf);
+                let w = f / p;
+                let tol = 2e-3 * w.max_element().max(s.weight.max_element()) + 1e-6;
+                assert!(
+                    (w - s.weight).abs().max_element() <= tol,
+                    "{name}: weight {} vs eval/pdf {w} at {}",
+                    s.weight,
+                    s.wo
+                );
+            }
+            Some((s.wo, s.delta))
+        },
+        |wo| bsdf.pdf(uv, wi, wo),
+        SAMPLES,
+    );
+    let n = SAMPLES as f64;
+    let albedo = sum / n;
+    let var = (sum2 / n - albedo * albedo).max(DVec3::ZERO);
+    let report = BsdfReport {
+        albedo: albedo.as_vec3(),
+        albedo_err: (var / n).powf(0.5).as_vec3(),
+        energy: (energy / n).as_vec3(),
+        pdf_total: total,
+        delta_fraction: deltas as f64 / SAMPLES as f64,
+    };
+    let bound = Rgb::ONE + 4.0 * report.albedo_err + Rgb::splat(2e-3);
+    assert!(report.energy.cmple(bound).all(), "{name}: energy {} exceeds one", report.energy);
+    assert!(total <= 1.0 + 6e-3, "{name}: pdf integrates to {total}");
+    report
+}
+
+/// Incident directions used by the BSDF tests: normal, 30, 60 and 85 degrees, off-axis.
+pub fn incident_dirs() -> Vec<Vec3> {
+    [0.0f32, 30.0, 60.0, 85.0]
+        .iter()
+        .enumerate()
+        .map(|(i, deg)| {
+            let (t, p) = (deg.to_radians(), 0.7 * i as f32);
+            Vec3::new(t.sin() * p.cos(), t.sin() * p.sin(), t.cos())
+        })
+        .collect()
+}
+
+/// A property for a test scene node.
+pub fn prop(name: &str, value: Value) -> Property {
+    Property { name: name.into(), value, loc: loc() }
+}
+
+fn loc() -> crate::error::Location {
+    crate::error::Location::new(Arc::new(PathBuf::from("test.xml")), 1)
+}
+
+/// A scene node of `kind` / `plugin` with the given properties.
+pub fn node(kind: &str, plugin: &str, props: Vec<Property>) -> Arc<Node> {
+    let mut n = Node::new(kind, plugin, loc());
+    n.props = props;
+    Arc::new(n)
+}
+
+/// Builds a BSDF from a node, as the scene loader would.
+pub fn build(n: &Arc<Node>) -> crate::error::Result<Arc<dyn Bsdf>> {
+    super::from_node(n, &mut LoadContext::default())
+}
+
+/// Builds a BSDF of `plugin` with the given properties; panics on error.
+pub fn bsdf(plugin: &str, props: Vec<Property>) -> Arc<dyn Bsdf> {
+    build(&node("bsdf", plugin, props)).unwrap_or_else(|e| panic!("{plugin}: {e}"))
+}
+
+/// The error message building `plugin` with `props` gives (panics if it succeeds).
+pub fn bsdf_error(plugin: &str, props: Vec<Property>) -> String {
+    match build(&node("bsdf", plugin, props)) {
+        Ok(_) => panic!("{plugin}: expected an error"),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// A checkerboard texture object between two greys, for textured-parameter tests.
+pub fn checker(name: &str, c0: f32, c1: f32) -> Property {
+    prop(
+        name,
+        Value::Object(node(
+            "texture",
+            "checkerboard",
+            vec![prop("color0", Value::Float(c0 as f64)), prop("color1", Value::Float(c1 as f64))],
+        )),
+    )
+}
+
+/// A float property.
+pub fn float(name: &str, v: f64) -> Property {
+    prop(name, Value::Float(v))
+}
+
+/// A string property.
+pub fn string(name: &str, v: &str) -> Property {
+    prop(name, Value::String(v.into()))
+}
+
+/// An rgb property.
+pub fn rgb(name: &str, r: f32, g: f32, b: f32) -> Property {
+    prop(name, Value::Rgb(Vec3::new(r, g, b)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
+
+    #[test]
+    fn gamma_q_matches_known_values() {
+        // chi-square survival: 1 dof at 3.841 -> 0.05; 10 dof at 23.209 -> 0.01.
+        assert!((gamma_q(0.5, 3.841 / 2.0) - 0.05).abs() < 1e-3);
+        assert!((gamma_q(5.0, 23.209 / 2.0) - 0.01).abs() < 1e-4);
+        assert!((gamma_q(500.0, 500.0) - 0.494).abs() < 0.01);
+    }
+
+    #[test]
+    fn chi2_accepts_a_correct_warp_and_rejects_a_wrong_one() {
+        let total =
+            chi2_test("cosine", |u, _| Some((square_to_cosine_hemisphere(u), false)), cosine_hemisphere_pdf, 200_000);
+        assert!((total - 1.0).abs() < 1e-4);
+        let wrong = std::panic::catch_unwind(|| {
+            chi2_test(
+                "cosine-vs-uniform",
+                |u, _| Some((square_to_cosine_hemisphere(u), false)),
+                |w| if w.z > 0.0 { 0.5 / std::f32::consts::PI } else { 0.0 },
+                200_000,
+            )
+        });
+        assert!(wrong.is_err());
+    }
+}
+#[cfg(test)]
+mod mitsuba_xcheck {
+    use super::*;
+    use crate::scene::node::Value;
+    #[test]
+    fn xcheck_against_mitsuba() {
+        let text = std::fs::read_to_string("/tmp/h2/mi_eval.jsonl").unwrap();
+        let mk = |name: &str| -> Arc<dyn Bsdf> {
+            let refl = |n: &str, r, g, b| rgb(n, r, g, b);
+            match name {
+                "diffuse" => bsdf("diffuse", vec![refl("reflectance", 0.2, 0.5, 0.9)]),
+                "rc_beck" => bsdf("roughconductor", vec![float("alpha", 0.3)]),
+                "rc_ggx_au" => bsdf("roughconductor", vec![string("distribution", "ggx"), float("alpha", 0.2), rgb("eta", 0.2, 0.9, 1.1), rgb("k", 3.9, 2.4, 2.2)]),
+                "rc_aniso" => bsdf("roughconductor", vec![string("distribution", "ggx"), float("alpha_u", 0.1), float("alpha_v", 0.5)]),
+                "plastic" => bsdf("plastic", vec![refl("diffuse_reflectance", 0.8, 0.4, 0.1)]),
+                "plastic_nl" => bsdf("plastic", vec![float("int_ior", 1.9), prop("nonlinear", Value::Boolean(true)), refl("diffuse_reflectance", 0.8, 0.4, 0.1)]),
+                "rp_beck" => bsdf("roughplastic", vec![float("alpha", 0.1), refl("diffuse_reflectance", 0.7, 0.4, 0.2)]),
+                "rp_ggx" => bsdf("roughplastic", vec![string("distribution", "ggx"), float("alpha", 0.6), refl("diffuse_reflectance", 0.7, 0.4, 0.2)]),
+                "rp_beck_low_eta" => bsdf("roughplastic", vec![float("alpha", 0.4), float("int_ior", 1.2), float("ext_ior", 1.33), prop("nonlinear", Value::Boolean(true)), refl("diffuse_reflectance", 0.7, 0.4, 0.2)]),
+                "twosided" => {
+                    let mut n = (*node("bsdf", "twosided", vec![])).clone();
+                    n.children = vec![node("bsdf", "roughplastic", vec![float("alpha", 0.2)])];
+                    build(&Arc::new(n)).unwrap()
+                }
+                _ => panic!(),
+            }
+        };
+        let mut worst: std::collections::HashMap<String, (f32, f32)> = Default::default();
+        for line in text.lines() {
+            let name = line.split('"').nth(1).unwrap().to_string();
+            let nums: Vec<f32> = line.split(|c| c == '[' || c == ']' || c == ',').filter_map(|t| t.trim().parse().ok()).collect();
+            let wi = Vec3::new(nums[0], nums[1], nums[2]);
+            let wo = Vec3::new(nums[3], nums[4], nums[5]);
+            let e = Vec3::new(nums[6], nums[7], nums[8]);
+            let p = nums[9];
+            let b = mk(&name);
+            let uv = Vec2::new(0.3, 0.4);
+            let (me, mp) = (b.eval(uv, wi, wo), b.pdf(uv, wi, wo));
+            let re = ((me - e).abs() / e.abs().max(Vec3::splat(1e-6))).max_element();
+            let rp = (mp - p).abs() / p.abs().max(1e-6);
+            let w = worst.entry(name.clone()).or_insert((0.0, 0.0));
+            w.0 = w.0.max(re);
+            w.1 = w.1.max(rp);
+            if re > 1e-3 || rp > 1e-3 {
+                eprintln!("{name} wi {wi} wo {wo}: eval {me} vs {e}; pdf {mp} vs {p}");
+            }
+        }
+        let mut v: Vec<_> = worst.into_iter().collect();
+        v.sort_by(|a, b| a.0.cmp(&b.0));
+        for (n, (a, b)) in v {
+            eprintln!("{n}: worst rel eval {a:.2e} pdf {b:.2e}");
+        }
+    }
+}
+#[cfg(test)]
+mod mitsuba_xcheck_tex {
+    use super::*;
+    use crate::scene::node::Value;
+    use glam::Mat4;
+    #[test]
+    fn xcheck_textures() {
+        let text = std::fs::read_to_string("/tmp/h2/mi_tex.jsonl").unwrap();
+        let t = Mat4::from_translation(Vec3::new(0.25, 0.5, 0.0)) * Mat4::from_scale(Vec3::new(2.0, 3.0, 1.0));
+        let mut bad = 0;
+        for line in text.lines() {
+            let parts: Vec<&str> = line.split('"').collect();
+            let (kind, filt, wrap) = (parts[1], parts[3], parts[5]);
+            let rest = parts[6];
+            let raw = rest.contains("true,") && rest.trim_start_matches(", ").starts_with("true");
+            let flags: Vec<&str> = rest.split(',').map(|s| s.trim()).collect();
+            let raw = flags[1] == "true" || raw && false;
+            let tr = flags[2] == "true";
+            let nums: Vec<f32> = rest.split(|c| c == '[' || c == ']' || c == ',').filter_map(|t| t.trim().parse().ok()).collect();
+            let uv = Vec2::new(nums[0], nums[1]);
+            let e = Vec3::new(nums[2], nums[3], nums[4]);
+            let mut props = vec![];
+            if tr {
+                props.push(prop("to_uv", Value::Transform(t)));
+            }
+            let n = if kind == "bitmap" {
+                props.push(string("filename", "/tmp/h2/t.png"));
+                props.push(string("filter_type", filt));
+                props.push(string("wrap_mode", wrap));
+                props.push(prop("raw", Value::Boolean(raw)));
+                node("texture", "bitmap", props)
+            } else {
+                props.push(rgb("color0", 1.0, 0.0, 0.0));
+                props.push(float("color1", 0.9));
+                node("texture", "checkerboard", props)
+            };
+            let tex = crate::texture::from_node(&n, &mut LoadContext::default()).unwrap();
+            let v = tex.eval(uv);
+            if (v - e).abs().max_element() > 1e-5 {
+                bad += 1;
+                eprintln!("{kind} {filt} {wrap} raw {raw} tr {tr} uv {uv}: {v} vs {e}");
+            }
+        }
+        eprintln!("bad {bad}");
+    }
+}
+#[cfg(test)]
+mod mitsuba_xcheck_alb {
+    use super::*;
+    #[test]
+    fn xcheck_albedo() {
+        let text = std::fs::read_to_string("/tmp/h2/mi_alb.jsonl").unwrap();
+        for line in text.lines() {
+            let parts: Vec<&str> = line.split('"').collect();
+            let (name, wn) = (parts[1], parts[3]);
+            let nums: Vec<f32> = parts[4].split(|c| c == '[' || c == ']' || c == ',').filter_map(|t| t.trim().parse().ok()).collect();
+            let e = Vec3::new(nums[0], nums[1], nums[2]);
+            let b = match name {
+                "rc_beck09" => bsdf("roughconductor", vec![float("alpha", 0.9)]),
+                "rc_beck03" => bsdf("roughconductor", vec![float("alpha", 0.3)]),
+                "rc_ggx05" => bsdf("roughconductor", vec![string("distribution", "ggx"), float("alpha", 0.5)]),
+                "rp_beck" => bsdf("roughplastic", vec![float("alpha", 0.1), rgb("diffuse_reflectance", 0.7, 0.4, 0.2)]),
+                "plastic" => bsdf("plastic", vec![rgb("diffuse_reflectance", 0.8, 0.4, 0.1)]),
+                _ => bsdf("dielectric", vec![]),
+            };
+            let t: f32 = wn.parse::<f32>().unwrap().to_radians();
+            let wi = Vec3::new(t.sin(), 0.0, t.cos());
+            let (l, n) = (8, 100);
+            let mut acc = glam::DVec3::ZERO;
+            for a in 0..l {
+                for i in 0..n {
+                    for j in 0..n {
+                        let u = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+                        if let Some(s) = b.sample(Vec2::new(0.3, 0.4), wi, (a as f32 + 0.5) / l as f32, u) {
+                            acc += s.weight.as_dvec3();
+                        }
+                    }
+                }
+            }
+            let m = (acc / (l * n * n) as f64).as_vec3();
+            eprintln!("{name} {wn}: ours {m} mitsuba {e} rel {:.2e}", ((m - e).abs() / e).max_element());
+        }
+    }
+}

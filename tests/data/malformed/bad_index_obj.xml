@@ -1,0 +1,6 @@
+<scene version="3.0.0">
+    <sensor type="perspective"/>
+    <shape type="obj">
+        <string name="filename" value="bad_index.obj"/>
+    </shape>
+</scene>

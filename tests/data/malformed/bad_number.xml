@@ -1,0 +1,5 @@
+<scene version="3.0.0">
+    <sensor type="perspective">
+        <float name="fov" value="4o"/>
+    </sensor>
+</scene>

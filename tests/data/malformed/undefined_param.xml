@@ -1,0 +1,7 @@
+<scene version="3.0.0">
+    <sensor type="perspective">
+        <sampler type="independent">
+            <integer name="sample_count" value="$spp"/>
+        </sampler>
+    </sensor>
+</scene>

@@ -1,0 +1,244 @@
+//! Bad input is refused with one line that names the file and line (`path:line: message`),
+//! and never with a panic: through the library (`dynadog::scene::load_file`) and through the
+//! command line (exit code 2, one line on stderr, no output file).
+//!
+//! Text fixtures live in `tests/data/malformed/`; binary ones are generated in a temporary
+//! directory.
+
+use dynadog::scene::{LoadOptions, load_file};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/malformed").join(name)
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("dynadog-malformed-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Loads `scene`, which must fail without panicking; returns the message.
+fn load_err(scene: &Path) -> String {
+    let result = catch_unwind(AssertUnwindSafe(|| load_file(scene, &LoadOptions::default())));
+    match result {
+        Err(_) => panic!("loading {} panicked", scene.display()),
+        Ok(Ok(_)) => panic!("loading {} succeeded; expected an error", scene.display()),
+        Ok(Err(e)) => {
+            let msg = e.to_string();
+            assert!(!msg.contains('\n') && !msg.contains('\r'), "not one line: {msg:?}");
+            msg
+        }
+    }
+}
+
+/// The message starts with `file:line: ` and mentions `what`.
+fn assert_at(msg: &str, file: &Path, line: u32, what: &str) {
+    let prefix = format!("{}:{line}: ", file.display());
+    assert!(msg.starts_with(&prefix), "{msg:?} does not start with {prefix:?}");
+    assert!(msg.contains(what), "{msg:?} does not mention {what:?}");
+}
+
+fn check(name: &str, line: u32, what: &str) {
+    let f = fixture(name);
+    assert_at(&load_err(&f), &f, line, what);
+}
+
+#[test]
+fn truncated_xml() {
+    check("truncated.xml", 5, "truncated");
+}
+
+#[test]
+fn empty_file() {
+    check("empty.xml", 1, "empty");
+}
+
+#[test]
+fn unknown_shape_plugin() {
+    check("unknown_plugin.xml", 3, "unknown shape plugin \"teapot\"");
+}
+
+#[test]
+fn unknown_bsdf_plugin() {
+    check("unknown_bsdf.xml", 4, "unknown bsdf plugin \"velvet\"");
+}
+
+#[test]
+fn unknown_tag() {
+    check("unknown_tag.xml", 3, "unknown tag <camera>");
+}
+
+#[test]
+fn undefined_parameter() {
+    check("undefined_param.xml", 4, "undefined parameter \"$spp\"");
+}
+
+#[test]
+fn undefined_reference() {
+    check("undefined_ref.xml", 4, "undefined reference to id \"missing_material\"");
+}
+
+#[test]
+fn unparsable_number() {
+    check("bad_number.xml", 3, "\"4o\"");
+}
+
+#[test]
+fn missing_mesh_file() {
+    check("missing_mesh.xml", 4, "does_not_exist.obj");
+}
+
+#[test]
+fn obj_face_index_out_of_range() {
+    let msg = load_err(&fixture("bad_index_obj.xml"));
+    assert_at(&msg, &fixture("bad_index.obj"), 5, "vertex index 4 is out of range");
+}
+
+#[test]
+fn ply_face_index_out_of_range() {
+    let msg = load_err(&fixture("bad_index_ply.xml"));
+    assert_at(&msg, &fixture("bad_index.ply"), 13, "refers to vertex 7");
+}
+
+#[test]
+fn nan_in_a_transform() {
+    check("nan_transform.xml", 5, "not a finite number");
+    check("nan_matrix.xml", 4, "not a finite number");
+}
+
+#[test]
+fn negative_sphere_radius() {
+    check("negative_radius.xml", 4, "radius must be positive");
+}
+
+#[test]
+fn zero_film_size() {
+    check("zero_film.xml", 3, "film size must be positive");
+}
+
+#[test]
+fn huge_film_is_refused_before_allocating() {
+    let t = Instant::now();
+    check("huge_film.xml", 3, "too large");
+    assert!(t.elapsed().as_secs_f32() < 1.0, "took {:?}", t.elapsed());
+}
+
+#[test]
+fn unknown_property_name() {
+    check("unknown_property.xml", 3, "unreferenced property \"max_dpeth\"");
+}
+
+/// A scene whose only shape loads `mesh` with plugin `plugin`; returns its path.
+fn scene_with_mesh(dir: &Path, plugin: &str, mesh: &str) -> PathBuf {
+    let xml = format!(
+        "<scene version=\"3.0.0\">\n    <sensor type=\"perspective\"/>\n    <shape type=\"{plugin}\">\n        \
+         <string name=\"filename\" value=\"{mesh}\"/>\n    </shape>\n</scene>\n"
+    );
+    let path = dir.join(format!("{mesh}.xml"));
+    std::fs::write(&path, xml).unwrap();
+    path
+}
+
+/// Deterministic noise, including bytes that are not UTF-8 and NULs.
+fn garbage(n: usize) -> Vec<u8> {
+    let mut x: u32 = 0x1234_5678;
+    (0..n)
+        .map(|_| {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            (x >> 24) as u8
+        })
+        .collect()
+}
+
+#[test]
+fn corrupt_mesh_binary_garbage() {
+    let dir = temp_dir("garbage");
+    for (plugin, name) in [("ply", "garbage.ply"), ("obj", "garbage.obj")] {
+        let mesh = dir.join(name);
+        std::fs::write(&mesh, garbage(4096)).unwrap();
+        let msg = load_err(&scene_with_mesh(&dir, plugin, name));
+        assert_at(&msg, &mesh, 1, "");
+    }
+    // A PLY whose header claims absurd counts must fail quickly, without allocating them.
+    let mesh = dir.join("huge_counts.ply");
+    let mut data =
+        b"ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n\
+property float z\nelement face 4000000000\nproperty list uchar int vertex_indices\nend_header\n"
+            .to_vec();
+    data.extend(garbage(64));
+    std::fs::write(&mesh, data).unwrap();
+    let t = Instant::now();
+    let msg = load_err(&scene_with_mesh(&dir, "ply", "huge_counts.ply"));
+    assert_at(&msg, &mesh, 3, "truncated");
+    assert!(t.elapsed().as_secs_f32() < 1.0, "took {:?}", t.elapsed());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn corrupt_mesh_truncated_ply() {
+    let dir = temp_dir("truncated-ply");
+    let mesh = dir.join("truncated.ply");
+    let mut data = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        .to_vec();
+    for v in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        data.extend(v.to_le_bytes());
+    }
+    // The face list is cut short: 3 corners announced, 2 present.
+    data.push(3);
+    data.extend(0i32.to_le_bytes());
+    data.extend(1i32.to_le_bytes());
+    std::fs::write(&mesh, &data).unwrap();
+    let msg = load_err(&scene_with_mesh(&dir, "ply", "truncated.ply"));
+    // Binary data has no lines: the message points at the header line of the element.
+    assert_at(&msg, &mesh, 7, "truncated");
+
+    // Cut inside the vertex data, and inside the header.
+    std::fs::write(&mesh, &data[..data.len() - 30]).unwrap();
+    assert_at(&load_err(&scene_with_mesh(&dir, "ply", "truncated.ply")), &mesh, 3, "truncated");
+    std::fs::write(&mesh, &data[..60]).unwrap();
+    assert_at(&load_err(&scene_with_mesh(&dir, "ply", "truncated.ply")), &mesh, 4, "header");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Runs `dynadog render SCENE -o OUT` and checks the failure contract.
+fn cli_fails(scene: &Path, file: &Path, line: u32) {
+    let dir = temp_dir("cli");
+    let out_exr = dir.join(format!("{}.exr", scene.file_stem().unwrap().to_string_lossy()));
+    let out = Command::new(env!("CARGO_BIN_EXE_dynadog"))
+        .arg("render")
+        .arg(scene)
+        .arg("-o")
+        .arg(&out_exr)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "stderr: {stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "stderr is not one line: {stderr:?}");
+    let want = format!("{}:{line}: ", file.display());
+    assert!(stderr.contains(&want), "{stderr:?} does not contain {want:?}");
+    assert!(!stderr.contains("internal error"), "{stderr}");
+    assert!(!out_exr.exists(), "an output file was written");
+}
+
+#[test]
+fn cli_refuses_bad_scenes_with_code_2() {
+    for (name, line) in [
+        ("truncated.xml", 5),
+        ("undefined_param.xml", 4),
+        ("unknown_property.xml", 3),
+        ("huge_film.xml", 3),
+        ("nan_transform.xml", 5),
+    ] {
+        cli_fails(&fixture(name), &fixture(name), line);
+    }
+    cli_fails(&fixture("bad_index_obj.xml"), &fixture("bad_index.obj"), 5);
+    cli_fails(&fixture("bad_index_ply.xml"), &fixture("bad_index.ply"), 13);
+}
