@@ -22,7 +22,10 @@ fn point_light_on_a_diffuse_plane_matches_the_closed_form() {
             let n = 8;
             for sy in 0..n {
                 for sx in 0..n {
-                    let s = Vec2::new((x as f32 + (sx as f32 + 0.5) / n as f32) / w as f32, (y as f32 + (sy as f32 + 0.5) / n as f32) / h as f32);
+                    let s = Vec2::new(
+                        (x as f32 + (sx as f32 + 0.5) / n as f32) / w as f32,
+                        (y as f32 + (sy as f32 + 0.5) / n as f32) / h as f32,
+                    );
                     let ray = scene.camera.ray(s);
                     let t = -ray.origin.z / ray.dir.z;
                     let p = ray.origin + ray.dir * t;

@@ -41,7 +41,11 @@ fn tests_dir() -> PathBuf {
 }
 
 fn spp_scale() -> f64 {
-    std::env::var("DYNADOG_XCHECK_SPP_SCALE").ok().and_then(|s| s.parse::<f64>().ok()).filter(|s| *s > 0.0).unwrap_or(1.0)
+    std::env::var("DYNADOG_XCHECK_SPP_SCALE")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+        .filter(|s| *s > 0.0)
+        .unwrap_or(1.0)
 }
 
 fn rgb_of(img: &FilmImage, what: &str) -> RgbImage {
@@ -89,7 +93,8 @@ fn write_debug(scene: &str, d: [&RgbImage; 2], r: [&RgbImage; 2]) {
     let mut z = RgbImage::new(m.width, m.height);
     for c in 0..3 {
         for i in 0..m.len() {
-            let var = 0.25 * (d[0].planes[c][i] - d[1].planes[c][i]).powi(2) + 0.25 * (r[0].planes[c][i] - r[1].planes[c][i]).powi(2);
+            let var = 0.25 * (d[0].planes[c][i] - d[1].planes[c][i]).powi(2)
+                + 0.25 * (r[0].planes[c][i] - r[1].planes[c][i]).powi(2);
             let diff = m.planes[c][i] - rr.planes[c][i];
             z.planes[c][i] = if var > 0.0 { diff / var.sqrt() } else { 0.0 };
         }
@@ -113,7 +118,9 @@ fn crosscheck(scene: &str, index: u64, spp: u32) {
     let loaded = load_file(&path, &opts).unwrap_or_else(|e| panic!("{scene}: loading failed: {e}"));
     let load_time = t0.elapsed().as_secs_f64();
 
-    let seeds = [0x5eed_0000 + 2 * index, 0x5eed_0001 + 2 * index];
+    // Far apart, so that even a sampler deriving streams from seed + pixel index keeps the two
+    // renders independent.
+    let seeds = [0x5eed_0000 + index, 0x7777_0000_0000 + index];
     let t1 = Instant::now();
     let d = seeds.map(|seed| {
         let img = render(&loaded, &RenderOptions { spp: Some(spp), seed: Some(seed), ..Default::default() })
@@ -133,13 +140,7 @@ fn crosscheck(scene: &str, index: u64, spp: u32) {
 
     write_debug(scene, [&d[0], &d[1]], [&r[0], &r[1]]);
     let report = stats::compare(&d[0], &d[1], &r[0], &r[1], &Thresholds::default());
-    let line = format!(
-        "{scene:18} {} spp x2 ({:.1} s load, {:.1} s render): {}",
-        spp,
-        load_time,
-        render_time,
-        report
-    );
+    let line = format!("{scene:18} {} spp x2 ({:.1} s load, {:.1} s render): {}", spp, load_time, render_time, report);
     println!("{line}");
     log_line(&line);
     assert!(report.passed(), "{scene} does not match Mitsuba: {}", report.failures.join("; "));
@@ -232,7 +233,8 @@ fn calibrate_with_external_renders() {
         let parts: Vec<&str> = line.split_whitespace().collect();
         let [label, scene, want] = parts[..] else { panic!("bad line {line:?}") };
         let c = ["c1", "c2"].map(|k| read_rgb_with_image_crate(&dir.join(label).join(format!("{scene}.{k}.exr"))));
-        let r = ["a", "b"].map(|h| read_rgb_with_image_crate(&tests_dir().join("reference").join(format!("{scene}.{h}.exr"))));
+        let r = ["a", "b"]
+            .map(|h| read_rgb_with_image_crate(&tests_dir().join("reference").join(format!("{scene}.{h}.exr"))));
         let rep = stats::compare(&c[0], &c[1], &r[0], &r[1], &Thresholds::default());
         let ok = rep.passed() == (want == "pass");
         println!("{} {label:22} {scene:18} expect {want}: {rep}", if ok { "  ok " } else { "WRONG" });

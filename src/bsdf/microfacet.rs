@@ -222,14 +222,15 @@ fn beckmann_visible_slopes(cos_i: f64, u: Vec2) -> Vec2 {
         if derivative.abs() < 1e-12 {
             break;
         }
-        x = (x - value / derivative).clamp(-1.0 + 1e-12, maxval.max(-1.0 + 1e-12));
+        // Stay inside erf's range so the slope remains finite.
+        x = (x - value / derivative).clamp(-1.0 + 1e-12, maxval.clamp(-1.0 + 1e-12, 1.0 - 1e-12));
     }
     Vec2::new(erfinv(x) as f32, erfinv(2.0 * u2 - 1.0) as f32)
 }
 
 /// The error function, to about 2e-7 absolute (a Chebyshev fit of erfc with fractional
 /// error below 1.2e-7, Numerical Recipes' `erfcc`): ample for single-precision directions.
-pub(crate) fn erf(x: f64) -> f64 {
+fn erf(x: f64) -> f64 {
     let ax = x.abs();
     let t = 1.0 / (1.0 + 0.5 * ax);
     let poly = -ax * ax - 1.265_512_23
@@ -243,7 +244,7 @@ pub(crate) fn erf(x: f64) -> f64 {
 }
 
 /// The inverse error function on (-1, 1), by Giles' (2010) single-precision approximation.
-pub(crate) fn erfinv(y: f64) -> f64 {
+fn erfinv(y: f64) -> f64 {
     if y <= -1.0 {
         return f64::NEG_INFINITY;
     }

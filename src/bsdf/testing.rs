@@ -410,141 +410,165 @@ mod tests {
         assert!(wrong.is_err());
     }
 }
+
+/// Values computed with Mitsuba 3.9.1 (`scalar_rgb`, Python API: `bsdf.eval`, `bsdf.pdf`,
+/// and the mean of `bsdf.sample` weights over a stratified grid) for the same parameters.
 #[cfg(test)]
-mod mitsuba_xcheck {
+mod mitsuba_values {
     use super::*;
     use crate::scene::node::Value;
-    #[test]
-    fn xcheck_against_mitsuba() {
-        let text = std::fs::read_to_string("/tmp/h2/mi_eval.jsonl").unwrap();
-        let mk = |name: &str| -> Arc<dyn Bsdf> {
-            let refl = |n: &str, r, g, b| rgb(n, r, g, b);
-            match name {
-                "diffuse" => bsdf("diffuse", vec![refl("reflectance", 0.2, 0.5, 0.9)]),
-                "rc_beck" => bsdf("roughconductor", vec![float("alpha", 0.3)]),
-                "rc_ggx_au" => bsdf("roughconductor", vec![string("distribution", "ggx"), float("alpha", 0.2), rgb("eta", 0.2, 0.9, 1.1), rgb("k", 3.9, 2.4, 2.2)]),
-                "rc_aniso" => bsdf("roughconductor", vec![string("distribution", "ggx"), float("alpha_u", 0.1), float("alpha_v", 0.5)]),
-                "plastic" => bsdf("plastic", vec![refl("diffuse_reflectance", 0.8, 0.4, 0.1)]),
-                "plastic_nl" => bsdf("plastic", vec![float("int_ior", 1.9), prop("nonlinear", Value::Boolean(true)), refl("diffuse_reflectance", 0.8, 0.4, 0.1)]),
-                "rp_beck" => bsdf("roughplastic", vec![float("alpha", 0.1), refl("diffuse_reflectance", 0.7, 0.4, 0.2)]),
-                "rp_ggx" => bsdf("roughplastic", vec![string("distribution", "ggx"), float("alpha", 0.6), refl("diffuse_reflectance", 0.7, 0.4, 0.2)]),
-                "rp_beck_low_eta" => bsdf("roughplastic", vec![float("alpha", 0.4), float("int_ior", 1.2), float("ext_ior", 1.33), prop("nonlinear", Value::Boolean(true)), refl("diffuse_reflectance", 0.7, 0.4, 0.2)]),
-                "twosided" => {
-                    let mut n = (*node("bsdf", "twosided", vec![])).clone();
-                    n.children = vec![node("bsdf", "roughplastic", vec![float("alpha", 0.2)])];
-                    build(&Arc::new(n)).unwrap()
-                }
-                _ => panic!(),
+
+    fn make(name: &str) -> Arc<dyn Bsdf> {
+        let yes = |n: &str| prop(n, Value::Boolean(true));
+        match name {
+            "diffuse" => bsdf("diffuse", vec![rgb("reflectance", 0.2, 0.5, 0.9)]),
+            "rc_beck" => bsdf("roughconductor", vec![float("alpha", 0.3)]),
+            "rc_beck09" => bsdf("roughconductor", vec![float("alpha", 0.9)]),
+            "rc_beck03" => bsdf("roughconductor", vec![float("alpha", 0.3)]),
+            "rc_ggx05" => bsdf("roughconductor", vec![string("distribution", "ggx"), float("alpha", 0.5)]),
+            "rc_ggx_au" => bsdf(
+                "roughconductor",
+                vec![
+                    string("distribution", "ggx"),
+                    float("alpha", 0.2),
+                    rgb("eta", 0.2, 0.9, 1.1),
+                    rgb("k", 3.9, 2.4, 2.2),
+                ],
+            ),
+            "rc_aniso" => bsdf(
+                "roughconductor",
+                vec![string("distribution", "ggx"), float("alpha_u", 0.1), float("alpha_v", 0.5)],
+            ),
+            "plastic" => bsdf("plastic", vec![rgb("diffuse_reflectance", 0.8, 0.4, 0.1)]),
+            "plastic_nl" => bsdf(
+                "plastic",
+                vec![float("int_ior", 1.9), yes("nonlinear"), rgb("diffuse_reflectance", 0.8, 0.4, 0.1)],
+            ),
+            "rp_beck" => bsdf("roughplastic", vec![float("alpha", 0.1), rgb("diffuse_reflectance", 0.7, 0.4, 0.2)]),
+            "rp_ggx" => bsdf(
+                "roughplastic",
+                vec![string("distribution", "ggx"), float("alpha", 0.6), rgb("diffuse_reflectance", 0.7, 0.4, 0.2)],
+            ),
+            "rp_beck_low_eta" => bsdf(
+                "roughplastic",
+                vec![
+                    float("alpha", 0.4),
+                    float("int_ior", 1.2),
+                    float("ext_ior", 1.33),
+                    yes("nonlinear"),
+                    rgb("diffuse_reflectance", 0.7, 0.4, 0.2),
+                ],
+            ),
+            "twosided" => {
+                let mut n = (*node("bsdf", "twosided", vec![])).clone();
+                n.children = vec![node("bsdf", "roughplastic", vec![float("alpha", 0.2)])];
+                build(&Arc::new(n)).unwrap()
             }
-        };
-        let mut worst: std::collections::HashMap<String, (f32, f32)> = Default::default();
-        for line in text.lines() {
-            let name = line.split('"').nth(1).unwrap().to_string();
-            let nums: Vec<f32> = line.split(|c| c == '[' || c == ']' || c == ',').filter_map(|t| t.trim().parse().ok()).collect();
-            let wi = Vec3::new(nums[0], nums[1], nums[2]);
-            let wo = Vec3::new(nums[3], nums[4], nums[5]);
-            let e = Vec3::new(nums[6], nums[7], nums[8]);
-            let p = nums[9];
-            let b = mk(&name);
-            let uv = Vec2::new(0.3, 0.4);
-            let (me, mp) = (b.eval(uv, wi, wo), b.pdf(uv, wi, wo));
-            let re = ((me - e).abs() / e.abs().max(Vec3::splat(1e-6))).max_element();
-            let rp = (mp - p).abs() / p.abs().max(1e-6);
-            let w = worst.entry(name.clone()).or_insert((0.0, 0.0));
-            w.0 = w.0.max(re);
-            w.1 = w.1.max(rp);
-            if re > 1e-3 || rp > 1e-3 {
-                eprintln!("{name} wi {wi} wo {wo}: eval {me} vs {e}; pdf {mp} vs {p}");
-            }
-        }
-        let mut v: Vec<_> = worst.into_iter().collect();
-        v.sort_by(|a, b| a.0.cmp(&b.0));
-        for (n, (a, b)) in v {
-            eprintln!("{n}: worst rel eval {a:.2e} pdf {b:.2e}");
+            "dielectric" => bsdf("dielectric", vec![]),
+            other => panic!("no case {other}"),
         }
     }
-}
-#[cfg(test)]
-mod mitsuba_xcheck_tex {
-    use super::*;
-    use crate::scene::node::Value;
-    use glam::Mat4;
+
+    /// (case, wi, wo, eval, pdf).
+    type EvalCase = (&'static str, [f32; 3], [f32; 3], [f32; 3], f32);
+
+    #[rustfmt::skip]
+    const EVAL: &[EvalCase] = &[
+        ("diffuse", [0.30942637, 0.20628425, 0.9282791], [-0.63500065, 0.12700012, 0.76200074], [0.048510473, 0.12127618, 0.21829711], 0.24255235),
+        ("diffuse", [-0.63500065, 0.12700012, 0.76200074], [0.7419985, -0.6359987, 0.21199958], [0.013496312, 0.03374078, 0.0607334], 0.06748156),
+        ("diffuse", [0.7419985, -0.6359987, 0.21199958], [0.05044076, 0.0, 0.9987271], [0.06358094, 0.15895234, 0.28611422], 0.31790468),
+        ("diffuse", [0.050440762, 0.0, 0.9987271], [0.30942637, 0.20628425, 0.9282791], [0.059096083, 0.1477402, 0.26593235], 0.2954804),
+        ("rc_beck", [0.30942637, 0.20628425, 0.9282791], [-0.63500065, 0.12700012, 0.76200074], [0.47406524, 0.47406524, 0.47406524], 0.47406524),
+        ("rc_beck", [-0.63500065, 0.12700012, 0.76200074], [0.7419985, -0.6359987, 0.21199958], [0.07463222, 0.07463222, 0.07463222], 0.080621965),
+        ("rc_beck", [0.7419985, -0.6359987, 0.21199958], [0.05044076, 0.0, 0.9987271], [0.0044774953, 0.0044774953, 0.0044774953], 0.0044774953),
+        ("rc_beck", [0.050440762, 0.0, 0.9987271], [0.30942637, 0.20628425, 0.9282791], [0.57923377, 0.57923377, 0.57923377], 0.57923377),
+        ("rc_ggx_au", [0.30942637, 0.20628425, 0.9282791], [-0.63500065, 0.12700012, 0.76200074], [0.27841547, 0.18012358, 0.15350112], 0.29466),
+        ("rc_ggx_au", [-0.63500065, 0.12700012, 0.76200074], [0.7419985, -0.6359987, 0.21199958], [0.05200097, 0.034056056, 0.029462086], 0.06478946),
+        ("rc_ggx_au", [0.7419985, -0.6359987, 0.21199958], [0.05044076, 0.0, 0.9987271], [0.06343925, 0.041067913, 0.03506218], 0.06670827),
+        ("rc_ggx_au", [0.050440762, 0.0, 0.9987271], [0.30942637, 0.20628425, 0.9282791], [0.4449176, 0.2878067, 0.24505833], 0.4681249),
+        ("rc_aniso", [0.30942637, 0.20628425, 0.9282791], [-0.63500065, 0.12700012, 0.76200074], [0.08327684, 0.08327684, 0.08327684], 0.083565),
+        ("rc_aniso", [-0.63500065, 0.12700012, 0.76200074], [0.7419985, -0.6359987, 0.21199958], [0.22270398, 0.22270398, 0.22270398], 0.31584287),
+        ("rc_aniso", [0.7419985, -0.6359987, 0.21199958], [0.05044076, 0.0, 0.9987271], [0.0076125106, 0.0076125106, 0.0076125106], 0.0076125595),
+        ("rc_aniso", [0.050440762, 0.0, 0.9987271], [0.30942637, 0.20628425, 0.9282791], [0.084608905, 0.084608905, 0.084608905], 0.08489259),
+        ("plastic", [0.30942637, 0.20628425, 0.9282791], [-0.63500065, 0.12700012, 0.76200074], [0.19605662, 0.09802831, 0.024507077], 0.22175565),
+        ("plastic", [-0.63500065, 0.12700012, 0.76200074], [0.7419985, -0.6359987, 0.21199958], [0.038764216, 0.019382108, 0.004845527], 0.06092167),
+        ("plastic", [0.7419985, -0.6359987, 0.21199958], [0.05044076, 0.0, 0.9987271], [0.18374676, 0.09187338, 0.022968344], 0.15346871),
+        ("plastic", [0.050440762, 0.0, 0.9987271], [0.30942637, 0.20628425, 0.9282791], [0.2403154, 0.1201577, 0.030039424], 0.2703796),
+        ("plastic_nl", [0.30942637, 0.20628425, 0.9282791], [-0.63500065, 0.12700012, 0.76200074], [0.11193754, 0.03135795, 0.005895268], 0.19449314),
+        ("plastic_nl", [-0.63500065, 0.12700012, 0.76200074], [0.7419985, -0.6359987, 0.21199958], [0.02202004, 0.006168648, 0.0011597007], 0.053309433),
+        ("plastic_nl", [0.7419985, -0.6359987, 0.21199958], [0.05044076, 0.0, 0.9987271], [0.10455325, 0.029289331, 0.0055063698], 0.13788877),
+        ("plastic_nl", [0.050440762, 0.0, 0.9987271], [0.30942637, 0.20628425, 0.9282791], [0.13743795, 0.038501583, 0.0072382647], 0.23719414),
+        ("rp_beck", [0.30942637, 0.20628425, 0.9282791], [-0.63500065, 0.12700012, 0.76200074], [0.16525239, 0.09451508, 0.047356874], 0.22212283),
+        ("rp_beck", [-0.63500065, 0.12700012, 0.76200074], [0.7419985, -0.6359987, 0.21199958], [0.033338897, 0.019050797, 0.009525399], 0.060844626),
+        ("rp_beck", [0.7419985, -0.6359987, 0.21199958], [0.05044076, 0.0, 0.9987271], [0.15812108, 0.0903549, 0.04517745], 0.15891558),
+        ("rp_beck", [0.050440762, 0.0, 0.9987271], [0.30942637, 0.20628425, 0.9282791], [0.20571071, 0.118954934, 0.06111775], 0.2775809),
+        ("rp_ggx", [0.30942637, 0.20628425, 0.9282791], [-0.63500065, 0.12700012, 0.76200074], [0.08928761, 0.054009005, 0.030489936], 0.23336738),
+        ("rp_ggx", [-0.63500065, 0.12700012, 0.76200074], [0.7419985, -0.6359987, 0.21199958], [0.02136941, 0.014441018, 0.009822088], 0.08373716),
+        ("rp_ggx", [0.7419985, -0.6359987, 0.21199958], [0.05044076, 0.0, 0.9987271], [0.087400064, 0.053181518, 0.030369155], 0.2394809),
+        ("rp_ggx", [0.050440762, 0.0, 0.9987271], [0.30942637, 0.20628425, 0.9282791], [0.112383775, 0.06732787, 0.037290603], 0.28046045),
+        ("rp_beck_low_eta", [0.30942637, 0.20628425, 0.9282791], [-0.63500065, 0.12700012, 0.76200074], [0.19955926, 0.11416986, 0.057537932], 0.24415149),
+        ("rp_beck_low_eta", [-0.63500065, 0.12700012, 0.76200074], [0.7419985, -0.6359987, 0.21199958], [0.011351388, 0.008829214, 0.007156458], 0.0800265),
+        ("rp_beck_low_eta", [0.7419985, -0.6359987, 0.21199958], [0.05044076, 0.0, 0.9987271], [0.029292846, 0.016809244, 0.0085298745], 0.083395295),
+        ("rp_beck_low_eta", [0.050440762, 0.0, 0.9987271], [0.30942637, 0.20628425, 0.9282791], [0.2550359, 0.14574596, 0.07326273], 0.29621667),
+        ("twosided", [0.30942637, 0.20628425, -0.9282791], [-0.63500065, 0.12700012, -0.76200074], [0.12726621, 0.12726621, 0.12726621], 0.25235084),
+        ("twosided", [-0.63500065, 0.12700012, -0.76200074], [0.7419985, -0.6359987, -0.21199958], [0.024480632, 0.024480632, 0.024480632], 0.061752927),
+        ("twosided", [0.7419985, -0.6359987, -0.21199958], [0.05044076, 0.0, -0.9987271], [0.11512941, 0.11512941, 0.11512941], 0.18829559),
+        ("twosided", [0.050440762, 0.0, -0.9987271], [0.30942637, 0.20628425, -0.9282791], [0.16463865, 0.16463865, 0.16463865], 0.3245095),
+    ];
+
     #[test]
-    fn xcheck_textures() {
-        let text = std::fs::read_to_string("/tmp/h2/mi_tex.jsonl").unwrap();
-        let t = Mat4::from_translation(Vec3::new(0.25, 0.5, 0.0)) * Mat4::from_scale(Vec3::new(2.0, 3.0, 1.0));
-        let mut bad = 0;
-        for line in text.lines() {
-            let parts: Vec<&str> = line.split('"').collect();
-            let (kind, filt, wrap) = (parts[1], parts[3], parts[5]);
-            let rest = parts[6];
-            let raw = rest.contains("true,") && rest.trim_start_matches(", ").starts_with("true");
-            let flags: Vec<&str> = rest.split(',').map(|s| s.trim()).collect();
-            let raw = flags[1] == "true" || raw && false;
-            let tr = flags[2] == "true";
-            let nums: Vec<f32> = rest.split(|c| c == '[' || c == ']' || c == ',').filter_map(|t| t.trim().parse().ok()).collect();
-            let uv = Vec2::new(nums[0], nums[1]);
-            let e = Vec3::new(nums[2], nums[3], nums[4]);
-            let mut props = vec![];
-            if tr {
-                props.push(prop("to_uv", Value::Transform(t)));
-            }
-            let n = if kind == "bitmap" {
-                props.push(string("filename", "/tmp/h2/t.png"));
-                props.push(string("filter_type", filt));
-                props.push(string("wrap_mode", wrap));
-                props.push(prop("raw", Value::Boolean(raw)));
-                node("texture", "bitmap", props)
-            } else {
-                props.push(rgb("color0", 1.0, 0.0, 0.0));
-                props.push(float("color1", 0.9));
-                node("texture", "checkerboard", props)
-            };
-            let tex = crate::texture::from_node(&n, &mut LoadContext::default()).unwrap();
-            let v = tex.eval(uv);
-            if (v - e).abs().max_element() > 1e-5 {
-                bad += 1;
-                eprintln!("{kind} {filt} {wrap} raw {raw} tr {tr} uv {uv}: {v} vs {e}");
-            }
+    fn eval_and_pdf_match_mitsuba() {
+        let uv = Vec2::new(0.3, 0.4);
+        for &(name, wi, wo, f, p) in EVAL {
+            let b = make(name);
+            let (wi, wo, f) = (Vec3::from(wi), Vec3::from(wo), Vec3::from(f));
+            let (ours_f, ours_p) = (b.eval(uv, wi, wo), b.pdf(uv, wi, wo));
+            assert!(
+                (ours_f - f).abs().max_element() <= 1e-4 * f.max_element() + 1e-7,
+                "{name} {wi} {wo}: eval {ours_f} vs {f}"
+            );
+            assert!((ours_p - p).abs() <= 1e-4 * p + 1e-7, "{name} {wi} {wo}: pdf {ours_p} vs {p}");
         }
-        eprintln!("bad {bad}");
     }
-}
-#[cfg(test)]
-mod mitsuba_xcheck_alb {
-    use super::*;
+
+    /// Mean sample weight over a stratified grid of 8 lobe choices x 100^2 directions, at
+    /// incidence angles in degrees (in the x-z plane).
+    #[rustfmt::skip]
+    const ALBEDO: &[(&str, f32, [f32; 3])] = &[
+        ("rc_beck09", 85.0, [0.9182098, 0.9182098, 0.9182098]),
+        ("rc_beck09", 3e+01, [0.61812717, 0.61812717, 0.61812717]),
+        ("rc_beck03", 6e+01, [0.92391133, 0.92391133, 0.92391133]),
+        ("rc_ggx05", 85.0, [0.7774072, 0.7774072, 0.7774072]),
+        ("rc_ggx05", 3e+01, [0.6815992, 0.6815992, 0.6815992]),
+        ("rp_beck", 85.0, [0.74215204, 0.6224629, 0.5426702]),
+        ("rp_beck", 3e+01, [0.68610656, 0.41307965, 0.23106173]),
+        ("plastic", 6e+01, [0.8428966, 0.4516289, 0.15817814]),
+        ("dielectric", 85.0, [0.79074097, 0.79074097, 0.79074097]),
+        ("dielectric", 3e+01, [0.44197583, 0.44197583, 0.44197583]),
+    ];
+
     #[test]
-    fn xcheck_albedo() {
-        let text = std::fs::read_to_string("/tmp/h2/mi_alb.jsonl").unwrap();
-        for line in text.lines() {
-            let parts: Vec<&str> = line.split('"').collect();
-            let (name, wn) = (parts[1], parts[3]);
-            let nums: Vec<f32> = parts[4].split(|c| c == '[' || c == ']' || c == ',').filter_map(|t| t.trim().parse().ok()).collect();
-            let e = Vec3::new(nums[0], nums[1], nums[2]);
-            let b = match name {
-                "rc_beck09" => bsdf("roughconductor", vec![float("alpha", 0.9)]),
-                "rc_beck03" => bsdf("roughconductor", vec![float("alpha", 0.3)]),
-                "rc_ggx05" => bsdf("roughconductor", vec![string("distribution", "ggx"), float("alpha", 0.5)]),
-                "rp_beck" => bsdf("roughplastic", vec![float("alpha", 0.1), rgb("diffuse_reflectance", 0.7, 0.4, 0.2)]),
-                "plastic" => bsdf("plastic", vec![rgb("diffuse_reflectance", 0.8, 0.4, 0.1)]),
-                _ => bsdf("dielectric", vec![]),
-            };
-            let t: f32 = wn.parse::<f32>().unwrap().to_radians();
+    fn sampled_albedo_matches_mitsuba() {
+        let (lobes, n) = (8usize, 100usize);
+        for &(name, deg, expect) in ALBEDO {
+            let b = make(name);
+            let t = deg.to_radians();
             let wi = Vec3::new(t.sin(), 0.0, t.cos());
-            let (l, n) = (8, 100);
-            let mut acc = glam::DVec3::ZERO;
-            for a in 0..l {
+            let mut acc = DVec3::ZERO;
+            for l in 0..lobes {
+                let u_lobe = (l as f32 + 0.5) / lobes as f32;
                 for i in 0..n {
                     for j in 0..n {
                         let u = Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
-                        if let Some(s) = b.sample(Vec2::new(0.3, 0.4), wi, (a as f32 + 0.5) / l as f32, u) {
+                        if let Some(s) = b.sample(Vec2::new(0.3, 0.4), wi, u_lobe, u) {
                             acc += s.weight.as_dvec3();
                         }
                     }
                 }
             }
-            let m = (acc / (l * n * n) as f64).as_vec3();
-            eprintln!("{name} {wn}: ours {m} mitsuba {e} rel {:.2e}", ((m - e).abs() / e).max_element());
+            let ours = (acc / (lobes * n * n) as f64).as_vec3();
+            let expect = Vec3::from(expect);
+            assert!((ours - expect).abs().max_element() < 2e-5, "{name} {deg}: {ours} vs {expect}");
         }
     }
 }

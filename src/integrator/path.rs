@@ -213,7 +213,8 @@ impl<'a> PathTracer<'a> {
             // Russian roulette.
             if depth as i64 >= cfg.rr_depth as i64 {
                 let q = (throughput.max_element() * eta * eta).min(0.95);
-                if !(sampler.next_1d() < q) {
+                // Written so that a NaN survival probability also ends the path.
+                if sampler.next_1d() >= q || q.is_nan() {
                     break;
                 }
                 throughput /= q;

@@ -161,21 +161,17 @@ impl Bitmap {
         Self { image, filter, wrap, to_uv, mean }
     }
 
-    /// Image width and height in texels.
-    pub fn resolution(&self) -> (usize, usize) {
-        (self.image.width, self.image.height)
-    }
-
     #[inline]
     fn texel(&self, x: i64, y: i64) -> Rgb {
         self.image.at(self.wrap.apply(x, self.image.width), self.wrap.apply(y, self.image.height))
     }
 }
 
-/// Floor to an integer texel index; NaN and huge values saturate rather than panic.
+/// Floor to an integer texel index. Absurd coordinates are clamped so that index arithmetic
+/// cannot overflow; NaN becomes 0.
 #[inline]
 fn floor_index(v: f32) -> i64 {
-    v.floor() as i64
+    v.floor().clamp(-1e15, 1e15) as i64
 }
 
 impl Texture for Bitmap {
@@ -338,6 +334,98 @@ mod tests {
         let bad = bitmap_node(&dir, "t.png", vec![string("wrap_mode", "wrap")]);
         let err = crate::texture::from_node(&bad, &mut ctx).unwrap_err();
         assert!(err.to_string().contains("wrap_mode"), "{err}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    type Lookup = (&'static str, &'static str, bool, bool, [f32; 2], [f32; 3]);
+
+    /// Lookups computed with Mitsuba 3.9.1 (`scalar_rgb`, `bitmap` plugin) on the 3x2 PNG
+    /// below: (filter, wrap, raw, to_uv = translate(0.25, 0.5) * scale(2, 3), uv, value).
+    #[rustfmt::skip]
+    const MITSUBA: &[Lookup] = &[
+        ("nearest", "repeat", false, true, [0.0, 0.25], [1.0, 0.0, 0.0]),
+        ("nearest", "repeat", false, true, [0.33333334, 0.5], [0.0, 0.0, 1.0]),
+        ("nearest", "repeat", false, true, [-0.3, 1.7], [1.0, 1.0, 1.0]),
+        ("nearest", "repeat", false, true, [2.51, -3.26], [0.0, 0.0, 0.0]),
+        ("nearest", "mirror", false, true, [0.0, 0.25], [0.0, 0.0, 0.0]),
+        ("nearest", "mirror", false, true, [0.33333334, 0.5], [0.0, 0.0, 1.0]),
+        ("nearest", "mirror", false, true, [-0.3, 1.7], [0.0, 1.0, 0.0]),
+        ("nearest", "mirror", false, true, [2.51, -3.26], [0.21586041, 0.05126944, 0.01444387]),
+        ("nearest", "clamp", false, true, [0.0, 0.25], [0.0, 0.0, 0.0]),
+        ("nearest", "clamp", false, true, [0.33333334, 0.5], [0.21586041, 0.05126944, 0.01444387]),
+        ("nearest", "clamp", false, true, [-0.3, 1.7], [0.0, 0.0, 0.0]),
+        ("nearest", "clamp", false, true, [2.51, -3.26], [0.0, 0.0, 1.0]),
+        ("bilinear", "repeat", false, false, [0.0, 0.25], [0.5, 0.0, 0.5]),
+        ("bilinear", "repeat", false, false, [0.33333334, 0.5], [0.5, 0.5, 0.25]),
+        ("bilinear", "repeat", false, false, [-0.3, 1.7], [0.47656474, 0.4276856, 0.42779976]),
+        ("bilinear", "repeat", false, false, [2.51, -3.26], [0.9569465, 0.97150755, 0.9516249]),
+        ("bilinear", "repeat", false, true, [0.0, 0.25], [0.75, 0.25, 0.0]),
+        ("bilinear", "repeat", false, true, [0.33333334, 0.5], [0.20594765, 0.01922604, 0.38041645]),
+        ("bilinear", "repeat", false, true, [-0.3, 1.7], [0.45299655, 0.56614995, 0.5245499]),
+        ("bilinear", "repeat", false, true, [2.51, -3.26], [0.33279932, 0.30999947, 0.29139966]),
+        ("bilinear", "repeat", true, false, [0.0, 0.25], [0.5, 0.0, 0.5]),
+        ("bilinear", "repeat", true, false, [0.33333334, 0.5], [0.5, 0.5, 0.25]),
+        ("bilinear", "repeat", true, false, [-0.3, 1.7], [0.63105893, 0.5355295, 0.48776478]),
+        ("bilinear", "repeat", true, false, [2.51, -3.26], [0.9653578, 0.977379, 0.95488966]),
+        ("bilinear", "mirror", false, false, [0.0, 0.25], [1.0, 0.0, 0.0]),
+        ("bilinear", "mirror", false, false, [0.33333334, 0.5], [0.5, 0.5, 0.25]),
+        ("bilinear", "mirror", false, false, [-0.3, 1.7], [0.5799999, 0.4000001, 0.039999973]),
+        ("bilinear", "mirror", false, false, [2.51, -3.26], [0.9569465, 0.97150755, 0.9516249]),
+        ("bilinear", "mirror", false, true, [0.0, 0.25], [0.25, 0.25, 0.25]),
+        ("bilinear", "mirror", false, true, [0.33333334, 0.5], [0.0, 0.0, 1.0]),
+        ("bilinear", "mirror", false, true, [-0.3, 1.7], [0.4799999, 0.5500001, 0.1649996]),
+        ("bilinear", "mirror", false, true, [2.51, -3.26], [0.43140692, 0.34325287, 0.34216762]),
+        ("bilinear", "mirror", true, false, [0.0, 0.25], [1.0, 0.0, 0.0]),
+        ("bilinear", "mirror", true, false, [0.33333334, 0.5], [0.5, 0.5, 0.25]),
+        ("bilinear", "mirror", true, false, [-0.3, 1.7], [0.5799999, 0.4000001, 0.039999973]),
+        ("bilinear", "mirror", true, false, [2.51, -3.26], [0.9653578, 0.977379, 0.95488966]),
+        ("bilinear", "clamp", false, false, [0.0, 0.25], [1.0, 0.0, 0.0]),
+        ("bilinear", "clamp", false, false, [0.33333334, 0.5], [0.5, 0.5, 0.25]),
+        ("bilinear", "clamp", false, false, [-0.3, 1.7], [0.0, 0.0, 0.0]),
+        ("bilinear", "clamp", false, false, [2.51, -3.26], [0.0, 0.0, 1.0]),
+        ("bilinear", "clamp", false, true, [0.0, 0.25], [0.25, 0.25, 0.25]),
+        ("bilinear", "clamp", false, true, [0.33333334, 0.5], [0.21586041, 0.05126944, 0.01444387]),
+        ("bilinear", "clamp", false, true, [-0.3, 1.7], [0.0, 0.0, 0.0]),
+        ("bilinear", "clamp", false, true, [2.51, -3.26], [0.0, 0.0, 1.0]),
+        ("bilinear", "clamp", true, false, [0.0, 0.25], [1.0, 0.0, 0.0]),
+        ("bilinear", "clamp", true, false, [0.33333334, 0.5], [0.5, 0.5, 0.25]),
+        ("bilinear", "clamp", true, false, [-0.3, 1.7], [0.0, 0.0, 0.0]),
+        ("bilinear", "clamp", true, false, [2.51, -3.26], [0.0, 0.0, 1.0]),
+    ];
+
+    #[test]
+    fn lookups_match_mitsuba() {
+        let dir = std::env::temp_dir().join(format!("dynadog-bitmap-mi-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let px = [[[255u8, 0, 0], [0, 255, 0], [0, 0, 255]], [[0, 0, 0], [255, 255, 255], [128, 64, 32]]];
+        let mut png = image::RgbImage::new(3, 2);
+        for (y, row) in px.iter().enumerate() {
+            for (x, p) in row.iter().enumerate() {
+                png.put_pixel(x as u32, y as u32, image::Rgb(*p));
+            }
+        }
+        png.save(dir.join("t.png")).unwrap();
+        let to_uv =
+            Mat4::from_translation(glam::Vec3::new(0.25, 0.5, 0.0)) * Mat4::from_scale(glam::Vec3::new(2.0, 3.0, 1.0));
+        let mut nodes = Vec::new();
+        for &(filter, wrap, raw, transformed, uv, value) in MITSUBA {
+            let mut extra = vec![
+                string("filter_type", filter),
+                string("wrap_mode", wrap),
+                Property { name: "raw".into(), value: Value::Boolean(raw), loc: loc() },
+            ];
+            if transformed {
+                extra.push(Property { name: "to_uv".into(), value: Value::Transform(to_uv), loc: loc() });
+            }
+            let n = bitmap_node(&dir, "t.png", extra);
+            let t = crate::texture::from_node(&n, &mut LoadContext::default()).unwrap();
+            let got = t.eval(Vec2::from(uv));
+            assert!(
+                near(got, Rgb::from(value)),
+                "{filter} {wrap} raw {raw} to_uv {transformed} {uv:?}: {got} vs {value:?}"
+            );
+            nodes.push(n);
+        }
         std::fs::remove_dir_all(&dir).ok();
     }
 }

@@ -88,8 +88,37 @@ mod tests {
             Property { name: "color1".into(), value: Value::Float(0.9), loc: loc() },
             Property { name: "to_uv".into(), value: Value::Transform(scale), loc: loc() },
         ]);
-        // (0.3, 0.1) becomes (0.6, 0.2): a color1 check.
+        // (0.3, 0.1) becomes (0.6, 0.2): a color1 check; (0.1, 0.1) stays in color0.
         assert_eq!(t.eval(Vec2::new(0.3, 0.1)), Rgb::splat(0.9));
         assert_eq!(t.eval(Vec2::new(0.1, 0.1)), Rgb::new(1.0, 0.0, 0.0));
+        // Values from Mitsuba 3.9.1 with to_uv = translate(0.25, 0.5) * scale(2, 3).
+        let mi = build(vec![
+            Property { name: "color0".into(), value: Value::Rgb(Rgb::new(1.0, 0.0, 0.0)), loc: loc() },
+            Property { name: "color1".into(), value: Value::Float(0.9), loc: loc() },
+            Property {
+                name: "to_uv".into(),
+                value: Value::Transform(
+                    Mat4::from_translation(glam::Vec3::new(0.25, 0.5, 0.0))
+                        * Mat4::from_scale(glam::Vec3::new(2.0, 3.0, 1.0)),
+                ),
+                loc: loc(),
+            },
+        ]);
+        #[rustfmt::skip]
+        let expected: [([f32; 2], [f32; 3]); 8] = [
+        ([0.1, 0.1], [0.9, 0.9, 0.9]),
+        ([0.5, 0.2], [1.0, 0.0, 0.0]),
+        ([0.0, 0.25], [1.0, 0.0, 0.0]),
+        ([0.33333334, 0.5], [0.9, 0.9, 0.9]),
+        ([-0.3, 1.7], [1.0, 0.0, 0.0]),
+        ([1.2, -0.4], [0.9, 0.9, 0.9]),
+        ([0.99, 0.99], [1.0, 0.0, 0.0]),
+        ([2.51, -3.26], [0.9, 0.9, 0.9]),
+        ];
+        for (uv, v) in expected {
+            assert!((mi.eval(Vec2::from(uv)) - Rgb::from(v)).abs().max_element() < 1e-6, "{uv:?}");
+        }
+        // Mitsuba's scalar mean (0.6167) is the channel average of this.
+        assert!((mi.mean() - Rgb::new(0.95, 0.45, 0.45)).abs().max_element() < 1e-6);
     }
 }

@@ -70,7 +70,11 @@ impl RgbImage {
     /// Applies `f` to every value.
     pub fn map(&self, f: impl Fn(f64) -> f64) -> Self {
         let p = |c: &Vec<f64>| c.iter().map(|&v| f(v)).collect::<Vec<f64>>();
-        Self { width: self.width, height: self.height, planes: [p(&self.planes[0]), p(&self.planes[1]), p(&self.planes[2])] }
+        Self {
+            width: self.width,
+            height: self.height,
+            planes: [p(&self.planes[0]), p(&self.planes[1]), p(&self.planes[2])],
+        }
     }
 
     /// Per-channel mean.
@@ -312,7 +316,10 @@ pub fn compare(c1: &RgbImage, c2: &RgbImage, r1: &RgbImage, r2: &RgbImage, th: &
                 svr += vr[c][i];
             }
             let (mm, mr) = (sm / k, sr / k);
-            let var = kappa_c * svm / (k * k) + kappa_r * svr / (k * k) + (th.block_rel_floor * mr).powi(2) + abs_floor * abs_floor;
+            let var = kappa_c * svm / (k * k)
+                + kappa_r * svr / (k * k)
+                + (th.block_rel_floor * mr).powi(2)
+                + abs_floor * abs_floor;
             let z = (mm - mr).abs() / var.sqrt();
             if z > z_threshold {
                 over += 1;
@@ -410,13 +417,15 @@ pub fn compare(c1: &RgbImage, c2: &RgbImage, r1: &RgbImage, r2: &RgbImage, th: &
 pub fn erfc(x: f64) -> f64 {
     let z = x.abs();
     let t = 1.0 / (1.0 + 0.5 * z);
-    let ans = t * (-z * z - 1.26551223
-        + t * (1.00002368
-            + t * (0.37409196
-                + t * (0.09678418
-                    + t * (-0.18628806
-                        + t * (0.27886807 + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
-        .exp();
+    let ans = t
+        * (-z * z - 1.26551223
+            + t * (1.00002368
+                + t * (0.37409196
+                    + t * (0.09678418
+                        + t * (-0.18628806
+                            + t * (0.27886807
+                                + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
+            .exp();
     if x >= 0.0 { ans } else { 2.0 - ans }
 }
 

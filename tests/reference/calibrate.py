@@ -78,7 +78,9 @@ MUTANTS = [
 
 def render_pair(mi, xml_text, scene, out_dir, spp, seed):
     os.makedirs(out_dir, exist_ok=True)
-    for k, s in ((1, seed), (2, seed + 1)):
+    # Far-apart seeds: Mitsuba derives per-pixel streams from seed + an index, so seeds that
+    # differ by less than the pixel count give correlated renders.
+    for k, s in ((1, seed), (2, seed + 7_777_777)):
         sc = mi.load_string(xml_text, spp=str(spp), seed=str(s))
         img = np.array(mi.render(sc, spp=spp, seed=s), dtype=np.float32)
         mi.Bitmap(np.ascontiguousarray(img), mi.Bitmap.PixelFormat.RGB).write(os.path.join(out_dir, f"{scene}.c{k}.exr"))
