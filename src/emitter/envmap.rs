@@ -166,9 +166,7 @@ mod tests {
         // Texel centres of columns 3 and 4 straddle u = 0.5; the middle row is the horizon.
         px[2 * w + 3] = Rgb::ONE;
         px[2 * w + 4] = Rgb::ONE;
-        for x in 0..w {
-            px[x] = Rgb::new(0.0, 0.0, 7.0);
-        }
+        px[..w].fill(Rgb::new(0.0, 0.0, 7.0));
         let e = EnvMap::from_pixels(&px, w, h, 1.0, Mat3::IDENTITY);
         assert!((e.eval(Vec3::Z) - Rgb::ONE).length() < 1e-5);
         assert!(e.eval(-Vec3::Z).length() < 1e-6);
