@@ -18,9 +18,9 @@
 //! Environment:
 //! - `DYNADOG_XCHECK_SPP_SCALE=0.25` multiplies every scene's spp (quick runs; the test stays
 //!   valid at any spp since the noise is measured, it only gets less sensitive).
-//! - `DYNADOG_XCHECK_OUT=dir` writes, per scene, `<scene>.dynadog.exr` (mean of both renders),
-//!   `<scene>.reference.exr` and `<scene>.z.exr` (per-pixel (dynadog - reference) / sigma) for
-//!   inspection.
+//! - `DYNADOG_XCHECK_OUT=dir` writes, per scene, `<scene>.dynadog1.exr`, `.dynadog2.exr` (the
+//!   two renders), `.dynadog.exr` (their mean), `.reference.exr` and `.z.exr` (per-pixel
+//!   (dynadog - reference) / sigma, sigma pooled over 5x5 pixels) for inspection.
 //!
 //! Every scene's one-line summary is also appended to
 //! `$CARGO_TARGET_TMPDIR/mitsuba_crosscheck.log`.
@@ -83,23 +83,42 @@ fn log_line(line: &str) {
     }
 }
 
-/// Writes the inspection images of one scene when `DYNADOG_XCHECK_OUT` is set.
+/// Writes the inspection images of one scene when `DYNADOG_XCHECK_OUT` is set: both dynadog
+/// renders, their mean, the reference (mean of its halves) and a z map, (dynadog - reference)
+/// per pixel over the standard deviation that noise explains there (pooled over a 5x5
+/// neighbourhood, plus the tests' 0.2% floor). |z| of a few is noise; a coherent region of
+/// |z| > 4 is a real difference.
 fn write_debug(scene: &str, d: [&RgbImage; 2], r: [&RgbImage; 2]) {
     let Some(dir) = std::env::var_os("DYNADOG_XCHECK_OUT") else { return };
     let dir = PathBuf::from(dir);
     let _ = std::fs::create_dir_all(&dir);
     let m = RgbImage::average(d[0], d[1]);
     let rr = RgbImage::average(r[0], r[1]);
-    let mut z = RgbImage::new(m.width, m.height);
+    let (w, h) = (m.width, m.height);
+    let mut z = RgbImage::new(w, h);
     for c in 0..3 {
-        for i in 0..m.len() {
-            let var = 0.25 * (d[0].planes[c][i] - d[1].planes[c][i]).powi(2)
-                + 0.25 * (r[0].planes[c][i] - r[1].planes[c][i]).powi(2);
-            let diff = m.planes[c][i] - rr.planes[c][i];
-            z.planes[c][i] = if var > 0.0 { diff / var.sqrt() } else { 0.0 };
+        let var: Vec<f64> = (0..w * h)
+            .map(|i| {
+                0.25 * (d[0].planes[c][i] - d[1].planes[c][i]).powi(2)
+                    + 0.25 * (r[0].planes[c][i] - r[1].planes[c][i]).powi(2)
+            })
+            .collect();
+        for y in 0..h {
+            for x in 0..w {
+                let (mut s, mut n) = (0.0, 0.0);
+                for yy in y.saturating_sub(2)..(y + 3).min(h) {
+                    for xx in x.saturating_sub(2)..(x + 3).min(w) {
+                        s += var[yy * w + xx];
+                        n += 1.0;
+                    }
+                }
+                let i = y * w + x;
+                let sd = (s / n + (0.002 * rr.planes[c][i]).powi(2) + 1e-12).sqrt();
+                z.planes[c][i] = (m.planes[c][i] - rr.planes[c][i]) / sd;
+            }
         }
     }
-    for (suffix, img) in [("dynadog", &m), ("reference", &rr), ("z", &z)] {
+    for (suffix, img) in [("dynadog1", d[0]), ("dynadog2", d[1]), ("dynadog", &m), ("reference", &rr), ("z", &z)] {
         let path = dir.join(format!("{scene}.{suffix}.exr"));
         if let Err(e) = write_exr(&film_of(img), &path) {
             eprintln!("{scene}: could not write {}: {e}", path.display());
@@ -163,21 +182,21 @@ macro_rules! scenes {
 }
 
 scenes! {
-    cbox: 256,
-    cbox_depth3: 256,
-    clip_hide: 256,
-    direct_delta: 256,
-    envmap_direct: 128,
+    cbox: 512,
+    cbox_depth3: 512,
+    clip_hide: 512,
+    direct_delta: 512,
+    envmap_direct: 256,
     envmap_spheres: 256,
-    filter_box: 256,
-    filter_gauss_wide: 256,
-    glass: 384,
-    mesh_normals: 256,
-    mesh_uv: 256,
-    plastics: 256,
-    textures_jpg_exr: 256,
-    textures_png: 256,
-    twosided: 256,
+    filter_box: 512,
+    filter_gauss_wide: 512,
+    glass: 512,
+    mesh_normals: 512,
+    mesh_uv: 512,
+    plastics: 384,
+    textures_jpg_exr: 512,
+    textures_png: 512,
+    twosided: 512,
 }
 
 /// The scene list here, the scene files and the reference script must agree.

@@ -174,6 +174,9 @@ pub struct Report {
     pub means: [ChannelMean; 3],
     /// MSE / expected MSE per channel.
     pub mse_ratio: [f64; 3],
+    /// The same without the outermost [`BORDER`] pixels (not tested; shown so that a mismatch
+    /// confined to the image border, such as reconstruction-filter handling there, stands out).
+    pub mse_ratio_interior: [f64; 3],
     /// Correlation inflation of the candidate's block noise.
     pub kappa_candidate: f64,
     /// Correlation inflation of the reference's block noise.
@@ -194,6 +197,10 @@ impl Report {
 
 const CH: [&str; 3] = ["R", "G", "B"];
 
+/// Width of the border left out of [`Report::mse_ratio_interior`]: the radius of the widest
+/// reconstruction filter in the scenes (gaussian, stddev 1).
+pub const BORDER: usize = 4;
+
 impl fmt::Display for Report {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let (bx, by, c) = self.worst_block;
@@ -201,7 +208,7 @@ impl fmt::Display for Report {
             f,
             "{}x{} | max block z {:.2} (thr {:.2}, worst block ({bx},{by}) {} cand {:.4} ref {:.4}, {} of {} over) \
              | mean rel diff R {:+.2}% G {:+.2}% B {:+.2}% | MSE ratio R {:.2} G {:.2} B {:.2} \
-             | kappa cand {:.2} ref {:.2} | ref noise share {:.2}",
+             (interior {:.2} {:.2} {:.2}) | kappa cand {:.2} ref {:.2} | ref noise share {:.2}",
             self.width,
             self.height,
             self.max_block_z,
@@ -217,6 +224,9 @@ impl fmt::Display for Report {
             self.mse_ratio[0],
             self.mse_ratio[1],
             self.mse_ratio[2],
+            self.mse_ratio_interior[0],
+            self.mse_ratio_interior[1],
+            self.mse_ratio_interior[2],
             self.kappa_candidate,
             self.kappa_reference,
             self.ref_noise_share,
@@ -371,17 +381,25 @@ pub fn compare(c1: &RgbImage, c2: &RgbImage, r1: &RgbImage, r2: &RgbImage, th: &
     // 3. MSE against the MSE noise explains.
     let pix_abs = abs_floor * 0.5;
     let mut mse_ratio = [0.0; 3];
+    let mut mse_ratio_interior = [0.0; 3];
     let (mut tot_vm, mut tot_vr) = (0.0, 0.0);
     for c in 0..3 {
-        let (mut e, mut v) = (0.0, 0.0);
+        let (mut e, mut v, mut ei, mut vi) = (0.0, 0.0, 0.0, 0.0);
         for i in 0..w * h {
             let d = m.planes[c][i] - r.planes[c][i];
+            let ev = vm[c][i] + vr[c][i] + (th.pixel_rel_floor * r.planes[c][i]).powi(2) + pix_abs * pix_abs;
             e += d * d;
-            v += vm[c][i] + vr[c][i] + (th.pixel_rel_floor * r.planes[c][i]).powi(2) + pix_abs * pix_abs;
+            v += ev;
+            let (x, y) = (i % w, i / w);
+            if x >= BORDER && y >= BORDER && x + BORDER < w && y + BORDER < h {
+                ei += d * d;
+                vi += ev;
+            }
             tot_vm += vm[c][i];
             tot_vr += vr[c][i];
         }
         mse_ratio[c] = if v > 0.0 { e / v } else { 0.0 };
+        mse_ratio_interior[c] = if vi > 0.0 { ei / vi } else { 0.0 };
         if !(mse_ratio[c] <= th.mse_ratio_max) {
             failures.push(format!(
                 "MSE {}: {:.3e} is {:.2}x the {:.3e} that noise explains (max {:.2}x)",
@@ -405,6 +423,7 @@ pub fn compare(c1: &RgbImage, c2: &RgbImage, r1: &RgbImage, r2: &RgbImage, th: &
         block_tests,
         means,
         mse_ratio,
+        mse_ratio_interior,
         kappa_candidate: kappa_c,
         kappa_reference: kappa_r,
         ref_noise_share: if tot_vm > 0.0 { tot_vr / tot_vm } else { 0.0 },
@@ -497,7 +516,11 @@ mod tests {
 
     enum Recon {
         Box,
+        /// The exact truncated, shifted gaussian.
         Gaussian(f64),
+        /// Mitsuba 3's splatting weights: the gaussian read from a 31-step table over
+        /// [0, radius], each step holding the value at its inner end.
+        GaussianTable(f64),
     }
 
     /// The expected image under a reconstruction filter, from `SUB x SUB` samples per pixel.
@@ -520,12 +543,16 @@ mod tests {
                     let p = centre.floor() as usize;
                     (p * SUB..(p + 1) * SUB).map(|i| (i, 1.0)).collect()
                 }
-                Recon::Gaussian(s) => {
+                Recon::Gaussian(s) | Recon::GaussianTable(s) => {
                     let r = 4.0 * s;
                     let cut = (-r * r / (2.0 * s * s)).exp();
+                    let table = matches!(recon, Recon::GaussianTable(_));
                     (0..len * SUB)
                         .filter_map(|i| {
-                            let d = (i as f64 + 0.5) / SUB as f64 - centre;
+                            let mut d = (i as f64 + 0.5) / SUB as f64 - centre;
+                            if table {
+                                d = r * (d.abs() * 31.0 / r).floor() / 31.0;
+                            }
                             (d.abs() < r).then(|| (i, ((-d * d / (2.0 * s * s)).exp() - cut).max(0.0)))
                         })
                         .collect()
@@ -694,6 +721,25 @@ mod tests {
         let rep = run(&wide, &s.gauss, 0.07, 3100);
         println!("gaussian 1.0 vs 0.5, noise 0.07: {rep}");
         assert!(!rep.passed(), "{rep}");
+    }
+
+    #[test]
+    fn sees_the_exact_gaussian_instead_of_mitsubas_table_only_at_low_noise() {
+        // Mitsuba 3.9.1 splats with a 31-step tabulated gaussian; the exact curve differs from
+        // it by a few percent of an edge's contrast, near edges only. At the suite's noise
+        // levels that is within the MSE test's 1.6x (it shows as ratios of 1.1-1.3); only
+        // nearly noise-free images fail on it.
+        let s = setup();
+        let table = expected(Recon::GaussianTable(0.5));
+        for (rel, seed) in [(0.05, 6000), (0.01, 6001)] {
+            let rep = run(&s.gauss, &table, rel, seed);
+            println!("exact vs tabulated gaussian, noise {rel}: {rep}");
+        }
+        let rep = run(&s.gauss, &table, 0.002, 6002);
+        println!("exact vs tabulated gaussian, noise 0.002: {rep}");
+        assert!(rep.failures.iter().any(|f| f.starts_with("MSE")), "{rep}");
+        let rep = run(&table, &table, 0.002, 6003);
+        assert!(rep.passed(), "{rep}");
     }
 
     #[test]

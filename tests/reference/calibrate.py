@@ -32,21 +32,21 @@ sys.path.insert(0, HERE)
 
 # spp of the dynadog renders in tests/mitsuba_crosscheck.rs (per render).
 TEST_SPP = {
-    "cbox": 256,
-    "cbox_depth3": 256,
-    "clip_hide": 256,
-    "direct_delta": 256,
-    "envmap_direct": 128,
+    "cbox": 512,
+    "cbox_depth3": 512,
+    "clip_hide": 512,
+    "direct_delta": 512,
+    "envmap_direct": 256,
     "envmap_spheres": 256,
-    "filter_box": 256,
-    "filter_gauss_wide": 256,
-    "glass": 384,
-    "mesh_normals": 256,
-    "mesh_uv": 256,
-    "plastics": 256,
-    "textures_jpg_exr": 256,
-    "textures_png": 256,
-    "twosided": 256,
+    "filter_box": 512,
+    "filter_gauss_wide": 512,
+    "glass": 512,
+    "mesh_normals": 512,
+    "mesh_uv": 512,
+    "plastics": 384,
+    "textures_jpg_exr": 512,
+    "textures_png": 512,
+    "twosided": 512,
 }
 
 # (label, scene, old text, new text): one semantic mistake each.

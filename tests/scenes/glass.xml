@@ -3,7 +3,8 @@
      by a constant environment (every escaping path finds light, so no caustic noise) and a
      directional light (its caustics through glass are unreachable by both renderers; the
      shadows are sharp). Fresnel reflection, refraction (inverted wall texture), total internal
-     reflection in the slab. fov_axis "larger" (= x on this landscape film). -->
+     reflection in the slab. Both float just above the floor: coplanar or touching faces would
+     test ray-offset details, not semantics. fov_axis "larger" (= x on this landscape film). -->
 <scene version="3.0.0">
     <default name="spp" value="64"/>
     <default name="seed" value="0"/>
@@ -69,7 +70,7 @@
     </shape>
 
     <shape type="sphere">
-        <point name="center" value="-0.35, 0.65, 0.3"/>
+        <point name="center" value="-0.35, 0.67, 0.3"/>
         <float name="radius" value="0.65"/>
         <bsdf type="dielectric">
             <float name="int_ior" value="1.5"/>
@@ -81,7 +82,7 @@
         <transform name="to_world">
             <scale value="0.35, 0.5, 0.12"/>
             <rotate y="1" angle="-25"/>
-            <translate value="0.95, 0.5, 0.4"/>
+            <translate value="0.95, 0.52, 0.4"/>
         </transform>
         <bsdf type="dielectric">
             <float name="int_ior" value="1.33"/>

@@ -2,7 +2,7 @@
      default true, and explicitly false) and as ASCII PLY with normals and uvs (flip_tex_coords
      default false, and explicitly true), all sharing one referenced bilinear PNG texture
      (<ref name="reflectance" id>) through one referenced BSDF. Flipped cards show the texture
-     upside down. Uniform constant light, max_depth 2. -->
+     upside down. The rotated card sits in front (z = 0.2) where it overlaps its neighbours. Uniform constant light, max_depth 2. -->
 <scene version="3.0.0">
     <default name="spp" value="64"/>
     <default name="seed" value="0"/>
@@ -68,7 +68,7 @@
         <boolean name="flip_tex_coords" value="true"/>
         <transform name="to_world">
             <rotate z="1" angle="20"/>
-            <translate value="1.1, -1.1, 0"/>
+            <translate value="1.1, -1.1, 0.2"/>
         </transform>
         <ref id="card_material"/>
     </shape>

@@ -1,6 +1,6 @@
 <!-- Shared content of filter_box.xml and filter_gauss_wide.xml: a fine checkerboard lit by a
-     directional light (direct only) and four thin emissive bars at different angles, seen
-     nearly head-on. Sharp, nearly noise-free edges: the pixel reconstruction filter decides
+     directional light (direct only) and three thin emissive bars at different angles and a
+     disk, at different depths (never coplanar where they cross), seen nearly head-on. Sharp, nearly noise-free edges: the pixel reconstruction filter decides
      how they blur. The including scene supplies the sensor and film. -->
 <scene version="3.0.0">
     <integrator type="path">
@@ -30,7 +30,7 @@
     <shape type="rectangle">
         <transform name="to_world">
             <scale value="0.025, 1.2, 1"/>
-            <translate value="-1.2, 0, 0.3"/>
+            <translate value="-1.2, 0, 0.30"/>
         </transform>
         <emitter type="area"><rgb name="radiance" value="4, 1, 0.5"/></emitter>
     </shape>
@@ -38,7 +38,7 @@
         <transform name="to_world">
             <scale value="0.02, 1.3, 1"/>
             <rotate z="1" angle="35"/>
-            <translate value="-0.2, 0, 0.3"/>
+            <translate value="-0.2, 0, 0.34"/>
         </transform>
         <emitter type="area"><rgb name="radiance" value="0.5, 4, 1"/></emitter>
     </shape>
@@ -46,14 +46,14 @@
         <transform name="to_world">
             <scale value="1.6, 0.03, 1"/>
             <rotate z="1" angle="-8"/>
-            <translate value="0.2, -0.9, 0.3"/>
+            <translate value="0.2, -0.9, 0.38"/>
         </transform>
         <emitter type="area"><rgb name="radiance" value="1, 1, 4"/></emitter>
     </shape>
     <shape type="disk">
         <transform name="to_world">
             <scale value="0.18"/>
-            <translate value="1.25, 0.75, 0.3"/>
+            <translate value="1.25, 0.75, 0.42"/>
         </transform>
         <emitter type="area"><rgb name="radiance" value="5, 5, 5"/></emitter>
     </shape>
