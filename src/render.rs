@@ -72,11 +72,14 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<FilmImage> {
         for y in y0..(y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {
                 let pixel = y * w + x;
+                let centre = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
+                // Samples stay on the film, as Mitsuba's (sample_border = false).
+                let (lo, hi) = (-centre, Vec2::new(w as f32, h as f32) - centre);
                 let mut sum = PixelSum::default();
                 for s in 0..spp {
                     let mut sampler = Sampler::new(seed, pixel as u64, s as u64);
-                    let (offset, fw) = filter.sample(sampler.next_2d());
-                    let film_pos = (Vec2::new(x as f32 + 0.5, y as f32 + 0.5) + offset) * inv;
+                    let (offset, fw) = filter.sample_within(sampler.next_2d(), lo, hi);
+                    let film_pos = (centre + offset) * inv;
                     let ray = scene.camera.ray(film_pos);
                     let (l, aov) = tracer.li(&ray, &mut sampler);
                     sum.add(fw, l, &aov);

@@ -24,6 +24,13 @@
 //!
 //! Every scene's one-line summary is also appended to
 //! `$CARGO_TARGET_TMPDIR/mitsuba_crosscheck.log`.
+//!
+//! The whole suite takes about 1.5 minutes on 2 idle cores. The statistics were calibrated on
+//! real renders with `tests/reference/calibrate.py` and the ignored test
+//! `calibrate_with_external_renders`: Mitsuba renders at this suite's spp pass on every scene
+//! (max block z < 2.5, MSE ratios 0.5-1.1), and 22 one-semantic mutants (3% light, 1 degree
+//! envmap rotation, max_depth 4 for 3, ggx/beckmann, flipped uvs, nearest/bilinear, box/gaussian,
+//! fov_axis, near_clip, hide_emitters, one-/two-sided, ior, alpha, ...) all fail.
 
 mod common;
 
@@ -166,8 +173,9 @@ fn crosscheck(scene: &str, index: u64, spp: u32) {
 }
 
 /// One `#[test]` per scene: `name: spp` (per render; each scene is rendered twice). The spp
-/// are chosen so the whole suite renders in a few minutes on 2 cores while the comparison
-/// still sees a 3% brightness change or a filter change.
+/// are chosen so the whole suite renders in about 1.5 minutes on 2 cores while the comparison
+/// still sees a 3% brightness change or a filter change (see tests/reference/calibrate.py,
+/// whose TEST_SPP must stay equal to these).
 macro_rules! scenes {
     ($($name:ident: $spp:expr),* $(,)?) => {
         const SCENES: &[&str] = &[$(stringify!($name)),*];

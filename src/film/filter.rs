@@ -120,11 +120,21 @@ impl Filter {
     /// \[0,1)^2; returns it with its weight f(d) / pdf(d) (constant for an exact sampler).
     #[inline]
     pub fn sample(&self, u: Vec2) -> (Vec2, f32) {
+        self.sample_within(u, Vec2::splat(f32::NEG_INFINITY), Vec2::splat(f32::INFINITY))
+    }
+
+    /// Like [`Self::sample`], restricted to offsets in the box \[`lo`, `hi`\]. The weights of
+    /// one pixel's samples share a common factor, which the per-pixel normalisation cancels.
+    ///
+    /// The film is only sampled inside the image (Mitsuba's `sample_border = false`), so a
+    /// pixel near the border averages over the part of its filter that lies in the image.
+    #[inline]
+    pub fn sample_within(&self, u: Vec2, lo: Vec2, hi: Vec2) -> (Vec2, f32) {
         match self {
             Filter::Box => (u - Vec2::splat(0.5), 1.0),
             Filter::Gaussian { table, .. } => {
-                let (x, wx) = table.sample(u.x);
-                let (y, wy) = table.sample(u.y);
+                let (x, wx) = table.sample_within(u.x, lo.x, hi.x);
+                let (y, wy) = table.sample_within(u.y, lo.y, hi.y);
                 (Vec2::new(x, y), wx * wy)
             }
         }
@@ -133,7 +143,21 @@ impl Filter {
 
 impl FilterTable {
     #[inline]
+    #[cfg(test)]
     fn sample(&self, u: f32) -> (f32, f32) {
+        self.sample_within(u, f32::NEG_INFINITY, f32::INFINITY)
+    }
+
+    /// Samples the profile restricted to \[lo, hi\] by remapping `u` into that part of the CDF.
+    #[inline]
+    fn sample_within(&self, u: f32, lo: f32, hi: f32) -> (f32, f32) {
+        let to_t = |x: f32| ((x + self.radius) / (2.0 * self.radius)).clamp(0.0, 1.0);
+        let u = if lo <= -self.radius && hi >= self.radius {
+            u
+        } else {
+            let (c0, c1) = (self.dist.cdf_at(to_t(lo)), self.dist.cdf_at(to_t(hi)));
+            (c0 + u * (c1 - c0)).min(c1)
+        };
         let (i, r) = self.dist.sample_reuse(u);
         let bin = 2.0 * self.radius / TABLE_BINS as f32;
         let x = -self.radius + (i as f32 + r) * bin;
@@ -178,6 +202,16 @@ mod tests {
         // Near-exact sampling: the weights hardly vary, so the filter adds almost no noise.
         let cv = (sum2 / n as f64 - mean * mean).max(0.0).sqrt() / mean;
         assert!(cv < 0.05, "weights vary too much: cv {cv}");
+    }
+
+    #[test]
+    fn restricted_sampling_stays_in_range() {
+        let f = Filter::gaussian(0.5);
+        for k in 0..1000 {
+            let u = Vec2::new((k as f32 + 0.5) / 1000.0, ((k * 7 % 1000) as f32 + 0.5) / 1000.0);
+            let (d, w) = f.sample_within(u, Vec2::new(-0.5, -2.0), Vec2::new(2.0, 0.7));
+            assert!(d.x >= -0.5 - 1e-3 && d.y <= 0.7 + 1e-3 && w > 0.0, "{d}");
+        }
     }
 
     #[test]

@@ -341,7 +341,7 @@ pub fn compare(c1: &RgbImage, c2: &RgbImage, r1: &RgbImage, r2: &RgbImage, th: &
             }
         }
     }
-    if !(max_z <= z_threshold) {
+    if max_z.is_nan() || max_z > z_threshold {
         let (bx, by, c) = worst;
         failures.push(format!(
             "block means: {over} of {block_tests} block/channel tests above z {z_threshold:.2}; worst z {max_z:.2} at block ({bx},{by}) \
@@ -364,7 +364,7 @@ pub fn compare(c1: &RgbImage, c2: &RgbImage, r1: &RgbImage, r2: &RgbImage, th: &
         let tol = ((th.mean_rel_tol * ref_mean[c]).powi(2) + (th.mean_sigmas * se).powi(2)).sqrt() + abs_floor;
         let rel = if ref_mean[c].abs() > 0.0 { d / ref_mean[c] } else { 0.0 };
         means[c] = ChannelMean { candidate: cand_mean[c], reference: ref_mean[c], rel_diff: rel, se, tol };
-        if !(d.abs() <= tol) {
+        if d.is_nan() || d.abs() > tol {
             failures.push(format!(
                 "image mean {}: candidate {:.5} vs reference {:.5} ({:+.2}%, allowed +-{:.5} = {:.2}%, SE {:.5})",
                 CH[c],
@@ -400,7 +400,7 @@ pub fn compare(c1: &RgbImage, c2: &RgbImage, r1: &RgbImage, r2: &RgbImage, th: &
         }
         mse_ratio[c] = if v > 0.0 { e / v } else { 0.0 };
         mse_ratio_interior[c] = if vi > 0.0 { ei / vi } else { 0.0 };
-        if !(mse_ratio[c] <= th.mse_ratio_max) {
+        if mse_ratio[c].is_nan() || mse_ratio[c] > th.mse_ratio_max {
             failures.push(format!(
                 "MSE {}: {:.3e} is {:.2}x the {:.3e} that noise explains (max {:.2}x)",
                 CH[c],
@@ -465,6 +465,7 @@ pub fn normal_upper_quantile(p: f64) -> f64 {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)]
 mod tests {
     //! Synthetic renders: an analytic "scene" integrated over each pixel with a box or Mitsuba's
     //! gaussian filter (truncated at the image border, as Mitsuba does), plus unbiased noise

@@ -5,7 +5,7 @@ Usage (from the repository root, with Mitsuba installed in .venv):
 
     python3 -m venv .venv && .venv/bin/pip install mitsuba==3.9.1 numpy
     .venv/bin/python tests/reference/make_fixtures.py        # only if assets changed
-    .venv/bin/python tests/reference/render_references.py    # all scenes, ~20-25 min on 2 cores
+    .venv/bin/python tests/reference/render_references.py    # all scenes, ~10 min on 2 idle cores
     .venv/bin/python tests/reference/render_references.py --only cbox glass --scale 0.25
 
 Output format (what tests/mitsuba_crosscheck.rs reads):
@@ -47,7 +47,7 @@ SEED_B = 7_000_019
 
 # Samples per pixel PER HALF. Chosen so that each half has at least ~8x the samples of the
 # dynadog renders in the test (the reference then adds only a few percent to the comparison's
-# noise) and all scenes together take about 20-25 minutes on 2 cores.
+# noise) and all scenes together take about 10 minutes on 2 idle cores (22 under load).
 SPP_PER_HALF = {
     "cbox": 8192,
     "cbox_depth3": 4096,
