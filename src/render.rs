@@ -1,9 +1,12 @@
-//! The render driver: tiles of pixels in parallel, each pixel's samples from its own random
-//! streams (see [`crate::sampler`]), so the image is byte-identical for any thread count.
+//! The render driver: tiles of pixels in parallel; each pixel's samples come from their own
+//! random streams (see [`crate::sampler`]) and are splatted into a tile-local buffer with a
+//! margin for the filter; finished tiles are added into the film in tile order. So the image is
+//! byte-identical for any thread count.
 
 use crate::accel;
 use crate::error::{Error, Result};
 use crate::film::FilmImage;
+use crate::film::filter::FOOTPRINT;
 use crate::film::image::PixelSum;
 use crate::integrator::path::PathTracer;
 use crate::sampler::{MAX_SPP, Sampler};
@@ -28,6 +31,14 @@ pub struct RenderOptions {
 
 /// Side of the square tiles the image is cut into.
 const TILE: u32 = 16;
+
+/// A tile's splat buffer: the tile plus a margin of `m` pixels on every side.
+struct TileBuffer {
+    x0: i64,
+    y0: i64,
+    side: i64,
+    sums: Vec<PixelSum>,
+}
 
 /// Renders `scene` into a film of beauty and AOV channels.
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<FilmImage> {
@@ -65,44 +76,87 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<FilmImage> {
         indicatif::ProgressBar::hidden()
     };
     let filter = &scene.film.filter;
+    let margin = (filter.radius() - 0.5).ceil().max(0.0) as i64;
     let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
-    let render_tile = |t: u32| -> Vec<(u32, PixelSum)> {
+    let render_tile = |t: u32| -> TileBuffer {
         let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
-        let mut out = Vec::with_capacity((TILE * TILE) as usize);
+        let side = TILE as i64 + 2 * margin;
+        let mut buf = TileBuffer {
+            x0: x0 as i64 - margin,
+            y0: y0 as i64 - margin,
+            side,
+            sums: vec![PixelSum::default(); (side * side) as usize],
+        };
+        let (mut fx, mut fy) = ([(0i64, 0.0f32); FOOTPRINT], [(0i64, 0.0f32); FOOTPRINT]);
         for y in y0..(y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {
-                let pixel = y * w + x;
-                let centre = Vec2::new(x as f32 + 0.5, y as f32 + 0.5);
-                // Samples stay on the film, as Mitsuba's (sample_border = false).
-                let (lo, hi) = (-centre, Vec2::new(w as f32, h as f32) - centre);
-                let mut sum = PixelSum::default();
+                let pixel = (y * w + x) as u64;
                 for s in 0..spp {
-                    let mut sampler = Sampler::new(seed, pixel as u64, s as u64);
-                    let (offset, fw) = filter.sample_within(sampler.next_2d(), lo, hi);
-                    let film_pos = (centre + offset) * inv;
-                    let ray = scene.camera.ray(film_pos);
+                    let mut sampler = Sampler::new(seed, pixel, s as u64);
+                    // Uniform in the pixel: the film is sampled inside the image only, as
+                    // Mitsuba's (sample_border = false).
+                    let pos = Vec2::new(x as f32, y as f32) + sampler.next_2d();
+                    let ray = scene.camera.ray(pos * inv);
                     let (l, aov) = tracer.li(&ray, &mut sampler);
-                    sum.add(fw, l, &aov);
+                    let nx = filter.footprint(pos.x, &mut fx);
+                    let ny = filter.footprint(pos.y, &mut fy);
+                    for &(py, wy) in &fy[..ny] {
+                        if py < 0 || py >= h as i64 {
+                            continue;
+                        }
+                        let row = (py - buf.y0) * buf.side - buf.x0;
+                        for &(px, wx) in &fx[..nx] {
+                            if px >= 0 && px < w as i64 {
+                                buf.sums[(row + px) as usize].add(wx * wy, l, &aov);
+                            }
+                        }
+                    }
                 }
-                out.push((pixel, sum));
             }
         }
         bar.inc(1);
-        out
+        buf
     };
-    let run = || -> Vec<Vec<(u32, PixelSum)>> { (0..tx * ty).into_par_iter().map(render_tile).collect() };
-    let tiles = match opts.threads {
+    let mut sums = vec![PixelSum::default(); (w * h) as usize];
+    // Tiles are rendered in parallel a batch at a time (bounding the memory of tile buffers)
+    // and merged in tile order, so the floating-point sums never depend on scheduling.
+    let run = |sums: &mut Vec<PixelSum>| {
+        let batch = (rayon::current_num_threads() * 4).max(1) as u32;
+        let mut start = 0;
+        while start < tx * ty {
+            let end = (start + batch).min(tx * ty);
+            let tiles: Vec<TileBuffer> = (start..end).into_par_iter().map(render_tile).collect();
+            for tile in tiles {
+                merge(sums, &tile, w as i64, h as i64);
+            }
+            start = end;
+        }
+    };
+    match opts.threads {
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
             .build()
             .map_err(|e| Error::msg(format!("cannot start {n} threads: {e}")))?
-            .install(run),
-        None => run(),
-    };
-    bar.finish_and_clear();
-    let mut sums = vec![PixelSum::default(); (w * h) as usize];
-    for (pixel, s) in tiles.into_iter().flatten() {
-        sums[pixel as usize] = s;
+            .install(|| run(&mut sums)),
+        None => run(&mut sums),
     }
+    bar.finish_and_clear();
     Ok(FilmImage::from_sums(w, h, &sums))
+}
+
+/// Adds a tile's buffer into the film, dropping the parts outside the image.
+fn merge(sums: &mut [PixelSum], tile: &TileBuffer, w: i64, h: i64) {
+    for ty in 0..tile.side {
+        let y = tile.y0 + ty;
+        if y < 0 || y >= h {
+            continue;
+        }
+        for tx in 0..tile.side {
+            let x = tile.x0 + tx;
+            if x < 0 || x >= w {
+                continue;
+            }
+            sums[(y * w + x) as usize].merge(&tile.sums[(ty * tile.side + tx) as usize]);
+        }
+    }
 }

@@ -3,18 +3,45 @@
 //! Parameters: `radiance` (rgb or float, 1). The front side is the side the shading normal
 //! points to (Mitsuba's `cos_theta(si.wi) > 0`).
 //!
-//! Sampling picks a triangle in proportion to its area and a uniform point on it, so the
-//! density is 1 / (total area) over the surface, converted to solid angle.
+//! Sampling a mesh picks a triangle in proportion to its area and a uniform point on it, so the
+//! density is 1 / (total area) over the surface, converted to solid angle. An analytic sphere
+//! seen from outside is sampled uniformly in the cone of directions it subtends (as Mitsuba
+//! does); from inside, uniformly over its area.
 
 use super::{EmitterSample, emission_param};
 use crate::error::{Error, Result};
+use crate::math::Frame;
 use crate::math::Rgb;
 use crate::math::distribution::Distribution1D;
-use crate::math::sampling::square_to_uniform_triangle;
+use crate::math::sampling::{INV_TWO_PI, square_to_uniform_sphere, square_to_uniform_triangle};
 use crate::scene::node::Node;
 use crate::scene::props::Props;
-use crate::shape::Mesh;
+use crate::shape::{Analytic, Mesh};
 use glam::{Vec2, Vec3};
+
+/// How points on the emitting surface are drawn.
+#[derive(Clone, Debug)]
+enum Surface {
+    /// Triangles by area.
+    Triangles(Distribution1D),
+    /// An analytic sphere.
+    Sphere { center: Vec3, radius: f32 },
+}
+
+/// cos and 1 - cos of the half-angle of the cone a sphere of radius `r` subtends at squared
+/// distance `d2` from its centre.
+#[inline]
+fn cone_of(r: f32, d2: f32) -> (f32, f32) {
+    let sin2 = (r * r / d2).min(1.0);
+    let cos = (1.0 - sin2).sqrt();
+    (cos, sin2 / (1.0 + cos))
+}
+
+/// Density of uniform directions in a cone with the given 1 - cos(half-angle).
+#[inline]
+fn cone_pdf(one_minus_cos: f32) -> f32 {
+    INV_TWO_PI / one_minus_cos
+}
 
 /// An area light bound to one mesh.
 #[derive(Clone, Debug)]
@@ -23,8 +50,7 @@ pub struct AreaLight {
     pub radiance: Rgb,
     /// Index of the mesh in `Scene::meshes`.
     pub mesh: usize,
-    /// Triangles by area.
-    triangles: Distribution1D,
+    surface: Surface,
     /// 1 / total surface area.
     inv_area: f32,
 }
@@ -38,13 +64,21 @@ impl AreaLight {
         }
         let radiance = emission_param(&props, "radiance", 1.0)?;
         props.finish()?;
-        let areas: Vec<f32> = (0..mesh.triangles.len()).map(|i| mesh.triangle_area(i)).collect();
-        let triangles = Distribution1D::new(&areas);
-        let total = triangles.total();
+        let (surface, total) = match mesh.analytic {
+            Some(Analytic::Sphere { center, radius, .. }) => {
+                (Surface::Sphere { center, radius }, 4.0 * std::f64::consts::PI * (radius as f64).powi(2))
+            }
+            _ => {
+                let areas: Vec<f32> = (0..mesh.triangles.len()).map(|i| mesh.triangle_area(i)).collect();
+                let d = Distribution1D::new(&areas);
+                let total = d.total();
+                (Surface::Triangles(d), total)
+            }
+        };
         if !(total > 0.0 && total.is_finite()) {
             return Err(Error::at(&node.loc, "an area emitter's shape has no surface area"));
         }
-        Ok(Self { radiance, mesh: mesh_index, triangles, inv_area: (1.0 / total) as f32 })
+        Ok(Self { radiance, mesh: mesh_index, surface, inv_area: (1.0 / total) as f32 })
     }
 
     /// Radiance leaving the surface towards `-d` (ray direction `d`), given the shading normal.
@@ -53,12 +87,24 @@ impl AreaLight {
         if ns.dot(d) < 0.0 { self.radiance } else { Rgb::ZERO }
     }
 
-    /// Draws a point on the mesh and returns the direction to it from `p`.
+    /// Draws a point on the surface and returns the direction to it from `p`.
     pub fn sample(&self, mesh: &Mesh, p: Vec3, u: Vec2) -> Option<EmitterSample> {
-        let (tri, ux) = self.triangles.sample_reuse(u.x);
-        let b = square_to_uniform_triangle(Vec2::new(ux, u.y));
-        let [a, bb, c] = mesh.corners(tri);
-        let q = a * (1.0 - b.x - b.y) + bb * b.x + c * b.y;
+        let (q, tri, b) = match &self.surface {
+            Surface::Triangles(triangles) => {
+                let (tri, ux) = triangles.sample_reuse(u.x);
+                let b = square_to_uniform_triangle(Vec2::new(ux, u.y));
+                let [a, bb, c] = mesh.corners(tri);
+                (a * (1.0 - b.x - b.y) + bb * b.x + c * b.y, tri, b)
+            }
+            &Surface::Sphere { center, radius } => {
+                let to_c = center - p;
+                let d2c = to_c.length_squared();
+                if d2c > radius * radius * (1.0 + 1e-4) {
+                    return self.sample_sphere_cone(mesh, p, to_c, d2c, radius, u);
+                }
+                (center + radius * square_to_uniform_sphere(u), 0, Vec2::ZERO)
+            }
+        };
         let sp = mesh.surface(tri, b.x, b.y, q);
         let d = q - p;
         let d2 = d.length_squared();
@@ -75,10 +121,42 @@ impl AreaLight {
         Some(EmitterSample { wi, dist, value, pdf: self.inv_area * d2 / cos_light, delta: false })
     }
 
-    /// Solid-angle density of [`Self::sample`] for a ray that hit the surface at distance `t`
-    /// with direction `d`, where the geometric normal is `ng`.
+    /// Cone sampling of a sphere seen from outside: the direction, then the near intersection.
+    fn sample_sphere_cone(&self, mesh: &Mesh, p: Vec3, to_c: Vec3, d2c: f32, r: f32, u: Vec2) -> Option<EmitterSample> {
+        let dc = d2c.sqrt();
+        let (_, one_minus_cos) = cone_of(r, d2c);
+        let frame = Frame::from_normal(to_c / dc);
+        // The cone warp, with 1 - cos computed without cancellation for small, far spheres.
+        let cos_t = 1.0 - u.y * one_minus_cos;
+        let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
+        let (s, c) = (2.0 * std::f32::consts::PI * u.x).sin_cos();
+        let wi = frame.to_world(Vec3::new(sin_t * c, sin_t * s, cos_t)).normalize();
+        // Distance to the near intersection along wi (clamped onto the tangent at the rim).
+        let b = wi.dot(to_c);
+        let disc = (r * r - (d2c - b * b)).max(0.0);
+        let dist = b - disc.sqrt();
+        if dist <= 0.0 {
+            return None;
+        }
+        let q = p + wi * dist;
+        let sp = mesh.surface(0, 0.0, 0.0, q);
+        let value = self.eval(sp.ns, wi);
+        if value == Rgb::ZERO {
+            return None;
+        }
+        Some(EmitterSample { wi, dist, value, pdf: cone_pdf(one_minus_cos), delta: false })
+    }
+
+    /// Solid-angle density of [`Self::sample`] for a ray from `origin` that hit the surface at
+    /// distance `t` with direction `d`, where the geometric normal is `ng`.
     #[inline]
-    pub fn pdf_hit(&self, t: f32, d: Vec3, ng: Vec3) -> f32 {
+    pub fn pdf_hit(&self, origin: Vec3, t: f32, d: Vec3, ng: Vec3) -> f32 {
+        if let Surface::Sphere { center, radius } = self.surface {
+            let d2c = (center - origin).length_squared();
+            if d2c > radius * radius * (1.0 + 1e-4) {
+                return cone_pdf(cone_of(radius, d2c).1);
+            }
+        }
         let c = ng.dot(d).abs();
         if c <= 0.0 { 0.0 } else { self.inv_area * t * t / c }
     }

@@ -1,43 +1,37 @@
-//! Reconstruction filters, with Mitsuba 3's definitions, and sampling proportional to them.
+//! Reconstruction filters, with Mitsuba 3's definitions.
 //!
-//! Mitsuba splats each sample into every pixel the filter reaches and divides by the summed
-//! weights. dynadog instead draws each pixel's sample offsets from the filter itself (filter
-//! importance sampling): the same expected pixel value, each pixel independent of its
-//! neighbours' samples, so tiles need no shared borders and any thread count gives the same
-//! image.
+//! Each sample is splatted into every pixel whose centre lies within the filter radius, with
+//! weight f(dx) f(dy), and each pixel is normalised by its summed weight, as Mitsuba's film
+//! does. Sharing samples between neighbouring pixels this way lowers each pixel's variance
+//! (by about 3x for the default gaussian) at the same samples per pixel.
 //!
 //! `<rfilter type="gaussian">`: `stddev` (float, 0.5); radius 4 stddev; the curve is shifted
-//! down so it reaches zero at the radius. `<rfilter type="box">`: radius 0.5 (one pixel).
+//! down so it reaches zero at the radius, and, as in Mitsuba, evaluated from a table of 32
+//! values at `radius * i / 31` (a staircase, which is what Mitsuba actually splats with).
+//! `<rfilter type="box">`: each sample counts only in the pixel it falls in.
 
 use crate::error::Result;
-use crate::math::distribution::Distribution1D;
 use crate::scene::node::Node;
 use crate::scene::props::Props;
-use glam::Vec2;
-use std::sync::Arc;
+
+/// Entries of Mitsuba's filter lookup table (`MI_FILTER_RESOLUTION + 1`).
+const TABLE: usize = 32;
+
+/// The most pixels along one axis a sample can reach (radius 16 at the largest stddev, 4).
+pub const FOOTPRINT: usize = 34;
 
 /// A separable pixel reconstruction filter.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Filter {
     /// Uniform over the pixel.
     Box,
-    /// Mitsuba's truncated, shifted gaussian.
+    /// Mitsuba's truncated, shifted gaussian, discretised as Mitsuba does.
     Gaussian {
         /// Standard deviation in pixels.
         stddev: f32,
-        /// Tabulated 1D sampling distribution over \[-radius, radius\].
-        table: Arc<FilterTable>,
+        /// Profile values at `radius * i / 31`.
+        table: [f32; TABLE],
     },
-}
-
-impl PartialEq for Filter {
-    fn eq(&self, other: &Self) -> bool {
-        match (self, other) {
-            (Filter::Box, Filter::Box) => true,
-            (Filter::Gaussian { stddev: a, .. }, Filter::Gaussian { stddev: b, .. }) => a == b,
-            _ => false,
-        }
-    }
 }
 
 impl Default for Filter {
@@ -46,34 +40,15 @@ impl Default for Filter {
     }
 }
 
-/// A 1D filter profile tabulated for sampling: piecewise constant in `n` bins over
-/// \[-radius, radius\]; samples carry weight f(x) / pdf(x).
-#[derive(Debug)]
-pub struct FilterTable {
-    radius: f32,
-    dist: Distribution1D,
-    /// Kept to weight each sample by the exact profile.
-    stddev: f32,
-}
-
-const TABLE_BINS: usize = 1024;
-
 impl Filter {
     /// Mitsuba's gaussian with the given standard deviation (radius 4 stddev).
     pub fn gaussian(stddev: f32) -> Self {
-        let radius = 4.0 * stddev;
-        let weights: Vec<f32> = (0..TABLE_BINS)
-            .map(|i| {
-                // Integral of the profile over the bin by a fine midpoint rule.
-                let (a, b) = (
-                    -radius + 2.0 * radius * i as f32 / TABLE_BINS as f32,
-                    -radius + 2.0 * radius * (i + 1) as f32 / TABLE_BINS as f32,
-                );
-                (0..8).map(|k| gaussian_profile(a + (b - a) * (k as f32 + 0.5) / 8.0, stddev)).sum::<f32>()
-            })
-            .collect();
-        let table = FilterTable { radius, dist: Distribution1D::new(&weights), stddev };
-        Filter::Gaussian { stddev, table: Arc::new(table) }
+        let r = 4.0 * stddev;
+        let mut table = [0.0f32; TABLE];
+        for (i, v) in table.iter_mut().enumerate() {
+            *v = gaussian_profile(r * i as f32 / (TABLE - 1) as f32, stddev);
+        }
+        Filter::Gaussian { stddev, table }
     }
 
     /// Reads an `<rfilter>` declaration.
@@ -83,8 +58,8 @@ impl Filter {
             "box" => Filter::Box,
             "gaussian" => {
                 let s = props.float("stddev", 0.5)?;
-                if !(s > 0.0 && s <= 16.0) {
-                    return Err(props.error(format!("stddev must be in (0, 16], got {s}")));
+                if !(s > 0.0 && s <= 4.0) {
+                    return Err(props.error(format!("stddev must be in (0, 4] pixels, got {s}")));
                 }
                 Filter::gaussian(s)
             }
@@ -98,71 +73,49 @@ impl Filter {
     pub fn radius(&self) -> f32 {
         match self {
             Filter::Box => 0.5,
-            Filter::Gaussian { table, .. } => table.radius,
+            Filter::Gaussian { stddev, .. } => 4.0 * stddev,
         }
     }
 
-    /// The 2D filter value at offset `d` from the pixel centre.
-    pub fn eval(&self, d: Vec2) -> f32 {
+    /// The 1D weight at offset `x` (pixel centre minus sample position).
+    #[inline]
+    pub fn eval_1d(&self, x: f32) -> f32 {
         match self {
             Filter::Box => {
-                if d.x.abs() <= 0.5 && d.y.abs() <= 0.5 {
+                if x.abs() <= 0.5 {
                     1.0
                 } else {
                     0.0
                 }
             }
-            Filter::Gaussian { stddev, .. } => gaussian_profile(d.x, *stddev) * gaussian_profile(d.y, *stddev),
-        }
-    }
-
-    /// Draws an offset from the pixel centre, roughly in proportion to the filter, for `u` in
-    /// \[0,1)^2; returns it with its weight f(d) / pdf(d) (constant for an exact sampler).
-    #[inline]
-    pub fn sample(&self, u: Vec2) -> (Vec2, f32) {
-        self.sample_within(u, Vec2::splat(f32::NEG_INFINITY), Vec2::splat(f32::INFINITY))
-    }
-
-    /// Like [`Self::sample`], restricted to offsets in the box \[`lo`, `hi`\]. The weights of
-    /// one pixel's samples share a common factor, which the per-pixel normalisation cancels.
-    ///
-    /// The film is only sampled inside the image (Mitsuba's `sample_border = false`), so a
-    /// pixel near the border averages over the part of its filter that lies in the image.
-    #[inline]
-    pub fn sample_within(&self, u: Vec2, lo: Vec2, hi: Vec2) -> (Vec2, f32) {
-        match self {
-            Filter::Box => (u - Vec2::splat(0.5), 1.0),
-            Filter::Gaussian { table, .. } => {
-                let (x, wx) = table.sample_within(u.x, lo.x, hi.x);
-                let (y, wy) = table.sample_within(u.y, lo.y, hi.y);
-                (Vec2::new(x, y), wx * wy)
+            Filter::Gaussian { stddev, table } => {
+                let i = (x.abs() * ((TABLE - 1) as f32 / (4.0 * stddev))) as usize;
+                if i < TABLE { table[i] } else { 0.0 }
             }
         }
     }
-}
 
-impl FilterTable {
+    /// The pixels (along one axis) a sample at continuous position `pos` contributes to, with
+    /// their weights: pixel `i` has its centre at `i + 0.5`. The box filter gives exactly the
+    /// pixel the sample lies in.
     #[inline]
-    #[cfg(test)]
-    fn sample(&self, u: f32) -> (f32, f32) {
-        self.sample_within(u, f32::NEG_INFINITY, f32::INFINITY)
-    }
-
-    /// Samples the profile restricted to \[lo, hi\] by remapping `u` into that part of the CDF.
-    #[inline]
-    fn sample_within(&self, u: f32, lo: f32, hi: f32) -> (f32, f32) {
-        let to_t = |x: f32| ((x + self.radius) / (2.0 * self.radius)).clamp(0.0, 1.0);
-        let u = if lo <= -self.radius && hi >= self.radius {
-            u
-        } else {
-            let (c0, c1) = (self.dist.cdf_at(to_t(lo)), self.dist.cdf_at(to_t(hi)));
-            (c0 + u * (c1 - c0)).min(c1)
-        };
-        let (i, r) = self.dist.sample_reuse(u);
-        let bin = 2.0 * self.radius / TABLE_BINS as f32;
-        let x = -self.radius + (i as f32 + r) * bin;
-        let pdf = self.dist.pmf(i) / bin;
-        (x, gaussian_profile(x, self.stddev) / pdf)
+    pub fn footprint(&self, pos: f32, out: &mut [(i64, f32); FOOTPRINT]) -> usize {
+        if let Filter::Box = self {
+            out[0] = (pos.floor() as i64, 1.0);
+            return 1;
+        }
+        let r = self.radius();
+        let lo = (pos - 0.5 - r).ceil() as i64;
+        let hi = (pos - 0.5 + r).floor() as i64;
+        let mut n = 0;
+        for i in lo..=hi {
+            let w = self.eval_1d(i as f32 + 0.5 - pos);
+            if w > 0.0 && n < out.len() {
+                out[n] = (i, w);
+                n += 1;
+            }
+        }
+        n
     }
 }
 
@@ -179,44 +132,26 @@ mod tests {
     use super::*;
 
     #[test]
-    fn gaussian_sampling_weights_estimate_the_filter_integral() {
-        // E[f/pdf] over samples = integral of f; the weights must be nearly constant too.
+    fn gaussian_is_mitsubas_staircase() {
         let f = Filter::gaussian(0.5);
-        let n = 4096;
-        let (mut sum, mut sum2) = (0.0f64, 0.0f64);
-        for i in 0..n {
-            let u = (i as f32 + 0.5) / n as f32;
-            let (x, w) = match &f {
-                Filter::Gaussian { table, .. } => table.sample(u),
-                _ => unreachable!(),
-            };
-            assert!(x.abs() <= 2.0);
-            sum += w as f64;
-            sum2 += (w as f64) * (w as f64);
-        }
-        let integral: f64 = (0..200_000)
-            .map(|k| gaussian_profile(-2.0 + 4.0 * (k as f32 + 0.5) / 200_000.0, 0.5) as f64 * 4.0 / 200_000.0)
-            .sum();
-        let mean = sum / n as f64;
-        assert!((mean - integral).abs() < 1e-3 * integral, "{mean} vs {integral}");
-        // Near-exact sampling: the weights hardly vary, so the filter adds almost no noise.
-        let cv = (sum2 / n as f64 - mean * mean).max(0.0).sqrt() / mean;
-        assert!(cv < 0.05, "weights vary too much: cv {cv}");
+        // Constant within each of the 31 steps of width radius / 31, zero from the radius on.
+        let step = 2.0 / 31.0;
+        assert_eq!(f.eval_1d(0.0), gaussian_profile(0.0, 0.5));
+        assert_eq!(f.eval_1d(0.999 * step), gaussian_profile(0.0, 0.5));
+        assert_eq!(f.eval_1d(-1.5 * step), gaussian_profile(step, 0.5));
+        assert_eq!(f.eval_1d(2.0), 0.0);
+        assert!(f.eval_1d(1.99) > 0.0);
     }
 
     #[test]
-    fn restricted_sampling_stays_in_range() {
+    fn footprint_covers_the_pixels_within_the_radius() {
         let f = Filter::gaussian(0.5);
-        for k in 0..1000 {
-            let u = Vec2::new((k as f32 + 0.5) / 1000.0, ((k * 7 % 1000) as f32 + 0.5) / 1000.0);
-            let (d, w) = f.sample_within(u, Vec2::new(-0.5, -2.0), Vec2::new(2.0, 0.7));
-            assert!(d.x >= -0.5 - 1e-3 && d.y <= 0.7 + 1e-3 && w > 0.0, "{d}");
-        }
-    }
-
-    #[test]
-    fn box_stays_in_pixel() {
-        let (d, w) = Filter::Box.sample(Vec2::new(0.99, 0.0));
-        assert!(d.x < 0.5 && d.y >= -0.5 && w == 1.0);
+        let mut out = [(0i64, 0.0f32); FOOTPRINT];
+        // A sample at 10.3 reaches the centres 8.5 .. 11.5 (distance < 2).
+        let n = f.footprint(10.3, &mut out);
+        let pixels: Vec<i64> = out[..n].iter().map(|p| p.0).collect();
+        assert_eq!(pixels, vec![8, 9, 10, 11]);
+        let n = Filter::Box.footprint(10.3, &mut out);
+        assert_eq!((n, out[0]), (1, (10, 1.0)));
     }
 }

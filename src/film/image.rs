@@ -53,6 +53,18 @@ impl PixelSum {
         }
         self.weight += w;
     }
+
+    /// Adds another pixel's sums.
+    #[inline]
+    pub fn merge(&mut self, o: &PixelSum) {
+        for (a, b) in self.radiance.iter_mut().zip(&o.radiance) {
+            *a += b;
+        }
+        for (a, b) in self.aov.iter_mut().zip(&o.aov) {
+            *a += b;
+        }
+        self.weight += o.weight;
+    }
 }
 
 /// A finished image: every channel a row-major `width x height` plane of finite f32.

@@ -154,7 +154,7 @@ impl<'a> PathTracer<'a> {
                     let w = if prev_delta {
                         1.0
                     } else {
-                        power_heuristic(prev_pdf, self.pick_pdf * area.pdf_hit(hit.t, ray.dir, sp.ng))
+                        power_heuristic(prev_pdf, self.pick_pdf * area.pdf_hit(ray.origin, hit.t, ray.dir, sp.ng))
                     };
                     l += throughput * le * w;
                 }

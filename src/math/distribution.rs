@@ -54,16 +54,6 @@ impl Distribution1D {
         self.cdf[i + 1] - self.cdf[i]
     }
 
-    /// The continuous cumulative distribution at `t` in \[0,1\], treating each item as a
-    /// uniform bin of width 1/n.
-    #[inline]
-    pub fn cdf_at(&self, t: f32) -> f32 {
-        let n = self.len();
-        let x = (t.clamp(0.0, 1.0) * n as f32).min(n as f32);
-        let i = (x as usize).min(n - 1);
-        self.cdf[i] + (x - i as f32) * self.pmf(i)
-    }
-
     /// Picks an item for `u` in \[0,1); returns it and `u` rescaled to \[0,1) within the item.
     #[inline]
     pub fn sample_reuse(&self, u: f32) -> (usize, f32) {
@@ -134,15 +124,6 @@ mod tests {
         let (i, r) = d.sample_reuse(0.625);
         assert_eq!(i, 2);
         assert!((r - 0.5).abs() < 1e-5);
-    }
-
-    #[test]
-    fn continuous_cdf_interpolates_within_bins() {
-        let d = Distribution1D::new(&[1.0, 3.0]);
-        assert_eq!(d.cdf_at(0.0), 0.0);
-        assert!((d.cdf_at(0.25) - 0.125).abs() < 1e-6);
-        assert!((d.cdf_at(0.75) - 0.625).abs() < 1e-6);
-        assert_eq!(d.cdf_at(1.0), 1.0);
     }
 
     #[test]

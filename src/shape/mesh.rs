@@ -8,7 +8,8 @@ use std::sync::Arc;
 /// Exact surface description kept for shapes that are tessellated for intersection.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Analytic {
-    /// A sphere: shading normal `(p - center) / radius`; uv from spherical angles in object
+    /// A sphere, intersected and sampled analytically (its triangles are a coarse stand-in
+    /// for other uses): normal `(p - center) / radius`; uv from spherical angles in object
     /// space, as Mitsuba's `sphere`.
     Sphere {
         /// World-space centre.
@@ -73,30 +74,27 @@ impl Mesh {
         [self.positions[t[0] as usize], self.positions[t[1] as usize], self.positions[t[2] as usize]]
     }
 
-    /// Surface data at barycentrics (b1, b2) of triangle `i`, world point `p`.
+    /// Surface data at barycentrics (b1, b2) of triangle `i`, world point `p`. For a sphere
+    /// (intersected analytically) only `p` matters.
     #[inline]
     pub fn surface(&self, i: usize, b1: f32, b2: f32, p: Vec3) -> SurfacePoint {
+        if let Some(Analytic::Sphere { center, radius, to_object, flip }) = self.analytic {
+            let n = ((p - center) / radius).normalize_or_zero();
+            let n = if flip { -n } else { n };
+            let l = to_object.transform_point3(p).normalize_or_zero();
+            let mut phi = l.y.atan2(l.x);
+            if phi < 0.0 {
+                phi += 2.0 * PI;
+            }
+            let theta = l.z.clamp(-1.0, 1.0).acos();
+            return SurfacePoint { ng: n, ns: n, uv: Vec2::new(phi / (2.0 * PI), theta / PI) };
+        }
         let t = self.triangles[i];
         let (i0, i1, i2) = (t[0] as usize, t[1] as usize, t[2] as usize);
         let b0 = 1.0 - b1 - b2;
         let (p0, p1, p2) = (self.positions[i0], self.positions[i1], self.positions[i2]);
         let ng = (p1 - p0).cross(p2 - p0).normalize_or_zero();
         match self.analytic {
-            Some(Analytic::Sphere { center, radius, to_object, flip }) => {
-                let mut n = ((p - center) / radius).normalize_or_zero();
-                if flip {
-                    n = -n;
-                }
-                // Projected onto the unit sphere: the tessellation lies slightly inside it.
-                let l = to_object.transform_point3(p).normalize_or_zero();
-                let mut phi = l.y.atan2(l.x);
-                if phi < 0.0 {
-                    phi += 2.0 * PI;
-                }
-                let theta = l.z.clamp(-1.0, 1.0).acos();
-                let ng = if ng.dot(n) < 0.0 { -ng } else { ng };
-                SurfacePoint { ng, ns: n, uv: Vec2::new(phi / (2.0 * PI), theta / PI) }
-            }
             Some(Analytic::Disk { to_object }) => {
                 let l = to_object.transform_point3(p);
                 let r = (l.x * l.x + l.y * l.y).sqrt();
@@ -106,7 +104,8 @@ impl Mesh {
                 }
                 SurfacePoint { ng, ns: ng, uv: Vec2::new(r, phi / (2.0 * PI)) }
             }
-            None => {
+            // Plain meshes (spheres returned above).
+            _ => {
                 let ns = if self.normals.is_empty() {
                     ng
                 } else {

@@ -27,10 +27,11 @@ use std::sync::Arc;
 
 /// Segments around the rim of a tessellated disk.
 pub const DISK_SEGMENTS: u32 = 1024;
-/// Segments in longitude of a tessellated sphere.
-pub const SPHERE_SEGMENTS_PHI: u32 = 512;
+/// Segments in longitude of a sphere's stand-in mesh (spheres are intersected and sampled
+/// analytically; the mesh serves exports and labels).
+pub const SPHERE_SEGMENTS_PHI: u32 = 64;
 /// Segments in latitude of a tessellated sphere.
-pub const SPHERE_SEGMENTS_THETA: u32 = 256;
+pub const SPHERE_SEGMENTS_THETA: u32 = 32;
 
 /// An object-space triangle mesh, as read from a file or generated.
 #[derive(Clone, Debug, Default, PartialEq)]
