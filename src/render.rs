@@ -95,7 +95,10 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<FilmImage> {
                     let mut sampler = Sampler::new(seed, pixel, s as u64);
                     // Uniform in the pixel: the film is sampled inside the image only, as
                     // Mitsuba's (sample_border = false).
-                    let pos = Vec2::new(x as f32, y as f32) + sampler.next_2d();
+                    let corner = Vec2::new(x as f32, y as f32);
+                    // x + u can round up to x + 1 in f32; keep the sample inside its pixel.
+                    let far = Vec2::new((x as f32 + 1.0).next_down(), (y as f32 + 1.0).next_down());
+                    let pos = (corner + sampler.next_2d()).min(far);
                     let ray = scene.camera.ray(pos * inv);
                     let (l, aov) = tracer.li(&ray, &mut sampler);
                     let nx = filter.footprint(pos.x, &mut fx);
@@ -158,5 +161,22 @@ fn merge(sums: &mut [PixelSum], tile: &TileBuffer, w: i64, h: i64) {
             }
             sums[(y * w + x) as usize].merge(&tile.sums[(ty * tile.side + tx) as usize]);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec2;
+
+    #[test]
+    fn a_sample_never_rounds_into_the_next_pixel() {
+        // The largest uniform value the sampler yields, added to a large pixel index.
+        let u = 1.0f32 - 1.0 / 16_777_216.0;
+        let x = 3000u32;
+        let raw = x as f32 + u;
+        assert_eq!(raw, 3001.0, "the rounding this guards against");
+        let far = (x as f32 + 1.0).next_down();
+        let pos = (Vec2::splat(x as f32) + Vec2::splat(u)).min(Vec2::splat(far));
+        assert_eq!(pos.x.floor() as u32, x);
     }
 }

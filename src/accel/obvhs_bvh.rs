@@ -1,11 +1,11 @@
 //! The obvhs backend: an 8-wide compressed BVH (CWBVH) over every triangle of the scene, built
-//! with PLOC (`BvhBuildParams::medium_build`), traversed on the CPU. Analytic spheres get a
-//! second CWBVH over their bounding boxes and an exact (double precision) ray-sphere test, as
-//! Mitsuba's scalar variants do.
+//! with PLOC (`BvhBuildParams::medium_build`), traversed on the CPU. Analytic spheres and
+//! disks get a second CWBVH over their bounding boxes and exact tests: ray-sphere in double
+//! precision, as Mitsuba's scalar variants do, and ray-disk in the disk's object space.
 
 use super::{Accel, Hit, RaySegment};
 use crate::shape::{Analytic, Mesh};
-use glam::{DVec3, Vec3, Vec3A};
+use glam::{DVec3, Mat4, Vec3, Vec3A};
 use obvhs::Boundable;
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
@@ -16,60 +16,97 @@ use obvhs::rt_triangle::RtTriangle;
 use obvhs::triangle::Triangle;
 use std::time::Duration;
 
-/// An analytic sphere and the mesh it belongs to.
+/// An analytic primitive and the mesh it belongs to.
 #[derive(Clone, Copy, Debug)]
-struct Sphere {
-    center: Vec3,
-    radius: f32,
+struct AnalyticPrim {
+    kind: Kind,
     mesh: u32,
 }
 
-impl Boundable for Sphere {
+#[derive(Clone, Copy, Debug)]
+enum Kind {
+    Sphere { center: Vec3, radius: f32 },
+    /// The unit disk at z = 0 of an object space.
+    Disk { to_object: Mat4, to_world: Mat4 },
+}
+
+impl Boundable for AnalyticPrim {
     fn aabb(&self) -> Aabb {
-        let r = Vec3A::splat(self.radius * (1.0 + 1e-5));
-        Aabb::new(Vec3A::from(self.center) - r, Vec3A::from(self.center) + r)
+        match self.kind {
+            Kind::Sphere { center, radius } => {
+                let r = Vec3A::splat(radius * (1.0 + 1e-5));
+                Aabb::new(Vec3A::from(center) - r, Vec3A::from(center) + r)
+            }
+            Kind::Disk { to_world, .. } => {
+                let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                    .map(|(x, y)| Vec3A::from(to_world.transform_point3(Vec3::new(x, y, 0.0))));
+                let b = Aabb::from_points(&corners);
+                // Pad so that a disk in an axis plane still has a volume.
+                let pad = Vec3A::splat(1e-5 * (1.0 + b.max.abs().max_element().max(b.min.abs().max_element())));
+                Aabb::new(b.min - pad, b.max + pad)
+            }
+        }
     }
 }
 
-impl Sphere {
-    /// Nearest hit distance in \[t_min, t_max\], or infinity. Solved in double precision with
-    /// the numerically stable form of the quadratic.
+impl AnalyticPrim {
+    /// Nearest hit distance in \[t_min, t_max\], or infinity.
     #[inline]
     fn intersect(&self, ray: &Ray) -> f32 {
-        let o = DVec3::from(Vec3::from(ray.origin)) - DVec3::from(self.center);
-        let d = DVec3::from(Vec3::from(ray.direction));
-        let a = d.length_squared();
-        let b = 2.0 * o.dot(d);
-        let r = self.radius as f64;
-        let c = o.length_squared() - r * r;
-        let disc = b * b - 4.0 * a * c;
-        if disc < 0.0 || a == 0.0 {
-            return f32::INFINITY;
-        }
-        let q = -0.5 * (b + b.signum() * disc.sqrt());
-        let (t0, t1) = if q == 0.0 { (0.0, 0.0) } else { (q / a, c / q) };
-        let (near, far) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
-        let (tmin, tmax) = (ray.tmin as f64, ray.tmax as f64);
-        if near >= tmin && near <= tmax {
-            near as f32
-        } else if far >= tmin && far <= tmax {
-            far as f32
-        } else {
-            f32::INFINITY
+        match self.kind {
+            Kind::Sphere { center, radius } => intersect_sphere(center, radius, ray),
+            Kind::Disk { to_object, .. } => {
+                // An affine map keeps the ray parameter: solve z = 0 in object space.
+                let o = to_object.transform_point3(Vec3::from(ray.origin));
+                let d = to_object.transform_vector3(Vec3::from(ray.direction));
+                if d.z == 0.0 {
+                    return f32::INFINITY;
+                }
+                let t = -o.z / d.z;
+                let (x, y) = (o.x + t * d.x, o.y + t * d.y);
+                if t >= ray.tmin && t <= ray.tmax && x * x + y * y <= 1.0 { t } else { f32::INFINITY }
+            }
         }
     }
 }
 
-/// A CWBVH with its triangles stored in BVH leaf order, and one over the analytic spheres.
+/// Ray-sphere distance, solved in double precision with the numerically stable form of the
+/// quadratic.
+#[inline]
+fn intersect_sphere(center: Vec3, radius: f32, ray: &Ray) -> f32 {
+    let o = DVec3::from(Vec3::from(ray.origin)) - DVec3::from(center);
+    let d = DVec3::from(Vec3::from(ray.direction));
+    let a = d.length_squared();
+    let b = 2.0 * o.dot(d);
+    let r = radius as f64;
+    let c = o.length_squared() - r * r;
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 || a == 0.0 {
+        return f32::INFINITY;
+    }
+    let q = -0.5 * (b + b.signum() * disc.sqrt());
+    let (t0, t1) = if q == 0.0 { (0.0, 0.0) } else { (q / a, c / q) };
+    let (near, far) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
+    let (tmin, tmax) = (ray.tmin as f64, ray.tmax as f64);
+    if near >= tmin && near <= tmax {
+        near as f32
+    } else if far >= tmin && far <= tmax {
+        far as f32
+    } else {
+        f32::INFINITY
+    }
+}
+
+/// A CWBVH with its triangles stored in BVH leaf order, and one over the analytic shapes.
 pub struct ObvhsAccel {
     bvh: Option<CwBvh>,
     /// Triangles in the order of `bvh.primitive_indices`, so leaf ids index them directly.
     tris: Vec<RtTriangle>,
     /// (mesh, triangle) of each entry of `tris`.
     ids: Vec<(u32, u32)>,
-    sphere_bvh: Option<CwBvh>,
-    /// Spheres in the order of `sphere_bvh.primitive_indices`.
-    spheres: Vec<Sphere>,
+    analytic_bvh: Option<CwBvh>,
+    /// Analytic shapes in the order of `analytic_bvh.primitive_indices`.
+    analytic: Vec<AnalyticPrim>,
 }
 
 impl ObvhsAccel {
@@ -77,11 +114,19 @@ impl ObvhsAccel {
     pub fn new(meshes: &[Mesh]) -> Self {
         let mut tris = Vec::new();
         let mut ids = Vec::new();
-        let mut spheres = Vec::new();
+        let mut analytic = Vec::new();
         for (m, mesh) in meshes.iter().enumerate() {
-            if let Some(Analytic::Sphere { center, radius, .. }) = mesh.analytic {
-                spheres.push(Sphere { center, radius, mesh: m as u32 });
-                continue;
+            match mesh.analytic {
+                Some(Analytic::Sphere { center, radius, .. }) => {
+                    analytic.push(AnalyticPrim { kind: Kind::Sphere { center, radius }, mesh: m as u32 });
+                    continue;
+                }
+                Some(Analytic::Disk { to_object }) => {
+                    let kind = Kind::Disk { to_object, to_world: to_object.inverse() };
+                    analytic.push(AnalyticPrim { kind, mesh: m as u32 });
+                    continue;
+                }
+                None => {}
             }
             for (t, _) in mesh.triangles.iter().enumerate() {
                 let [a, b, c] = mesh.corners(t);
@@ -89,26 +134,26 @@ impl ObvhsAccel {
                 ids.push((m as u32, t as u32));
             }
         }
-        let (sphere_bvh, spheres) = if spheres.is_empty() {
+        let (analytic_bvh, analytic) = if analytic.is_empty() {
             (None, Vec::new())
         } else {
-            let bvh = build_cwbvh(&spheres, BvhBuildParams::medium_build(), &mut Duration::default());
-            let ordered = bvh.primitive_indices.iter().map(|&i| spheres[i as usize]).collect();
+            let bvh = build_cwbvh(&analytic, BvhBuildParams::medium_build(), &mut Duration::default());
+            let ordered = bvh.primitive_indices.iter().map(|&i| analytic[i as usize]).collect();
             (Some(bvh), ordered)
         };
         if tris.is_empty() {
-            return Self { bvh: None, tris: Vec::new(), ids: Vec::new(), sphere_bvh, spheres };
+            return Self { bvh: None, tris: Vec::new(), ids: Vec::new(), analytic_bvh, analytic };
         }
         let bvh = build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
         let ordered: Vec<RtTriangle> =
             bvh.primitive_indices.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
         let ordered_ids = bvh.primitive_indices.iter().map(|&i| ids[i as usize]).collect();
-        Self { bvh: Some(bvh), tris: ordered, ids: ordered_ids, sphere_bvh, spheres }
+        Self { bvh: Some(bvh), tris: ordered, ids: ordered_ids, analytic_bvh, analytic }
     }
 
-    /// Number of primitives (triangles and spheres).
+    /// Number of primitives (triangles and analytic shapes).
     pub fn len(&self) -> usize {
-        self.tris.len() + self.spheres.len()
+        self.tris.len() + self.analytic.len()
     }
 
     /// True when the scene has no primitives.
@@ -136,10 +181,10 @@ impl Accel for ObvhsAccel {
                 ray.tmax = hit.t;
             }
         }
-        if let Some(bvh) = &self.sphere_bvh {
+        if let Some(bvh) = &self.analytic_bvh {
             let mut hit = RayHit::none();
-            if bvh.ray_traverse(ray, &mut hit, |r, id| self.spheres[id].intersect(r)) {
-                let s = &self.spheres[hit.primitive_id as usize];
+            if bvh.ray_traverse(ray, &mut hit, |r, id| self.analytic[id].intersect(r)) {
+                let s = &self.analytic[hit.primitive_id as usize];
                 best = Some(Hit { t: hit.t, mesh: s.mesh, triangle: 0, b1: 0.0, b2: 0.0 });
             }
         }
@@ -153,9 +198,9 @@ impl Accel for ObvhsAccel {
         {
             return true;
         }
-        match &self.sphere_bvh {
+        match &self.analytic_bvh {
             None => false,
-            Some(bvh) => !bvh.ray_traverse_miss(ray, |r, id| self.spheres[id].intersect(r)),
+            Some(bvh) => !bvh.ray_traverse_miss(ray, |r, id| self.analytic[id].intersect(r)),
         }
     }
 }
