@@ -10,9 +10,9 @@
     </integrator>
 
     <sensor type="perspective">
-        <float name="fov" value="38"/>
+        <float name="fov" value="36"/>
         <transform name="to_world">
-            <lookat origin="0, 1.6, 6.5" target="0, 0.55, 0" up="0, 1, 0"/>
+            <lookat origin="0, 2.0, 8.5" target="0, 0.6, 0" up="0, 1, 0"/>
         </transform>
         <film type="hdrfilm">
             <integer name="width" value="$res_x"/>
@@ -23,15 +23,16 @@
         </sampler>
     </sensor>
 
-    <!-- Soft box above and in front. -->
+    <!-- Soft box above, front right, pointing at the objects. -->
     <shape type="rectangle">
         <transform name="to_world">
-            <scale x="1.6" y="1.0"/>
-            <rotate x="1" angle="65"/>
-            <translate x="0.8" y="4.0" z="2.8"/>
+            <scale x="1.2" y="0.8"/>
+            <rotate x="1" angle="125"/>
+            <rotate y="1" angle="35"/>
+            <translate x="2.6" y="4.2" z="2.4"/>
         </transform>
         <emitter type="area">
-            <rgb name="radiance" value="9, 8.6, 8"/>
+            <rgb name="radiance" value="16, 15.2, 14"/>
         </emitter>
     </shape>
     <emitter type="constant">
