@@ -7,33 +7,11 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use dynadog::accel::{Accel, ObvhsAccel, RaySegment};
-use dynadog::bsdf::{Bsdf, BsdfSample};
-use dynadog::math::Rgb;
+use dynadog::bsdf::Absorber;
 use dynadog::shape::Mesh;
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 use std::hint::black_box;
 use std::sync::Arc;
-
-/// Geometry only: the benchmarks never shade.
-#[derive(Debug)]
-struct NoBsdf;
-impl Bsdf for NoBsdf {
-    fn sample(&self, _: Vec2, _: Vec3, _: f32, _: Vec2) -> Option<BsdfSample> {
-        None
-    }
-    fn eval(&self, _: Vec2, _: Vec3, _: Vec3) -> Rgb {
-        Rgb::ZERO
-    }
-    fn pdf(&self, _: Vec2, _: Vec3, _: Vec3) -> f32 {
-        0.0
-    }
-    fn has_smooth(&self) -> bool {
-        false
-    }
-    fn albedo(&self, _: Vec2, _: Vec3) -> Rgb {
-        Rgb::ZERO
-    }
-}
 
 /// A lat-long sphere of `2 * n * (n/2)` triangles with a deterministic bumpy radius.
 fn bumpy_sphere(n: usize) -> Mesh {
@@ -64,7 +42,7 @@ fn bumpy_sphere(n: usize) -> Mesh {
         normals: vec![],
         uvs: vec![],
         triangles,
-        bsdf: Arc::new(NoBsdf),
+        bsdf: Arc::new(Absorber),
         emitter: None,
         analytic: None,
     }

@@ -25,9 +25,15 @@ struct AnalyticPrim {
 
 #[derive(Clone, Copy, Debug)]
 enum Kind {
-    Sphere { center: Vec3, radius: f32 },
+    Sphere {
+        center: Vec3,
+        radius: f32,
+    },
     /// The unit disk at z = 0 of an object space.
-    Disk { to_object: Mat4, to_world: Mat4 },
+    Disk {
+        to_object: Mat4,
+        to_world: Mat4,
+    },
 }
 
 impl Boundable for AnalyticPrim {
@@ -208,31 +214,9 @@ impl Accel for ObvhsAccel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bsdf::{Bsdf, BsdfSample};
-    use crate::math::Rgb;
-    use glam::{Vec2, Vec3};
+    use crate::bsdf::Absorber;
+    use glam::Vec3;
     use std::sync::Arc;
-
-    /// A BSDF that is never evaluated: these tests only intersect.
-    #[derive(Debug)]
-    struct Unused;
-    impl Bsdf for Unused {
-        fn sample(&self, _: Vec2, _: Vec3, _: f32, _: Vec2) -> Option<BsdfSample> {
-            None
-        }
-        fn eval(&self, _: Vec2, _: Vec3, _: Vec3) -> Rgb {
-            Rgb::ZERO
-        }
-        fn pdf(&self, _: Vec2, _: Vec3, _: Vec3) -> f32 {
-            0.0
-        }
-        fn has_smooth(&self) -> bool {
-            false
-        }
-        fn albedo(&self, _: Vec2, _: Vec3) -> Rgb {
-            Rgb::ZERO
-        }
-    }
 
     fn quad_mesh(z: f32) -> Mesh {
         Mesh {
@@ -246,7 +230,7 @@ mod tests {
             normals: vec![],
             uvs: vec![],
             triangles: vec![[0, 1, 2], [0, 2, 3]],
-            bsdf: Arc::new(Unused),
+            bsdf: Arc::new(Absorber),
             emitter: None,
             analytic: None,
         }

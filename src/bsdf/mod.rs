@@ -51,6 +51,29 @@ pub trait Bsdf: Send + Sync + Debug {
     fn albedo(&self, uv: Vec2, wi: Vec3) -> Rgb;
 }
 
+/// A surface that absorbs all light: for geometry that is only intersected (tests,
+/// benchmarks, occluders).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Absorber;
+
+impl Bsdf for Absorber {
+    fn sample(&self, _: Vec2, _: Vec3, _: f32, _: Vec2) -> Option<BsdfSample> {
+        None
+    }
+    fn eval(&self, _: Vec2, _: Vec3, _: Vec3) -> Rgb {
+        Rgb::ZERO
+    }
+    fn pdf(&self, _: Vec2, _: Vec3, _: Vec3) -> f32 {
+        0.0
+    }
+    fn has_smooth(&self) -> bool {
+        false
+    }
+    fn albedo(&self, _: Vec2, _: Vec3) -> Rgb {
+        Rgb::ZERO
+    }
+}
+
 pub mod conductor;
 pub mod dielectric;
 pub mod diffuse;
