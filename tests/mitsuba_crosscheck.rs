@@ -13,11 +13,13 @@
 //! cargo test --test mitsuba_crosscheck -- --show-output          # all scenes, with figures
 //! cargo test --test mitsuba_crosscheck cbox -- --show-output     # scenes matching "cbox"
 //! cargo test --test mitsuba_crosscheck stats                     # only the stats unit tests
+//! cargo test --test mitsuba_crosscheck mutant -- --show-output   # only the mutants
 //! ```
 //!
 //! Environment:
 //! - `DYNADOG_XCHECK_SPP_SCALE=0.25` multiplies every scene's spp (quick runs; the test stays
-//!   valid at any spp since the noise is measured, it only gets less sensitive).
+//!   valid at any spp since the noise is measured, it only gets less sensitive). The mutant
+//!   tests ignore it: they check that the suite's spp see the change.
 //! - `DYNADOG_XCHECK_OUT=dir` writes, per scene, `<scene>.dynadog1.exr`, `.dynadog2.exr` (the
 //!   two renders), `.dynadog.exr` (their mean), `.reference.exr` and `.z.exr` (per-pixel
 //!   (dynadog - reference) / sigma, sigma pooled over 5x5 pixels) for inspection.
@@ -31,6 +33,12 @@
 //! (max block z < 2.5, MSE ratios 0.5-1.1), and 22 one-semantic mutants (3% light, 1 degree
 //! envmap rotation, max_depth 4 for 3, ggx/beckmann, flipped uvs, nearest/bilinear, box/gaussian,
 //! fov_axis, near_clip, hide_emitters, one-/two-sided, ior, alpha, ...) all fail.
+//!
+//! The `mutant_*` tests show the same power on dynadog's own renders: a scene's XML with one
+//! text substitution (cbox's light 3% brighter, a box instead of the default gaussian filter
+//! in textures_png, envmap_direct's envmap rotated 2 degrees), loaded with `load_string`
+//! against the original path (so includes and assets resolve) and rendered exactly as the
+//! scene's own test renders it, must fail the comparison (about 9 s in all).
 
 mod common;
 
@@ -38,7 +46,7 @@ use common::stats::{self, RgbImage, Thresholds};
 use dynadog::film::FilmImage;
 use dynadog::output::exr::{read_exr, write_exr};
 use dynadog::render::{RenderOptions, render};
-use dynadog::scene::{LoadOptions, load_file};
+use dynadog::scene::{LoadOptions, load_file, load_string};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -133,15 +141,32 @@ fn write_debug(scene: &str, d: [&RgbImage; 2], r: [&RgbImage; 2]) {
     }
 }
 
-/// Renders `scene` twice at `spp` and compares with the Mitsuba reference.
-fn crosscheck(scene: &str, index: u64, spp: u32) {
-    let spp = ((spp as f64 * spp_scale()).round() as u32).max(1);
+/// A scene's XML changed by one text substitution: what the mutant tests render.
+struct Mutant<'a> {
+    /// Names the mutant in messages, the log and the debug images.
+    label: &'a str,
+    /// The mutated scene text; relative paths still resolve against the original file.
+    xml: String,
+}
+
+/// Renders `scene` (or `mutant`, a changed copy of its XML) twice at `spp` with the seeds of
+/// scene number `index`, compares with the Mitsuba reference, prints and logs the figures and
+/// returns the report.
+fn render_and_compare(scene: &str, index: u64, spp: u32, mutant: Option<&Mutant>) -> stats::Report {
+    let name = match mutant {
+        Some(m) => format!("{scene}/{}", m.label),
+        None => scene.to_string(),
+    };
     let path = tests_dir().join("scenes").join(format!("{scene}.xml"));
     let r = [read_reference(scene, "a"), read_reference(scene, "b")];
 
     let t0 = Instant::now();
     let opts = LoadOptions { params: vec![("spp".into(), spp.to_string())] };
-    let loaded = load_file(&path, &opts).unwrap_or_else(|e| panic!("{scene}: loading failed: {e}"));
+    let loaded = match mutant {
+        Some(m) => load_string(&m.xml, &path, &opts),
+        None => load_file(&path, &opts),
+    }
+    .unwrap_or_else(|e| panic!("{name}: loading failed: {e}"));
     let load_time = t0.elapsed().as_secs_f64();
 
     // Far apart, so that even a sampler deriving streams from seed + pixel index keeps the two
@@ -150,25 +175,33 @@ fn crosscheck(scene: &str, index: u64, spp: u32) {
     let t1 = Instant::now();
     let d = seeds.map(|seed| {
         let img = render(&loaded, &RenderOptions { spp: Some(spp), seed: Some(seed), ..Default::default() })
-            .unwrap_or_else(|e| panic!("{scene}: rendering failed: {e}"));
-        rgb_of(&img, scene)
+            .unwrap_or_else(|e| panic!("{name}: rendering failed: {e}"));
+        rgb_of(&img, &name)
     });
     let render_time = t1.elapsed().as_secs_f64();
     assert_eq!(
         (d[0].width, d[0].height),
         (r[0].width, r[0].height),
-        "{scene}: dynadog renders {}x{}, the reference is {}x{}",
+        "{name}: dynadog renders {}x{}, the reference is {}x{}",
         d[0].width,
         d[0].height,
         r[0].width,
         r[0].height
     );
 
-    write_debug(scene, [&d[0], &d[1]], [&r[0], &r[1]]);
+    write_debug(&name.replace('/', "."), [&d[0], &d[1]], [&r[0], &r[1]]);
     let report = stats::compare(&d[0], &d[1], &r[0], &r[1], &Thresholds::default());
-    let line = format!("{scene:18} {} spp x2 ({:.1} s load, {:.1} s render): {}", spp, load_time, render_time, report);
+    let line = format!("{name:18} {} spp x2 ({:.1} s load, {:.1} s render): {}", spp, load_time, render_time, report);
     println!("{line}");
     log_line(&line);
+    report
+}
+
+/// Renders `scene` twice at `spp` (times the spp scale) and compares with the Mitsuba
+/// reference.
+fn crosscheck(scene: &str, index: u64, spp: u32) {
+    let spp = ((spp as f64 * spp_scale()).round() as u32).max(1);
+    let report = render_and_compare(scene, index, spp, None);
     assert!(report.passed(), "{scene} does not match Mitsuba: {}", report.failures.join("; "));
 }
 
@@ -178,12 +211,12 @@ fn crosscheck(scene: &str, index: u64, spp: u32) {
 /// whose TEST_SPP must stay equal to these).
 macro_rules! scenes {
     ($($name:ident: $spp:expr),* $(,)?) => {
-        const SCENES: &[&str] = &[$(stringify!($name)),*];
+        const SCENES: &[(&str, u32)] = &[$((stringify!($name), $spp)),*];
         $(
             #[test]
             fn $name() {
-                let index = SCENES.iter().position(|s| *s == stringify!($name)).unwrap() as u64;
-                crosscheck(stringify!($name), index, $spp);
+                let (index, spp) = scene_entry(stringify!($name));
+                crosscheck(stringify!($name), index, spp);
             }
         )*
     };
@@ -207,6 +240,70 @@ scenes! {
     twosided: 512,
 }
 
+/// The index (which picks the seeds) and the spp of `scene` in the `scenes!` list.
+fn scene_entry(scene: &str) -> (u64, u32) {
+    let index = SCENES.iter().position(|(s, _)| *s == scene).unwrap_or_else(|| panic!("{scene} is not in scenes!"));
+    (index as u64, SCENES[index].1)
+}
+
+/// Power of the comparison on real renders: `scene` with its only `old` replaced by `new` (a
+/// small semantic change) is rendered exactly as the scene's own test renders it (same seeds,
+/// same spp, but never scaled by `DYNADOG_XCHECK_SPP_SCALE`: the claim is that the suite's spp
+/// see the change) and the comparison must fail, on a test named by `expect` (a prefix of
+/// one of its failure messages: "block means", "image mean", "MSE").
+fn mutant_must_fail(scene: &str, label: &str, old: &str, new: &str, expect: &str) {
+    let path = tests_dir().join("scenes").join(format!("{scene}.xml"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(text.matches(old).count(), 1, "{label}: {old:?} must occur exactly once in {}", path.display());
+    let mutant = Mutant { label, xml: text.replacen(old, new, 1) };
+    let (index, spp) = scene_entry(scene);
+    let report = render_and_compare(scene, index, spp, Some(&mutant));
+    assert!(!report.passed(), "{scene}/{label}: the comparison does not see the mutation: {report}");
+    assert!(
+        report.failures.iter().any(|f| f.starts_with(expect)),
+        "{scene}/{label}: fails, but not on the {expect:?} test: {}",
+        report.failures.join("; ")
+    );
+}
+
+/// The area light 3% brighter (its `$light` default): the whole-image mean must see it.
+#[test]
+fn mutant_cbox_light_3pct_brighter() {
+    mutant_must_fail(
+        "cbox",
+        "light_3pct",
+        r#"<default name="light" value="14, 11, 7.5"/>"#,
+        r#"<default name="light" value="14.42, 11.33, 7.725"/>"#,
+        "image mean",
+    );
+}
+
+/// A box reconstruction filter instead of the film's default gaussian (stddev 0.5): pixels
+/// change at edges, which the MSE test sees on a low-noise scene with many edges (texels of
+/// about 1.5 px).
+#[test]
+fn mutant_textures_png_box_filter() {
+    mutant_must_fail(
+        "textures_png",
+        "box_filter",
+        "\n        </film>",
+        "\n            <rfilter type=\"box\"/>\n        </film>",
+        "MSE",
+    );
+}
+
+/// The environment map rotated 2 degrees further about y: its pattern moves.
+#[test]
+fn mutant_envmap_direct_rotated_2deg() {
+    mutant_must_fail(
+        "envmap_direct",
+        "env_rot_2deg",
+        r#"<rotate y="1" angle="45"/>"#,
+        r#"<rotate y="1" angle="47"/>"#,
+        "block means",
+    );
+}
+
 /// The scene list here, the scene files and the reference script must agree.
 #[test]
 fn every_scene_has_a_test_and_references() {
@@ -217,11 +314,11 @@ fn every_scene_has_a_test_and_references() {
         .filter_map(|e| e.file_name().to_str().and_then(|n| n.strip_suffix(".xml")).map(str::to_string))
         .collect();
     on_disk.sort();
-    let mut listed: Vec<String> = SCENES.iter().map(|s| s.to_string()).collect();
+    let mut listed: Vec<String> = SCENES.iter().map(|(s, _)| s.to_string()).collect();
     listed.sort();
     assert_eq!(on_disk, listed, "tests/scenes/*.xml and the scenes! list differ");
     let script = std::fs::read_to_string(tests_dir().join("reference").join("render_references.py")).unwrap();
-    for s in SCENES {
+    for (s, _) in SCENES {
         assert!(script.contains(&format!("\"{s}\":")), "{s} is missing from render_references.py");
         for half in ["a", "b"] {
             let p = tests_dir().join("reference").join(format!("{s}.{half}.exr"));

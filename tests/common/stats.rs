@@ -465,7 +465,6 @@ pub fn normal_upper_quantile(p: f64) -> f64 {
 }
 
 #[cfg(test)]
-#[allow(clippy::needless_range_loop)]
 mod tests {
     //! Synthetic renders: an analytic "scene" integrated over each pixel with a box or Mitsuba's
     //! gaussian filter (truncated at the image border, as Mitsuba does), plus unbiased noise
@@ -576,8 +575,8 @@ mod tests {
                         }
                     }
                 }
-                for c in 0..3 {
-                    img.planes[c][py * W + px] = acc[c] / wsum;
+                for (plane, v) in img.planes.iter_mut().zip(acc) {
+                    plane[py * W + px] = v / wsum;
                 }
             }
         }
@@ -614,10 +613,10 @@ mod tests {
                 }
                 field = blurred;
             }
-            for i in 0..w * h {
+            for (i, f) in field.iter().enumerate() {
                 let t = truth.planes[c][i];
                 let sigma = rel * t.abs() + abs;
-                let mut v = t + sigma * field[i];
+                let mut v = t + sigma * f;
                 if fireflies {
                     let (p, spike) = (0.002, 40.0 * sigma);
                     v -= p * spike;
