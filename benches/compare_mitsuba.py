@@ -25,13 +25,10 @@ mean of both halves, rendered at thousands of spp by tests/reference/render_refe
            given error in less time (Monte Carlo error falls as 1/time, so time x MSE is the
            usual figure of merit).
 
+Both renderers splat every sample into the pixels its filter reaches (the same tabulated
+gaussian) and sample only inside the image, so per-pixel MSE compares like with like.
+
 Caveats, printed with the table:
-  * per-pixel MSE favours Mitsuba's splatting: each gaussian-splatted sample lands in up to
-    4x4 pixels, so at equal spp a pixel averages ~3x more (correlated) samples than with
-    dynadog's per-pixel filter importance sampling; with the default gaussian expect Mitsuba's
-    per-pixel MSE up to ~3x lower from that alone (box-filter scenes are unaffected);
-  * until dynadog truncates the filter at the image border as Mitsuba does, its MSE includes
-    that bias (see tests/mitsuba_crosscheck.rs);
   * with llvm_ad_rgb the first render of a scene includes JIT compilation (use --warmup to
     time a second run; kernels are also cached on disk in ~/.drjit).
 
@@ -207,9 +204,8 @@ def main():
     for s, e in errs.items():
         print(f"dynadog failed on {s}: {e}")
     print(
-        "eff = (t_mitsuba * MSE_mitsuba) / (t_dynadog * MSE_dynadog), > 1: dynadog more efficient. Per-pixel MSE "
-        "favours Mitsuba's splatting (up to ~3x with gaussian filters); JIT variants include compilation unless "
-        "--warmup."
+        "eff = (t_mitsuba * MSE_mitsuba) / (t_dynadog * MSE_dynadog), > 1: dynadog more efficient. "
+        "JIT variants include compilation unless --warmup."
     )
     if args.json:
         with open(args.json, "w") as f:
