@@ -109,6 +109,21 @@ impl EnvMap {
         self.lookup(g.x, g.y)
     }
 
+    /// Radiance from world direction `d` and the density of [`Self::sample`] for it, sharing
+    /// the direction-to-texel mapping.
+    #[inline]
+    pub fn eval_pdf(&self, d: Vec3) -> (Rgb, f32) {
+        let l = (self.to_local * d).normalize_or_zero();
+        let g = self.grid_coords(l);
+        let value = self.lookup(g.x, g.y);
+        let st = (l.x * l.x + l.z * l.z).sqrt();
+        if st <= 1e-7 {
+            return (value, 0.0);
+        }
+        let c = Vec2::new(g.x / self.width as f32, g.y / (self.height - 1) as f32);
+        (value, self.dist.pdf(c.min(Vec2::splat(1.0 - f32::EPSILON))) / (2.0 * PI * PI * st))
+    }
+
     /// Draws a direction in proportion to the environment's brightness.
     pub fn sample(&self, u: Vec2) -> Option<EmitterSample> {
         let (c, pdf_cells) = self.dist.sample(u);
@@ -130,14 +145,7 @@ impl EnvMap {
 
     /// Solid-angle density of [`Self::sample`] for world direction `d`.
     pub fn pdf(&self, d: Vec3) -> f32 {
-        let l = (self.to_local * d).normalize_or_zero();
-        let st = (l.x * l.x + l.z * l.z).sqrt();
-        if st <= 1e-7 {
-            return 0.0;
-        }
-        let g = self.grid_coords(l);
-        let c = Vec2::new(g.x / self.width as f32, g.y / (self.height - 1) as f32);
-        self.dist.pdf(c.min(Vec2::splat(1.0 - f32::EPSILON))) / (2.0 * PI * PI * st)
+        self.eval_pdf(d).1
     }
 }
 

@@ -88,6 +88,16 @@ impl Emitter {
         }
     }
 
+    /// Radiance along the escaping direction `d` and, when `want_pdf`, the density with which
+    /// [`Emitter::sample`] from a point with normal `n` produces it (environment emitters).
+    #[inline]
+    pub fn eval_pdf_env(&self, n: Vec3, d: Vec3, want_pdf: bool) -> (Rgb, f32) {
+        match self {
+            Emitter::Envmap(e) if want_pdf => e.eval_pdf(d),
+            _ => (self.eval_env(d), if want_pdf { self.pdf_env(n, d) } else { 0.0 }),
+        }
+    }
+
     /// Density with which [`Emitter::sample`] from a point with normal `n` produces the
     /// escaping direction `d` (environment emitters only).
     #[inline]

@@ -119,12 +119,8 @@ impl<'a> PathTracer<'a> {
             let show_emitters = depth > 0 || !cfg.hide_emitters;
             let Some(hit) = hit else {
                 if show_emitters && let Some(env) = self.environment() {
-                    let le = env.eval_env(ray.dir);
-                    let w = if prev_delta {
-                        1.0
-                    } else {
-                        power_heuristic(prev_pdf, self.pick_pdf * env.pdf_env(prev_n, ray.dir))
-                    };
+                    let (le, env_pdf) = env.eval_pdf_env(prev_n, ray.dir, !prev_delta);
+                    let w = if prev_delta { 1.0 } else { power_heuristic(prev_pdf, self.pick_pdf * env_pdf) };
                     l += throughput * le * w;
                 }
                 break;
@@ -169,9 +165,9 @@ impl<'a> PathTracer<'a> {
 
             // Next-event estimation.
             if bsdf.has_smooth() && !scene.emitters.is_empty() {
-                let u = sampler.next_1d();
                 let n = scene.emitters.len();
-                let idx = ((u * n as f32) as usize).min(n - 1);
+                // One emitter needs no choice (and no random number).
+                let idx = if n == 1 { 0 } else { ((sampler.next_1d() * n as f32) as usize).min(n - 1) };
                 let u2 = sampler.next_2d();
                 if let Some(es) = scene.emitters[idx].sample(&scene.meshes, p, side_n, u2) {
                     let wo = frame.to_local(es.wi);
