@@ -115,13 +115,18 @@ impl EnvMap {
     pub fn eval_pdf(&self, d: Vec3) -> (Rgb, f32) {
         let l = (self.to_local * d).normalize_or_zero();
         let g = self.grid_coords(l);
-        let value = self.lookup(g.x, g.y);
+        (self.lookup(g.x, g.y), self.pdf_at(l, g))
+    }
+
+    /// Solid-angle density at emitter-space direction `l` with grid coordinates `g`.
+    #[inline]
+    fn pdf_at(&self, l: Vec3, g: Vec2) -> f32 {
         let st = (l.x * l.x + l.z * l.z).sqrt();
         if st <= 1e-7 {
-            return (value, 0.0);
+            return 0.0;
         }
         let c = Vec2::new(g.x / self.width as f32, g.y / (self.height - 1) as f32);
-        (value, self.dist.pdf(c.min(Vec2::splat(1.0 - f32::EPSILON))) / (2.0 * PI * PI * st))
+        self.dist.pdf(c.min(Vec2::splat(1.0 - f32::EPSILON))) / (2.0 * PI * PI * st)
     }
 
     /// Draws a direction in proportion to the environment's brightness.
@@ -145,7 +150,8 @@ impl EnvMap {
 
     /// Solid-angle density of [`Self::sample`] for world direction `d`.
     pub fn pdf(&self, d: Vec3) -> f32 {
-        self.eval_pdf(d).1
+        let l = (self.to_local * d).normalize_or_zero();
+        self.pdf_at(l, self.grid_coords(l))
     }
 }
 
