@@ -16,6 +16,7 @@ pub mod error;
 pub mod film;
 pub mod integrator;
 pub mod math;
+pub mod model;
 pub mod output;
 pub mod render;
 pub mod sampler;

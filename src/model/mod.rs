@@ -1,0 +1,5 @@
+//! The parametric dog of DynaDog+T: skeleton, template mesh, shape and texture spaces.
+//!
+//! Frame convention: metres, +Y up, the dog faces +Z, its left side is +X.
+
+pub mod skeleton;
