@@ -7,7 +7,7 @@ use crate::accel;
 use crate::error::{Error, Result};
 use crate::film::FilmImage;
 use crate::film::filter::FOOTPRINT;
-use crate::film::image::PixelSum;
+use crate::film::image::{PixelSum, SampleValues};
 use crate::integrator::path::PathTracer;
 use crate::sampler::{MAX_SPP, Sampler};
 use crate::scene::Scene;
@@ -101,6 +101,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<FilmImage> {
                     let pos = (corner + sampler.next_2d()).min(far);
                     let ray = scene.camera.ray(pos * inv);
                     let (l, aov) = tracer.li(&ray, &mut sampler);
+                    let values = SampleValues::new(l, &aov);
                     let nx = filter.footprint(pos.x, &mut fx);
                     let ny = filter.footprint(pos.y, &mut fy);
                     for &(py, wy) in &fy[..ny] {
@@ -110,7 +111,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<FilmImage> {
                         let row = (py - buf.y0) * buf.side - buf.x0;
                         for &(px, wx) in &fx[..nx] {
                             if px >= 0 && px < w as i64 {
-                                buf.sums[(row + px) as usize].add(wx * wy, l, &aov);
+                                buf.sums[(row + px) as usize].add(wx * wy, &values);
                             }
                         }
                     }

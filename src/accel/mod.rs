@@ -1,6 +1,7 @@
 //! Ray-scene intersection behind a small trait, so that backends (obvhs' CWBVH today, Embree
 //! later) are interchangeable.
 
+pub mod decoded_cwbvh;
 pub mod obvhs_bvh;
 
 use crate::shape::Mesh;

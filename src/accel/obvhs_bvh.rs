@@ -3,15 +3,15 @@
 //! disks get a second CWBVH over their bounding boxes and exact tests: ray-sphere in double
 //! precision, as Mitsuba's scalar variants do, and ray-disk in the disk's object space.
 
+use super::decoded_cwbvh::DecodedCwBvh;
 use super::{Accel, Hit, RaySegment};
 use crate::shape::{Analytic, Mesh};
 use glam::{DVec3, Mat4, Vec3, Vec3A};
 use obvhs::Boundable;
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
-use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::builder::{build_cwbvh, build_cwbvh_from_tris};
-use obvhs::ray::{Ray, RayHit};
+use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
 use obvhs::triangle::Triangle;
 use std::time::Duration;
@@ -105,12 +105,12 @@ fn intersect_sphere(center: Vec3, radius: f32, ray: &Ray) -> f32 {
 
 /// A CWBVH with its triangles stored in BVH leaf order, and one over the analytic shapes.
 pub struct ObvhsAccel {
-    bvh: Option<CwBvh>,
+    bvh: DecodedCwBvh,
     /// Triangles in the order of `bvh.primitive_indices`, so leaf ids index them directly.
     tris: Vec<RtTriangle>,
     /// (mesh, triangle) of each entry of `tris`.
     ids: Vec<(u32, u32)>,
-    analytic_bvh: Option<CwBvh>,
+    analytic_bvh: DecodedCwBvh,
     /// Analytic shapes in the order of `analytic_bvh.primitive_indices`.
     analytic: Vec<AnalyticPrim>,
 }
@@ -140,21 +140,22 @@ impl ObvhsAccel {
                 ids.push((m as u32, t as u32));
             }
         }
+        let empty = || DecodedCwBvh { nodes: Vec::new() };
         let (analytic_bvh, analytic) = if analytic.is_empty() {
-            (None, Vec::new())
+            (empty(), Vec::new())
         } else {
             let bvh = build_cwbvh(&analytic, BvhBuildParams::medium_build(), &mut Duration::default());
             let ordered = bvh.primitive_indices.iter().map(|&i| analytic[i as usize]).collect();
-            (Some(bvh), ordered)
+            (DecodedCwBvh::new(&bvh), ordered)
         };
         if tris.is_empty() {
-            return Self { bvh: None, tris: Vec::new(), ids: Vec::new(), analytic_bvh, analytic };
+            return Self { bvh: empty(), tris: Vec::new(), ids: Vec::new(), analytic_bvh, analytic };
         }
         let bvh = build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
         let ordered: Vec<RtTriangle> =
             bvh.primitive_indices.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
         let ordered_ids = bvh.primitive_indices.iter().map(|&i| ids[i as usize]).collect();
-        Self { bvh: Some(bvh), tris: ordered, ids: ordered_ids, analytic_bvh, analytic }
+        Self { bvh: DecodedCwBvh::new(&bvh), tris: ordered, ids: ordered_ids, analytic_bvh, analytic }
     }
 
     /// Number of primitives (triangles and analytic shapes).
@@ -177,37 +178,23 @@ impl Accel for ObvhsAccel {
     fn intersect(&self, seg: &RaySegment) -> Option<Hit> {
         let mut ray = to_ray(seg);
         let mut best = None;
-        if let Some(bvh) = &self.bvh {
-            let mut hit = RayHit::none();
-            if bvh.ray_traverse(ray, &mut hit, |r, id| self.tris[id].intersect(r)) {
-                let idx = hit.primitive_id as usize;
-                let bary = self.tris[idx].compute_barycentric(&ray);
-                let (mesh, triangle) = self.ids[idx];
-                best = Some(Hit { t: hit.t, mesh, triangle, b1: bary.x, b2: bary.y });
-                ray.tmax = hit.t;
-            }
+        if let Some((idx, t)) = self.bvh.closest(&ray, |r, id| self.tris[id].intersect(r)) {
+            let bary = self.tris[idx as usize].compute_barycentric(&ray);
+            let (mesh, triangle) = self.ids[idx as usize];
+            best = Some(Hit { t, mesh, triangle, b1: bary.x, b2: bary.y });
+            ray.tmax = t;
         }
-        if let Some(bvh) = &self.analytic_bvh {
-            let mut hit = RayHit::none();
-            if bvh.ray_traverse(ray, &mut hit, |r, id| self.analytic[id].intersect(r)) {
-                let s = &self.analytic[hit.primitive_id as usize];
-                best = Some(Hit { t: hit.t, mesh: s.mesh, triangle: 0, b1: 0.0, b2: 0.0 });
-            }
+        if let Some((idx, t)) = self.analytic_bvh.closest(&ray, |r, id| self.analytic[id].intersect(r)) {
+            let s = &self.analytic[idx as usize];
+            best = Some(Hit { t, mesh: s.mesh, triangle: 0, b1: 0.0, b2: 0.0 });
         }
         best
     }
 
     fn occluded(&self, seg: &RaySegment) -> bool {
         let ray = to_ray(seg);
-        if let Some(bvh) = &self.bvh
-            && !bvh.ray_traverse_miss(ray, |r, id| self.tris[id].intersect(r))
-        {
-            return true;
-        }
-        match &self.analytic_bvh {
-            None => false,
-            Some(bvh) => !bvh.ray_traverse_miss(ray, |r, id| self.analytic[id].intersect(r)),
-        }
+        self.bvh.any(&ray, |r, id| self.tris[id].intersect(r))
+            || self.analytic_bvh.any(&ray, |r, id| self.analytic[id].intersect(r))
     }
 }
 

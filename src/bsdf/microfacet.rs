@@ -138,8 +138,14 @@ impl Microfacet {
 
     /// Samples a normal for incident `wi` (upper hemisphere); returns it and its density.
     pub fn sample(&self, wi: Vec3, u: Vec2) -> (Vec3, f32) {
-        let m = if self.sample_visible { self.sample_visible_normal(wi, u) } else { self.sample_all_normals(u) };
+        let m = self.sample_normal(wi, u);
         (m, self.pdf(wi, m))
+    }
+
+    /// The normal [`Microfacet::sample`] draws, without its pdf.
+    #[inline]
+    pub fn sample_normal(&self, wi: Vec3, u: Vec2) -> Vec3 {
+        if self.sample_visible { self.sample_visible_normal(wi, u) } else { self.sample_all_normals(u) }
     }
 
     /// Draws from D(m) cos(theta_m), ignoring `wi`.
@@ -168,7 +174,7 @@ impl Microfacet {
     /// max(0, wi . m) D(m) / cos(theta_i), by stretching to unit roughness.
     fn sample_visible_normal(&self, wi: Vec3, u: Vec2) -> Vec3 {
         let (au, av) = (self.alpha_u, self.alpha_v);
-        let ws = Vec3::new(au * wi.x, av * wi.y, wi.z).normalize();
+        let ws = self.stretch(wi);
         match self.kind {
             MicrofacetType::Ggx => {
                 // GGX with unit roughness: the visible normals are those of a hemisphere seen
@@ -183,29 +189,65 @@ impl Microfacet {
                 Vec3::new(au * n.x, av * n.y, n.z.max(0.0)).normalize()
             }
             MicrofacetType::Beckmann => {
-                // Sample the slopes of unit-roughness Beckmann in the frame where ws lies
-                // in the x-z plane, then rotate to ws's azimuth and unstretch.
-                let sin_t = (ws.x * ws.x + ws.y * ws.y).sqrt();
-                let (sin_phi, cos_phi) = if sin_t > 0.0 { (ws.y / sin_t, ws.x / sin_t) } else { (0.0, 1.0) };
-                let slope = beckmann_visible_slopes(ws.z as f64, u);
-                let sx = (cos_phi * slope.x - sin_phi * slope.y) * au;
-                let sy = (sin_phi * slope.x + cos_phi * slope.y) * av;
-                Vec3::new(-sx, -sy, 1.0).normalize()
+                let slope = Vec2::new(beckmann_visible_slope_x(ws.z, u.x), beckmann_visible_slope_y(u.y));
+                self.beckmann_normal_from_slopes(ws, slope)
+            }
+        }
+    }
+
+    /// `wi` in the space where the distribution has unit roughness.
+    #[inline]
+    fn stretch(&self, wi: Vec3) -> Vec3 {
+        Vec3::new(self.alpha_u * wi.x, self.alpha_v * wi.y, wi.z).normalize()
+    }
+
+    /// The unstretched normal of unit-roughness Beckmann slopes drawn in the frame where the
+    /// stretched incident direction `ws` lies in the x-z plane.
+    #[inline]
+    fn beckmann_normal_from_slopes(&self, ws: Vec3, slope: Vec2) -> Vec3 {
+        let sin_t = (ws.x * ws.x + ws.y * ws.y).sqrt();
+        let (sin_phi, cos_phi) = if sin_t > 0.0 { (ws.y / sin_t, ws.x / sin_t) } else { (0.0, 1.0) };
+        let sx = (cos_phi * slope.x - sin_phi * slope.y) * self.alpha_u;
+        let sy = (sin_phi * slope.x + cos_phi * slope.y) * self.alpha_v;
+        Vec3::new(-sx, -sy, 1.0).normalize()
+    }
+
+    /// Calls `f(i, j, m)` with `m = self.sample_normal(wi, Vec2::new(ux[i], uy[j]))` for every
+    /// pair, bit for bit, but cheaper: Beckmann's visible slopes separate into an x part that
+    /// depends only on `ux[i]` (a Newton solve) and a y part that depends only on `uy[j]`, so
+    /// each is computed once per node. For the quadratures of coating tables.
+    pub fn for_each_sampled_normal(&self, wi: Vec3, ux: &[f32], uy: &[f32], mut f: impl FnMut(usize, usize, Vec3)) {
+        if self.sample_visible && self.kind == MicrofacetType::Beckmann {
+            let ws = self.stretch(wi);
+            let sy: Vec<f32> = uy.iter().map(|&u| beckmann_visible_slope_y(u)).collect();
+            for (i, &u) in ux.iter().enumerate() {
+                let sx = beckmann_visible_slope_x(ws.z, u);
+                for (j, &y) in sy.iter().enumerate() {
+                    f(i, j, self.beckmann_normal_from_slopes(ws, Vec2::new(sx, y)));
+                }
+            }
+        } else {
+            for (i, &x) in ux.iter().enumerate() {
+                for (j, &y) in uy.iter().enumerate() {
+                    f(i, j, self.sample_normal(wi, Vec2::new(x, y)));
+                }
             }
         }
     }
 }
 
 /// 1 / sqrt(pi).
-const INV_SQRT_PI: f64 = 0.564_189_583_547_756_3;
+const INV_SQRT_PI: f32 = 0.564_189_6;
 
-/// Slopes (x along the incident azimuth, y across) of visible normals of unit-roughness
-/// Beckmann for an incident direction with cosine `cos_i`. The x-slope CDF is inverted
-/// numerically in the erf domain, where it is nearly linear (Jakob 2014, "An improved visible
-/// normal sampling routine for the Beckmann distribution"); y is Gaussian.
-fn beckmann_visible_slopes(cos_i: f64, u: Vec2) -> Vec2 {
-    let u1 = (u.x as f64).clamp(1e-6, 1.0 - 1e-6);
-    let u2 = (u.y as f64).clamp(1e-6, 1.0 - 1e-6);
+/// The slope along the incident azimuth of a visible normal of unit-roughness Beckmann, for
+/// an incident direction with cosine `cos_i`. The slope's CDF is inverted numerically in the
+/// erf domain, where it is nearly linear (Jakob 2014, "An improved visible normal sampling
+/// routine for the Beckmann distribution"). Single precision, as Mitsuba's scalar variants:
+/// the erf approximations are good to ~1e-7 anyway.
+fn beckmann_visible_slope_x(cos_i: f32, u: f32) -> f32 {
+    // The largest f32 below 1, and erf's range kept open so the slope stays finite.
+    const BELOW_ONE: f32 = 1.0 - f32::EPSILON / 2.0;
+    let u1 = u.clamp(1e-6, 1.0 - 1e-6);
     let tan_i = (1.0 - cos_i * cos_i).max(0.0).sqrt() / cos_i;
     let cot_i = 1.0 / tan_i;
     // The unnormalised CDF of the x-slope s is C(s) = 1 + erf(s) + tan_i exp(-s^2)/sqrt(pi)
@@ -213,6 +255,7 @@ fn beckmann_visible_slopes(cos_i: f64, u: Vec2) -> Vec2 {
     let maxval = erf(cot_i);
     let tail = if tan_i > 0.0 { INV_SQRT_PI * tan_i * (-cot_i * cot_i).exp() } else { 0.0 };
     let target = u1 * (1.0 + maxval + tail);
+    let x_max = maxval.clamp(-BELOW_ONE, BELOW_ONE);
     // Start from the exact solution for grazing incidence, then polish with Newton steps.
     let mut x = maxval - (maxval + 1.0) * erf((-u1.ln()).sqrt());
     for _ in 0..3 {
@@ -222,64 +265,70 @@ fn beckmann_visible_slopes(cos_i: f64, u: Vec2) -> Vec2 {
         if derivative.abs() < 1e-12 {
             break;
         }
-        // Stay inside erf's range so the slope remains finite.
-        x = (x - value / derivative).clamp(-1.0 + 1e-12, maxval.clamp(-1.0 + 1e-12, 1.0 - 1e-12));
+        x = (x - value / derivative).clamp(-BELOW_ONE, x_max);
     }
-    Vec2::new(erfinv(x) as f32, erfinv(2.0 * u2 - 1.0) as f32)
+    erfinv(x)
+}
+
+/// The slope across the incident azimuth of a visible normal of unit-roughness Beckmann: a
+/// Gaussian, independent of the incident direction.
+#[inline]
+fn beckmann_visible_slope_y(u: f32) -> f32 {
+    erfinv(2.0 * u.clamp(1e-6, 1.0 - 1e-6) - 1.0)
 }
 
 /// The error function, to about 2e-7 absolute (a Chebyshev fit of erfc with fractional
 /// error below 1.2e-7, Numerical Recipes' `erfcc`): ample for single-precision directions.
-fn erf(x: f64) -> f64 {
+fn erf(x: f32) -> f32 {
     let ax = x.abs();
     let t = 1.0 / (1.0 + 0.5 * ax);
-    let poly = -ax * ax - 1.265_512_23
-        + t * (1.000_023_68
+    let poly = -ax * ax - 1.265_512_2
+        + t * (1.000_023_7
             + t * (0.374_091_96
                 + t * (0.096_784_18
                     + t * (-0.186_288_06
                         + t * (0.278_868_07
-                            + t * (-1.135_203_98 + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+                            + t * (-1.135_204 + t * (1.488_515_9 + t * (-0.822_152_2 + t * 0.170_872_77))))))));
     (1.0 - t * poly.exp()).copysign(x)
 }
 
 /// The inverse error function on (-1, 1), by Giles' (2010) single-precision approximation.
-fn erfinv(y: f64) -> f64 {
+fn erfinv(y: f32) -> f32 {
     if y <= -1.0 {
-        return f64::NEG_INFINITY;
+        return f32::NEG_INFINITY;
     }
     if y >= 1.0 {
-        return f64::INFINITY;
+        return f32::INFINITY;
     }
     let mut w = -((1.0 - y) * (1.0 + y)).ln();
     let p = if w < 5.0 {
         w -= 2.5;
-        let mut p = 2.810_226_36e-08;
+        let mut p = 2.810_226_4e-08;
         for c in [
-            3.432_739_39e-07,
+            3.432_739_4e-07,
             -3.523_387_7e-06,
-            -4.391_506_54e-06,
+            -4.391_506_5e-06,
             2.185_808_7e-04,
-            -1.253_725_03e-03,
-            -4.177_681_64e-03,
-            2.466_407_27e-01,
-            1.501_409_41,
+            -1.253_725e-03,
+            -4.177_681_6e-03,
+            2.466_407_3e-01,
+            1.501_409_4,
         ] {
             p = c + p * w;
         }
         p
     } else {
         w = w.sqrt() - 3.0;
-        let mut p = -2.002_142_57e-04;
+        let mut p = -2.002_142_6e-04;
         for c in [
-            1.009_505_58e-04,
-            1.349_343_22e-03,
-            -3.673_428_44e-03,
-            5.739_507_73e-03,
+            1.009_505_6e-04,
+            1.349_343_2e-03,
+            -3.673_428_4e-03,
+            5.739_507_7e-03,
             -7.622_461_3e-03,
-            9.438_870_47e-03,
-            1.001_674_06,
-            2.832_976_82,
+            9.438_870_5e-03,
+            1.001_674_1,
+            2.832_976_8,
         ] {
             p = c + p * w;
         }
@@ -312,8 +361,27 @@ mod tests {
             return 1.0;
         }
         let a = v.z as f64 / xy.sqrt();
-        let lambda = (erf(a) - 1.0) / 2.0 + (-a * a).exp() / (2.0 * a * std::f64::consts::PI.sqrt());
+        let lambda = (erf(a as f32) as f64 - 1.0) / 2.0 + (-a * a).exp() / (2.0 * a * std::f64::consts::PI.sqrt());
         (1.0 / (1.0 + lambda)) as f32
+    }
+
+    #[test]
+    fn grid_sampling_equals_pointwise_sampling() {
+        let us = [0.0, 1e-7, 0.013, 0.25, 0.5, 0.77, 0.999, 1.0];
+        for kind in [MicrofacetType::Beckmann, MicrofacetType::Ggx] {
+            for visible in [true, false] {
+                let md = Microfacet::new(kind, 0.3, 0.3, visible);
+                for wi in dirs() {
+                    let mut n = 0;
+                    md.for_each_sampled_normal(wi, &us, &us[1..], |i, j, m| {
+                        let expect = md.sample_normal(wi, Vec2::new(us[i], us[j + 1]));
+                        assert_eq!(m.to_array().map(f32::to_bits), expect.to_array().map(f32::to_bits));
+                        n += 1;
+                    });
+                    assert_eq!(n, us.len() * (us.len() - 1));
+                }
+            }
+        }
     }
 
     #[test]
@@ -325,8 +393,8 @@ mod tests {
             (1.5, 0.966_105_146_475_310_7),
             (2.5, 0.999_593_047_982_555),
         ] {
-            assert!((erf(x) - e).abs() < 3e-7, "erf({x}) = {}", erf(x));
-            assert!((erf(-x) + e).abs() < 3e-7);
+            assert!((erf(x) as f64 - e).abs() < 3e-7, "erf({x}) = {}", erf(x));
+            assert!((erf(-x) as f64 + e).abs() < 3e-7);
         }
         for y in [-0.999_999, -0.9, -0.3, 0.0, 1e-5, 0.42, 0.99, 0.999_99] {
             let x = erfinv(y);

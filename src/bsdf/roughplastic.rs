@@ -116,24 +116,26 @@ fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Mitsuba's quadrature resolution: coarser when light enters the denser medium.
-fn quadrature_nodes(eta: f32) -> Vec<(f64, f64)> {
-    gauss_legendre(if eta > 1.0 { 32 } else { 128 })
+/// Mitsuba's quadrature resolution: coarser when light enters the denser medium. The nodes
+/// are computed once per process.
+fn quadrature_nodes(eta: f32) -> &'static [(f64, f64)] {
+    static COARSE: OnceLock<Vec<(f64, f64)>> = OnceLock::new();
+    static FINE: OnceLock<Vec<(f64, f64)>> = OnceLock::new();
+    if eta > 1.0 { COARSE.get_or_init(|| gauss_legendre(32)) } else { FINE.get_or_init(|| gauss_legendre(128)) }
 }
 
 /// Mean over visible normals of `f(m)`, by tensor Gauss-Legendre quadrature of the sampling
 /// routine's unit square.
 fn visible_normal_mean(distr: &Microfacet, wi: Vec3, eta: f32, f: impl Fn(Vec3) -> f32) -> f32 {
     let nodes = quadrature_nodes(eta);
-    let mut sum = 0.0f64;
-    for &(xa, wa) in &nodes {
-        for &(xb, wb) in &nodes {
-            let u = Vec2::new((0.5 * xb + 0.5) as f32, (0.5 * xa + 0.5) as f32);
-            let m = distr.sample(wi, u).0;
-            sum += f(m) as f64 * wa * wb;
-        }
-    }
-    (sum * 0.25) as f32
+    let us: Vec<f32> = nodes.iter().map(|&(x, _)| (0.5 * x + 0.5) as f32).collect();
+    // Summed row by row in u.y whatever order the normals come in, so the rounding of the
+    // sum does not depend on how they are sampled.
+    let mut terms = vec![0.0f64; nodes.len() * nodes.len()];
+    distr.for_each_sampled_normal(wi, &us, &us, |i, j, m| {
+        terms[j * nodes.len() + i] = f(m) as f64 * nodes[i].1 * nodes[j].1;
+    });
+    (terms.iter().sum::<f64>() * 0.25) as f32
 }
 
 /// Fraction of light from `wi` that the rough interface (relative index `eta`) transmits.

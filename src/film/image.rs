@@ -12,6 +12,7 @@
 
 use crate::math::Rgb;
 use glam::Vec3;
+use wide::f32x8;
 
 /// What a primary sample saw, besides its radiance.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -28,42 +29,58 @@ pub struct Aov {
     pub albedo: Rgb,
 }
 
-/// Filter-weighted sums for one pixel.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct PixelSum {
-    /// Sum of weight x radiance.
-    pub radiance: [f64; 3],
-    /// Sum of weight x AOVs.
-    pub aov: [f64; 9],
-    /// Sum of weights.
-    pub weight: f64,
+/// One sample's values in the order of [`CHANNELS`], then a 1 that sums to the filter weight,
+/// packed in two 8-lane vectors so that splatting into a pixel is two multiply-adds.
+#[derive(Clone, Copy, Debug)]
+pub struct SampleValues([f32x8; 2]);
+
+/// Lane of the weight in [`SampleValues`] and [`PixelSum`].
+const WEIGHT_LANE: usize = 12;
+
+impl SampleValues {
+    /// The values of a sample of radiance `l` with AOVs `a`.
+    #[inline]
+    pub fn new(l: Rgb, a: &Aov) -> Self {
+        let (n, al) = (a.normal, a.albedo);
+        Self([
+            f32x8::from([l.x, l.y, l.z, a.hit, a.depth, a.mask, n.x, n.y]),
+            f32x8::from([n.z, al.x, al.y, al.z, 1.0, 0.0, 0.0, 0.0]),
+        ])
+    }
 }
+
+/// Filter-weighted sums for one pixel: weight x each channel, and the weights themselves.
+///
+/// f32, as Mitsuba's film accumulates: a tile's pixel sums at most a few thousand samples of
+/// spp x filter footprint, far from where f32 sums lose accuracy that matters.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PixelSum([f32x8; 2]);
 
 impl PixelSum {
     /// Adds one sample with filter weight `w`.
     #[inline]
-    pub fn add(&mut self, w: f32, l: Rgb, a: &Aov) {
-        let w = w as f64;
-        self.radiance[0] += w * l.x as f64;
-        self.radiance[1] += w * l.y as f64;
-        self.radiance[2] += w * l.z as f64;
-        let v = [a.hit, a.depth, a.mask, a.normal.x, a.normal.y, a.normal.z, a.albedo.x, a.albedo.y, a.albedo.z];
-        for (s, x) in self.aov.iter_mut().zip(v) {
-            *s += w * x as f64;
-        }
-        self.weight += w;
+    pub fn add(&mut self, w: f32, v: &SampleValues) {
+        let w = f32x8::splat(w);
+        self.0[0] += w * v.0[0];
+        self.0[1] += w * v.0[1];
     }
 
     /// Adds another pixel's sums.
     #[inline]
     pub fn merge(&mut self, o: &PixelSum) {
-        for (a, b) in self.radiance.iter_mut().zip(&o.radiance) {
-            *a += b;
-        }
-        for (a, b) in self.aov.iter_mut().zip(&o.aov) {
-            *a += b;
-        }
-        self.weight += o.weight;
+        self.0[0] += o.0[0];
+        self.0[1] += o.0[1];
+    }
+
+    /// Sum of filter weights.
+    pub fn weight(&self) -> f32 {
+        self.0[1].to_array()[WEIGHT_LANE - 8]
+    }
+
+    /// The weighted sums of the channels, in the order of [`CHANNELS`].
+    pub fn channels(&self) -> [f32; 12] {
+        let (a, b) = (self.0[0].to_array(), self.0[1].to_array());
+        std::array::from_fn(|i| if i < 8 { a[i] } else { b[i - 8] })
     }
 }
 
@@ -92,10 +109,10 @@ impl FilmImage {
         let names: Vec<String> = CHANNELS.iter().map(|s| s.to_string()).collect();
         let mut planes = vec![vec![0.0f32; n]; 12];
         for (i, s) in sums.iter().enumerate() {
-            let inv = if s.weight > 0.0 { 1.0 / s.weight } else { 0.0 };
-            let vals = s.radiance.iter().chain(&s.aov);
-            for (plane, v) in planes.iter_mut().zip(vals) {
-                let x = (v * inv) as f32;
+            let w = s.weight();
+            let inv = if w > 0.0 { 1.0 / w } else { 0.0 };
+            for (plane, v) in planes.iter_mut().zip(s.channels()) {
+                let x = v * inv;
                 plane[i] = if x.is_finite() { x } else { 0.0 };
             }
         }

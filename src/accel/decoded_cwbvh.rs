@@ -1,0 +1,400 @@
+//! An obvhs CWBVH with its child boxes decoded to f32 once, at build time.
+//!
+//! obvhs stores each node's eight child boxes quantised to bytes and converts 48 of them to
+//! floats at every visit, which its own notes call the most expensive part of the node test.
+//! Decoding them once (rounded outwards, so every box still contains its child) makes a node
+//! test a few SIMD multiply-adds and compares. Topology, child order and leaf layout stay
+//! exactly obvhs': the nodes are traversed with obvhs' own `traverse!` macro, which only reads
+//! `nodes`, `child_base_idx`, `primitive_base_idx` and `imask`.
+
+use glam::UVec2;
+use glam::Vec3A;
+use obvhs::cwbvh::CwBvh;
+use obvhs::cwbvh::node::CwBvhNode;
+use obvhs::faststack::FastStack;
+use obvhs::ray::Ray;
+use std::mem::MaybeUninit;
+use wide::f32x8;
+
+/// One node: the decoded child boxes and obvhs' child metadata.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub struct DecodedNode {
+    /// Lower corners of the eight child boxes, per axis (empty slots: +inf).
+    pub lo: [f32x8; 3],
+    /// Upper corners of the eight child boxes, per axis (empty slots: -inf).
+    pub hi: [f32x8; 3],
+    /// obvhs' per-child metadata (leaf primitive ranges, internal slot indices).
+    pub child_meta: [u8; 8],
+    /// Index of the first child node.
+    pub child_base_idx: u32,
+    /// Index of the first primitive of the node's leaves.
+    pub primitive_base_idx: u32,
+    /// Bit i set when child i is an internal node.
+    pub imask: u8,
+}
+
+/// The decoded nodes of a CWBVH, in obvhs' order.
+pub struct DecodedCwBvh {
+    /// Nodes; node 0 is the root.
+    pub nodes: Vec<DecodedNode>,
+}
+
+/// Rounds `x` to an f32 no greater than it.
+fn round_down(x: f64) -> f32 {
+    let f = x as f32;
+    if f as f64 > x { f.next_down() } else { f }
+}
+
+/// Rounds `x` to an f32 no smaller than it.
+fn round_up(x: f64) -> f32 {
+    let f = x as f32;
+    if (f as f64) < x { f.next_up() } else { f }
+}
+
+impl DecodedCwBvh {
+    /// Decodes every node of `bvh`.
+    pub fn new(bvh: &CwBvh) -> Self {
+        let nodes = bvh.nodes.iter().map(decode).collect();
+        Self { nodes }
+    }
+}
+
+fn decode(n: &CwBvhNode) -> DecodedNode {
+    let e = n.compute_extent();
+    let (p, e) = ([n.p.x, n.p.y, n.p.z], [e.x, e.y, e.z]);
+    let q_lo = [&n.child_min_x, &n.child_min_y, &n.child_min_z];
+    let q_hi = [&n.child_max_x, &n.child_max_y, &n.child_max_z];
+    let mut lo = [[f32::INFINITY; 8]; 3];
+    let mut hi = [[f32::NEG_INFINITY; 8]; 3];
+    for c in 0..8 {
+        if n.child_meta[c] == 0 {
+            continue; // empty slot: a box no ray enters
+        }
+        for a in 0..3 {
+            lo[a][c] = round_down(p[a] as f64 + e[a] as f64 * q_lo[a][c] as f64);
+            hi[a][c] = round_up(p[a] as f64 + e[a] as f64 * q_hi[a][c] as f64);
+        }
+    }
+    DecodedNode {
+        lo: lo.map(f32x8::from),
+        hi: hi.map(f32x8::from),
+        child_meta: n.child_meta,
+        child_base_idx: n.child_base_idx,
+        primitive_base_idx: n.primitive_base_idx,
+        imask: n.imask,
+    }
+}
+
+/// Per-ray constants of the node test.
+#[derive(Clone, Copy, Debug)]
+pub struct RayBoxes {
+    origin: [f32; 3],
+    inv_dir: [f32; 3],
+    /// Per axis: true when the direction is negative, so the near plane is the upper one.
+    negative: [bool; 3],
+    t_min: f32,
+}
+
+/// Slack on the far distance so that rounding in the slab test never misses a box the ray
+/// grazes: 1 + 2 gamma(3) (Ize, "Robust BVH ray traversal", JCGT 2013).
+const FAR_SLACK: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+
+impl RayBoxes {
+    /// The constants for `ray` (whose `inv_direction` is finite, as obvhs makes it).
+    #[inline(always)]
+    pub fn new(ray: &Ray) -> Self {
+        let d = ray.direction;
+        Self {
+            origin: [ray.origin.x, ray.origin.y, ray.origin.z],
+            inv_dir: [ray.inv_direction.x, ray.inv_direction.y, ray.inv_direction.z],
+            negative: [d.x < 0.0, d.y < 0.0, d.z < 0.0],
+            t_min: ray.tmin,
+        }
+    }
+}
+
+impl DecodedNode {
+    /// Bit c set when the ray enters child c's box within \[t_min, t_max\].
+    #[inline(always)]
+    pub fn hit_children(&self, r: &RayBoxes, t_max: f32) -> u32 {
+        let mut t_near = f32x8::splat(r.t_min);
+        let mut t_far = f32x8::splat(t_max);
+        for a in 0..3 {
+            let (near, far) = if r.negative[a] { (self.hi[a], self.lo[a]) } else { (self.lo[a], self.hi[a]) };
+            let (o, inv) = (f32x8::splat(r.origin[a]), f32x8::splat(r.inv_dir[a]));
+            // No NaN can arise (the inverse direction is finite and non-zero), so the fast
+            // min/max are exact.
+            t_near = t_near.fast_max((near - o) * inv);
+            t_far = t_far.fast_min((far - o) * inv);
+        }
+        t_near.simd_le(t_far * f32x8::splat(FAR_SLACK)).to_bitmask()
+    }
+
+    /// The hit mask in obvhs' traversal encoding (internal children in the top byte, ordered by
+    /// the ray octant; leaf primitives in the low 24 bits) for the children in `mask`.
+    #[inline(always)]
+    pub fn traversal_mask(&self, mut mask: u32, oct_inv4: u32) -> u32 {
+        let (child_bits8, bit_index8) = self.child_and_index_bits(oct_inv4);
+        let mut hits = 0u32;
+        while mask != 0 {
+            let c = mask.trailing_zeros();
+            mask &= mask - 1;
+            let child_bits = ((child_bits8 >> (c * 8)) & 0xff) as u32;
+            let bit_index = ((bit_index8 >> (c * 8)) & 0xff) as u32;
+            hits |= child_bits << bit_index;
+        }
+        hits
+    }
+
+    /// obvhs' `CwBvhNode::get_child_and_index_bits`, on the copied metadata.
+    #[inline(always)]
+    fn child_and_index_bits(&self, oct_inv4: u32) -> (u64, u64) {
+        let oct_inv8 = (oct_inv4 as u64) | ((oct_inv4 as u64) << 32);
+        let meta8 = u64::from_le_bytes(self.child_meta);
+        // Internal children have meta in [24, 32): bits 3 and 4 both set, never so for leaves.
+        let is_inner8 = (meta8 & (meta8 << 1)) & 0x1010_1010_1010_1010;
+        let inner_mask8 = (is_inner8 >> 4) * 0xff;
+        let bit_index8 = (meta8 ^ (oct_inv8 & inner_mask8)) & 0x1f1f_1f1f_1f1f_1f1f;
+        let child_bits8 = (meta8 >> 5) & 0x0707_0707_0707_0707;
+        (child_bits8, bit_index8)
+    }
+}
+
+/// Depth bound of obvhs' CWBVHs (`CwBvh::validate` asserts it), hence of the traversal stack:
+/// at most one entry is pushed per level.
+const STACK_SIZE: usize = 32;
+
+/// The traversal stack, left uninitialised: zeroing it for every ray cost more than the
+/// traversal of a small scene.
+struct Stack {
+    data: [MaybeUninit<UVec2>; STACK_SIZE],
+    len: usize,
+}
+
+impl Stack {
+    #[inline(always)]
+    fn new() -> Self {
+        Self { data: [const { MaybeUninit::uninit() }; STACK_SIZE], len: 0 }
+    }
+}
+
+impl FastStack<UVec2> for Stack {
+    #[inline(always)]
+    fn push(&mut self, v: UVec2) {
+        // Bounds-checked: a deeper BVH than obvhs allows panics instead of corrupting memory.
+        self.data[self.len].write(v);
+        self.len += 1;
+    }
+
+    #[inline(always)]
+    fn pop_fast(&mut self) -> UVec2 {
+        self.len -= 1;
+        // SAFETY: every entry below `len` was written by `push`, and `len` only grows there.
+        unsafe { self.data[self.len].assume_init() }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<UVec2> {
+        if self.len == 0 { None } else { Some(self.pop_fast()) }
+    }
+
+    #[inline(always)]
+    fn len(&self) -> usize {
+        self.len
+    }
+
+    #[inline(always)]
+    fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    #[inline(always)]
+    fn clear(&mut self) {
+        self.len = 0;
+    }
+}
+
+/// The state obvhs' `traverse!` macro reads and writes (the fields of its `Traversal`).
+struct State {
+    stack: Stack,
+    current_group: UVec2,
+    primitive_group: UVec2,
+    oct_inv4: u32,
+    primitive_id: u32,
+    hitmask: u32,
+}
+
+impl State {
+    /// Traversal from the root for a ray along `d`.
+    #[inline(always)]
+    fn new(d: Vec3A) -> Self {
+        // The inverted ray octant in every byte, as obvhs orders children by it.
+        let oct_inv4 = (if d.x < 0.0 { 0 } else { 0x0404_0404 })
+            | (if d.y < 0.0 { 0 } else { 0x0202_0202 })
+            | (if d.z < 0.0 { 0 } else { 0x0101_0101 });
+        Self {
+            stack: Stack::new(),
+            current_group: UVec2::new(0, 0x8000_0000),
+            primitive_group: UVec2::ZERO,
+            oct_inv4,
+            primitive_id: 0,
+            hitmask: 0,
+        }
+    }
+}
+
+impl DecodedCwBvh {
+    /// The closest primitive along `ray`: `(primitive, t)` where `primitive` indexes the BVH's
+    /// leaf order. `hit(ray, primitive)` returns the distance to that primitive within the
+    /// ray's \[tmin, tmax\], or infinity.
+    #[inline(always)]
+    pub fn closest<F: FnMut(&Ray, usize) -> f32>(&self, ray: &Ray, mut hit: F) -> Option<(u32, f32)> {
+        if self.nodes.is_empty() {
+            return None;
+        }
+        let rb = RayBoxes::new(ray);
+        let mut r = *ray;
+        let mut best = None;
+        let mut state = State::new(ray.direction);
+        let mut node: &DecodedNode;
+        obvhs::traverse!(self, node, state, node.traversal_mask(node.hit_children(&rb, r.tmax), state.oct_inv4), {
+            let t = hit(&r, state.primitive_id as usize);
+            if t < r.tmax {
+                best = Some((state.primitive_id, t));
+                r.tmax = t;
+            }
+        });
+        best
+    }
+
+    /// True when any primitive blocks `ray` (`hit` as for [`DecodedCwBvh::closest`]).
+    #[inline(always)]
+    pub fn any<F: FnMut(&Ray, usize) -> f32>(&self, ray: &Ray, mut hit: F) -> bool {
+        if self.nodes.is_empty() {
+            return false;
+        }
+        let rb = RayBoxes::new(ray);
+        let mut state = State::new(ray.direction);
+        let mut node: &DecodedNode;
+        let mut blocked = false;
+        // A plain `break` would only leave the macro's inner primitive loop.
+        'traversal: {
+            obvhs::traverse!(
+                self,
+                node,
+                state,
+                node.traversal_mask(node.hit_children(&rb, ray.tmax), state.oct_inv4),
+                {
+                    if hit(ray, state.primitive_id as usize) < ray.tmax {
+                        blocked = true;
+                        break 'traversal;
+                    }
+                }
+            );
+        }
+        blocked
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use obvhs::BvhBuildParams;
+    use obvhs::cwbvh::builder::build_cwbvh_from_tris;
+    use obvhs::triangle::Triangle;
+    use std::time::Duration;
+
+    fn tris() -> Vec<Triangle> {
+        let mut state = 7u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 40) as f32 / (1u64 << 24) as f32) * 4.0 - 2.0
+        };
+        (0..500)
+            .map(|_| {
+                let c = Vec3A::new(next(), next(), next());
+                let d = |s: f32| Vec3A::new(s * 0.1, 0.07, -0.05);
+                Triangle { v0: c, v1: c + d(next()), v2: c + Vec3A::new(0.02, next() * 0.1, 0.1) }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn decoded_boxes_contain_obvhs_boxes_and_agree_on_metadata() {
+        let bvh = build_cwbvh_from_tris(&tris(), BvhBuildParams::medium_build(), &mut Duration::default());
+        let dec = DecodedCwBvh::new(&bvh);
+        assert_eq!(dec.nodes.len(), bvh.nodes.len());
+        for (n, d) in bvh.nodes.iter().zip(&dec.nodes) {
+            for c in 0..8 {
+                if n.is_child_empty(c) {
+                    assert!(d.lo[0].to_array()[c] > d.hi[0].to_array()[c]);
+                    continue;
+                }
+                let b = n.child_aabb(c);
+                for a in 0..3 {
+                    let (l, h) = (d.lo[a].to_array()[c], d.hi[a].to_array()[c]);
+                    assert!(l <= b.min[a] && h >= b.max[a]);
+                    let ulps = |x: f32, y: f32| (x.to_bits() as i64 - y.to_bits() as i64).abs();
+                    assert!(ulps(l, b.min[a]) <= 1 && ulps(h, b.max[a]) <= 1);
+                }
+            }
+            for oct in 0..8u32 {
+                let oct_inv4 = (7 - oct) * 0x0101_0101;
+                assert_eq!(d.child_and_index_bits(oct_inv4), n.get_child_and_index_bits(oct_inv4));
+            }
+        }
+    }
+
+    #[test]
+    fn node_test_agrees_with_a_reference_slab_test() {
+        let bvh = build_cwbvh_from_tris(&tris(), BvhBuildParams::medium_build(), &mut Duration::default());
+        let dec = DecodedCwBvh::new(&bvh);
+        let mut state = 99u64;
+        let mut next = || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+        };
+        let mut agree = 0;
+        for _ in 0..2000 {
+            let o = Vec3A::new(next() * 3.0, next() * 3.0, next() * 3.0);
+            let dir = Vec3A::new(next(), next(), next()).normalize();
+            let ray = Ray::new(o, dir, 0.0, 2.5);
+            let rb = RayBoxes::new(&ray);
+            for d in &dec.nodes {
+                let mask = d.hit_children(&rb, ray.tmax);
+                for c in 0..8 {
+                    if d.child_meta[c] == 0 {
+                        assert_eq!(mask & (1 << c), 0, "an empty slot was entered");
+                        continue;
+                    }
+                    let (mut t0, mut t1) = (0.0f64, 2.5f64);
+                    for a in 0..3 {
+                        let (o, dv) = (o[a] as f64, dir[a] as f64);
+                        let (l, h) = (d.lo[a].to_array()[c] as f64, d.hi[a].to_array()[c] as f64);
+                        if dv == 0.0 {
+                            if o < l || o > h {
+                                t1 = -1.0;
+                            }
+                            continue;
+                        }
+                        let (ta, tb) = ((l - o) / dv, (h - o) / dv);
+                        t0 = t0.max(ta.min(tb));
+                        t1 = t1.min(ta.max(tb));
+                    }
+                    let exact = t0 <= t1;
+                    let got = mask & (1 << c) != 0;
+                    // Conservative: never a miss where the exact test hits; extra hits only
+                    // within the rounding slack.
+                    assert!(got || !exact, "missed a box the ray enters");
+                    if got == exact {
+                        agree += 1;
+                    } else {
+                        assert!(t0 - t1 < 1e-5 * t1.abs().max(1.0), "{t0} {t1}");
+                    }
+                }
+            }
+        }
+        assert!(agree > 0);
+    }
+}
