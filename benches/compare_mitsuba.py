@@ -21,6 +21,8 @@ mean of both halves, rendered at thousands of spp by tests/reference/render_refe
   MSE      mean over pixels and R, G, B of (image - reference)^2, minus the reference's own
            noise variance (estimated from its two halves), i.e. an unbiased estimate of the
            image's error against the converged image;
+  means    time and MSE are averaged over --seeds renders (3 by default) with seeds --seed,
+           --seed + 1, ...: a single image's MSE varies by up to +-30% between seeds;
   eff      (t_mitsuba * MSE_mitsuba) / (t_dynadog * MSE_dynadog): > 1 means dynadog reaches a
            given error in less time (Monte Carlo error falls as 1/time, so time x MSE is the
            usual figure of merit).
@@ -140,7 +142,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("scenes", nargs="*", help="scene names (default: every tests/scenes/*.xml)")
     ap.add_argument("--spp", type=int, default=64, help="samples per pixel for both renderers")
-    ap.add_argument("--seed", type=int, default=12345)
+    ap.add_argument("--seed", type=int, default=12345, help="first seed")
+    ap.add_argument(
+        "--seeds",
+        type=int,
+        default=3,
+        help="renders per renderer and scene, seeds seed, seed+1, ...; time and MSE are their means "
+        "(one image's MSE swings by +-30%% between seeds on scenes whose error sits in a few pixels)",
+    )
     ap.add_argument("--dynadog", default=os.path.join(ROOT, "target", "release", "dynadog"))
     ap.add_argument("--variants", nargs="+", default=["scalar_rgb"], help="Mitsuba variants, e.g. scalar_rgb llvm_ad_rgb")
     ap.add_argument("--warmup", action="store_true", help="render once untimed before timing Mitsuba (JIT variants)")
@@ -165,25 +174,37 @@ def main():
         ref, ref_var = reference(scene)
         row = {"scene": scene, "spp": args.spp}
         line = f"{scene:18s}"
+        seeds = [args.seed + k for k in range(max(1, args.seeds))]
+
+        def measure(render, name):
+            """Mean time and MSE over the seeds, or the first error."""
+            times, mses = [], []
+            for sd in seeds:
+                out = os.path.join(tmp, f"{scene}.{name}.{sd}.exr")
+                t, err = render(out, sd)
+                if err:
+                    return None, None, err
+                times.append(t)
+                mses.append(mse(read_rgb(out), ref, ref_var))
+            row[f"{name}_times"], row[f"{name}_mses"] = times, mses
+            return float(np.mean(times)), float(np.mean(mses)), None
+
         if have_dynadog:
-            out = os.path.join(tmp, f"{scene}.dynadog.exr")
-            t, err = run_dynadog(exe, path, args.spp, args.seed, out)
+            t, m, err = measure(lambda out, sd: run_dynadog(exe, path, args.spp, sd, out), "dynadog")
             if err:
                 row["dynadog_error"] = err
                 line += f" {'error':>9s} {'':>9s}"
             else:
-                row["dynadog_time"], row["dynadog_mse"] = t, mse(read_rgb(out), ref, ref_var)
-                line += f" {t:9.2f} {row['dynadog_mse']:9.2e}"
+                row["dynadog_time"], row["dynadog_mse"] = t, m
+                line += f" {t:9.2f} {m:9.2e}"
         else:
             line += f" {'-':>9s} {'-':>9s}"
         for v in args.variants:
-            out = os.path.join(tmp, f"{scene}.{v}.exr")
-            t, err = run_mitsuba(v, path, args.spp, args.seed, out, args.warmup)
+            t, m, err = measure(lambda out, sd: run_mitsuba(v, path, args.spp, sd, out, args.warmup), v)
             if err:
                 row[f"{v}_error"] = err
                 line += f" | {'unavailable':>16s} {'':>9s} {'':>7s}"
                 continue
-            m = mse(read_rgb(out), ref, ref_var)
             row[f"{v}_time"], row[f"{v}_mse"] = t, m
             eff = ""
             if "dynadog_time" in row:
@@ -204,6 +225,7 @@ def main():
     for s, e in errs.items():
         print(f"dynadog failed on {s}: {e}")
     print(
+        f"times and MSEs are means over {max(1, args.seeds)} seeds. "
         "eff = (t_mitsuba * MSE_mitsuba) / (t_dynadog * MSE_dynadog), > 1: dynadog more efficient. "
         "JIT variants include compilation unless --warmup."
     )
