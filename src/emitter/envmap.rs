@@ -15,6 +15,7 @@ use super::EmitterSample;
 use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::math::distribution::Distribution2D;
+use crate::math::rounding::floor;
 use crate::scene::props::Props;
 use crate::texture::image::load_rgb;
 use glam::{Mat3, Vec2, Vec3};
@@ -97,7 +98,7 @@ impl EnvMap {
     fn grid_coords(&self, d: Vec3) -> Vec2 {
         let u = d.x.atan2(-d.z) * (0.5 / PI) - 0.5 / self.width as f32;
         let v = d.y.clamp(-1.0, 1.0).acos() / PI;
-        let x = (u - u.floor()) * self.width as f32;
+        let x = (u - floor(u)) * self.width as f32;
         Vec2::new(x.min(self.width as f32), v * (self.height - 1) as f32)
     }
 

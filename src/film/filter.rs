@@ -11,6 +11,7 @@
 //! `<rfilter type="box">`: each sample counts only in the pixel it falls in.
 
 use crate::error::Result;
+use crate::math::rounding::{ceil_i64, floor_i64};
 use crate::scene::node::Node;
 use crate::scene::props::Props;
 
@@ -31,6 +32,8 @@ pub enum Filter {
         stddev: f32,
         /// Profile values at `radius * i / 31`.
         table: [f32; TABLE],
+        /// 31 / radius: table index per pixel of offset.
+        scale: f32,
     },
 }
 
@@ -48,7 +51,7 @@ impl Filter {
         for (i, v) in table.iter_mut().enumerate() {
             *v = gaussian_profile(r * i as f32 / (TABLE - 1) as f32, stddev);
         }
-        Filter::Gaussian { stddev, table }
+        Filter::Gaussian { stddev, table, scale: (TABLE - 1) as f32 / r }
     }
 
     /// Reads an `<rfilter>` declaration.
@@ -88,8 +91,8 @@ impl Filter {
                     0.0
                 }
             }
-            Filter::Gaussian { stddev, table } => {
-                let i = (x.abs() * ((TABLE - 1) as f32 / (4.0 * stddev))) as usize;
+            Filter::Gaussian { table, scale, .. } => {
+                let i = (x.abs() * scale) as usize;
                 if i < TABLE { table[i] } else { 0.0 }
             }
         }
@@ -101,12 +104,12 @@ impl Filter {
     #[inline]
     pub fn footprint(&self, pos: f32, out: &mut [(i64, f32); FOOTPRINT]) -> usize {
         if let Filter::Box = self {
-            out[0] = (pos.floor() as i64, 1.0);
+            out[0] = (floor_i64(pos), 1.0);
             return 1;
         }
         let r = self.radius();
-        let lo = (pos - 0.5 - r).ceil() as i64;
-        let hi = (pos - 0.5 + r).floor() as i64;
+        let lo = ceil_i64(pos - 0.5 - r);
+        let hi = floor_i64(pos - 0.5 + r);
         let mut n = 0;
         for i in lo..=hi {
             let w = self.eval_1d(i as f32 + 0.5 - pos);

@@ -3,6 +3,7 @@
 
 pub mod distribution;
 pub mod frame;
+pub mod rounding;
 pub mod sampling;
 pub mod spectrum;
 

@@ -19,6 +19,7 @@ use super::Texture;
 use super::image::{RgbImage, load_rgb};
 use crate::error::Result;
 use crate::math::Rgb;
+use crate::math::rounding::floor;
 use crate::scene::LoadContext;
 use crate::scene::props::Props;
 use glam::{Mat4, Vec2};
@@ -171,7 +172,7 @@ impl Bitmap {
 /// cannot overflow; NaN becomes 0.
 #[inline]
 fn floor_index(v: f32) -> i64 {
-    v.floor().clamp(-1e15, 1e15) as i64
+    floor(v).clamp(-1e15, 1e15) as i64
 }
 
 impl Texture for Bitmap {
@@ -183,7 +184,7 @@ impl Texture for Bitmap {
             FilterType::Bilinear => {
                 let p = Vec2::new(uv.x * w - 0.5, uv.y * h - 0.5);
                 let (x, y) = (floor_index(p.x), floor_index(p.y));
-                let (fx, fy) = (p.x - p.x.floor(), p.y - p.y.floor());
+                let (fx, fy) = (p.x - floor(p.x), p.y - floor(p.y));
                 let top = self.texel(x, y) * (1.0 - fx) + self.texel(x + 1, y) * fx;
                 let bottom = self.texel(x, y + 1) * (1.0 - fx) + self.texel(x + 1, y + 1) * fx;
                 top * (1.0 - fy) + bottom * fy

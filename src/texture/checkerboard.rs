@@ -12,6 +12,7 @@ use super::bitmap::UvTransform;
 use super::{Texture, spectrum_param};
 use crate::error::Result;
 use crate::math::Rgb;
+use crate::math::rounding::floor;
 use crate::scene::LoadContext;
 use crate::scene::props::Props;
 use glam::Vec2;
@@ -39,8 +40,8 @@ impl Checkerboard {
 impl Texture for Checkerboard {
     fn eval(&self, uv: Vec2) -> Rgb {
         let p = self.to_uv.apply(uv);
-        let upper_u = p.x - p.x.floor() > 0.5;
-        let upper_v = p.y - p.y.floor() > 0.5;
+        let upper_u = p.x - floor(p.x) > 0.5;
+        let upper_v = p.y - floor(p.y) > 0.5;
         if upper_u == upper_v { self.color0.eval(uv) } else { self.color1.eval(uv) }
     }
 
