@@ -2,4 +2,8 @@
 //!
 //! Frame convention: metres, +Y up, the dog faces +Z, its left side is +X.
 
+pub mod bake;
+pub mod coat;
+pub mod noise;
+pub mod pca;
 pub mod skeleton;
