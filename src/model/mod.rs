@@ -3,6 +3,7 @@
 //! Frame convention: metres, +Y up, the dog faces +Z, its left side is +X.
 
 pub mod bake;
+pub mod breeds;
 pub mod coat;
 pub mod noise;
 pub mod pca;
