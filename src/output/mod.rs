@@ -3,6 +3,7 @@
 //! under the final name.
 
 pub mod exr;
+pub mod gltf;
 pub mod png;
 
 use crate::error::{Error, Result};
