@@ -311,7 +311,8 @@ impl Bvh {
                 _ => 1.0,
             },
         };
-        let (align, shift) = if options.normalize_placement { self.placement(&rest) } else { (Quat::IDENTITY, Vec3::ZERO) };
+        let (align, shift) =
+            if options.normalize_placement { self.placement(&rest) } else { (Quat::IDENTITY, Vec3::ZERO) };
         for p in rest.iter_mut() {
             *p = scale * (align * *p - shift);
         }
@@ -341,9 +342,9 @@ impl Bvh {
     fn map_joints(&self) -> Result<[usize; JOINT_COUNT]> {
         let mut map = [0usize; JOINT_COUNT];
         for (j, name) in JOINT_NAMES.iter().enumerate() {
-            map[j] = self
-                .joint(name)
-                .ok_or_else(|| Error::file(&self.file, format!("joint `{name}` of the 43-joint dog skeleton is missing")))?;
+            map[j] = self.joint(name).ok_or_else(|| {
+                Error::file(&self.file, format!("joint `{name}` of the 43-joint dog skeleton is missing"))
+            })?;
         }
         let ours: Vec<Option<usize>> =
             (0..self.joints.len()).map(|i| JOINT_NAMES.iter().position(|n| *n == self.joints[i].name)).collect();
@@ -374,11 +375,7 @@ impl Bvh {
     fn placement(&self, rest: &[Vec3; JOINT_COUNT]) -> (Quat, Vec3) {
         let forward = rest[2] - rest[0];
         let flat = Vec3::new(forward.x, 0.0, forward.z);
-        let align = if flat.length() > 1e-6 {
-            Quat::from_rotation_y(-flat.x.atan2(flat.z))
-        } else {
-            Quat::IDENTITY
-        };
+        let align = if flat.length() > 1e-6 { Quat::from_rotation_y(-flat.x.atan2(flat.z)) } else { Quat::IDENTITY };
         let pads = [7, 13, 28, 33].map(|j| align * rest[j]);
         let centre = pads.iter().copied().sum::<Vec3>() / 4.0;
         (align, Vec3::new(centre.x, 0.0, centre.z))
@@ -591,9 +588,10 @@ impl<'a> Parser<'a> {
         }
         let mut header = |prefix: &str| -> Result<(&'a str, u32)> {
             let (i, line) = rest.next().ok_or_else(|| self.err(self.last_line(), format!("missing `{prefix}`")))?;
-            let value = line.trim().strip_prefix(prefix).ok_or_else(|| {
-                self.err(i as u32 + 1, format!("expected `{prefix}`, found `{}`", line.trim()))
-            })?;
+            let value = line
+                .trim()
+                .strip_prefix(prefix)
+                .ok_or_else(|| self.err(i as u32 + 1, format!("expected `{prefix}`, found `{}`", line.trim())))?;
             Ok((value.trim(), i as u32 + 1))
         };
         let (count, count_line) = header("Frames:")?;
@@ -612,12 +610,18 @@ impl<'a> Parser<'a> {
             if frames.len() == n {
                 return Err(self.err(lineno, format!("more frame lines than `Frames: {n}`")));
             }
-            let values: Vec<f32> =
-                line.split_whitespace().map(|t| parse_f32(t).map_err(|m| self.err(lineno, m))).collect::<Result<_>>()?;
+            let values: Vec<f32> = line
+                .split_whitespace()
+                .map(|t| parse_f32(t).map_err(|m| self.err(lineno, m)))
+                .collect::<Result<_>>()?;
             if values.len() != channel_count {
                 return Err(self.err(
                     lineno,
-                    format!("frame {} has {} values, the hierarchy has {channel_count} channels", frames.len(), values.len()),
+                    format!(
+                        "frame {} has {} values, the hierarchy has {channel_count} channels",
+                        frames.len(),
+                        values.len()
+                    ),
                 ));
             }
             frames.push(values);
@@ -720,7 +724,14 @@ Frame Time: 0.04
             (SMALL[..SMALL.find("MOTION").unwrap()].to_string(), 15, "no MOTION"),
             (SMALL[..60].to_string(), 5, "unexpected end"),
             (SMALL.replace("JOINT knee", "JOINT hips"), 6, "declared twice"),
-            (SMALL.replace("CHANNELS 6 Xposition Yposition Zposition Yrotation", "CHANNELS 6 Xposition Yposition Zposition Yposition"), 5, "twice"),
+            (
+                SMALL.replace(
+                    "CHANNELS 6 Xposition Yposition Zposition Yrotation",
+                    "CHANNELS 6 Xposition Yposition Zposition Yposition",
+                ),
+                5,
+                "twice",
+            ),
         ];
         for (text, line, what) in cases {
             let e = error_of(&text);

@@ -153,9 +153,7 @@ mod tests {
         for j in 0..JOINT_COUNT {
             let expect = match parent(j) {
                 Some(q) => w[q] * Affine3A::from_rotation_translation(pose.rotations[j], rest[j] - rest[q]),
-                None => {
-                    root * Affine3A::from_rotation_translation(pose.rotations[0], rest[0] + pose.root_translation)
-                }
+                None => root * Affine3A::from_rotation_translation(pose.rotations[0], rest[0] + pose.root_translation),
             };
             assert!(w[j].abs_diff_eq(expect, 1e-5), "{j}");
         }
