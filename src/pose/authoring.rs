@@ -760,6 +760,8 @@ mod tests {
     }
 
     #[test]
+    // Joints index several parallel arrays.
+    #[allow(clippy::needless_range_loop)]
     fn gait_paws_reach_their_targets_and_stance_paws_are_planted() {
         for spec in [&WALK, &TROT, &GALLOP] {
             let n = (spec.period / FRAME_TIME).round() as usize;

@@ -317,7 +317,7 @@ impl Bvh {
             *p = scale * (align * *p - shift);
         }
         let hh = hip_height(&rest);
-        if !(hh > 0.0) {
+        if hh.is_nan() || hh <= 0.0 {
             return Err(Error::file(&self.file, format!("the rest pose's hips are not above its paws ({hh})")));
         }
         let rest_rot_inv: Vec<Quat> = rest_world.iter().map(|w| w.0.inverse()).collect();
@@ -760,6 +760,8 @@ Frame Time: 0.04
     }
 
     #[test]
+    // Joints index several parallel arrays.
+    #[allow(clippy::needless_range_loop)]
     fn writing_and_reading_reproduces_a_clip() {
         let rest = neutral_rest_joints();
         let frames = (0..5)
