@@ -147,7 +147,7 @@ impl SkinnedMesh {
             return Err("a triangle indexes past the vertices".into());
         }
         for s in &self.skin {
-            if s.iter().any(|&(j, w)| j as usize >= nj || !(w >= 0.0))
+            if s.iter().any(|&(j, w)| j as usize >= nj || w.is_nan() || w < 0.0)
                 || (s.iter().map(|p| p.1).sum::<f32>() - 1.0).abs() > 1e-3
             {
                 return Err("skin weights must be non-negative, sum to 1 and name existing joints".into());
@@ -171,7 +171,7 @@ impl SkinnedMesh {
             {
                 return Err("the animation needs a rotation per joint and a root offset per frame".into());
             }
-            if a.times.windows(2).any(|w| !(w[1] > w[0])) || !finite(a.times.iter().copied()) {
+            if a.times.windows(2).any(|w| w[1] <= w[0]) || !finite(a.times.iter().copied()) {
                 return Err("animation times must increase".into());
             }
         }
