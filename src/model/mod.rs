@@ -7,4 +7,5 @@ pub mod breeds;
 pub mod coat;
 pub mod noise;
 pub mod pca;
+pub mod plausibility;
 pub mod skeleton;
