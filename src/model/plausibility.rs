@@ -29,7 +29,7 @@ pub fn measure(j: &[Vec3; JOINT_COUNT]) -> Option<[f32; 8]> {
     let p = |name: &str| j[joint_index(name).expect("a joint of the table")];
     let ground = ["lFinger", "rFinger", "lToe", "rToe"].iter().map(|n| p(n).y).fold(f32::INFINITY, f32::min);
     let height = p("spine02").y - ground;
-    if !(height > 1e-3) {
+    if height.is_nan() || height <= 1e-3 {
         return None;
     }
     let length = (p("lArm").z + p("rArm").z) / 2.0 - (p("lLeg").z + p("rLeg").z) / 2.0;
@@ -45,7 +45,7 @@ pub fn measure(j: &[Vec3; JOINT_COUNT]) -> Option<[f32; 8]> {
     let axis = (p("nose") - p("head")).normalize_or_zero();
     let ears = (p("lEarInner") + p("rEarInner")) / 2.0;
     let muzzle = (p("nose") - ears).dot(axis);
-    if !(fore > 0.0) || !(head > 0.0) {
+    if fore.is_nan() || fore <= 0.0 || head.is_nan() || head <= 0.0 {
         return None;
     }
     let m = [
