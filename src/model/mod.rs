@@ -9,3 +9,4 @@ pub mod noise;
 pub mod pca;
 pub mod plausibility;
 pub mod skeleton;
+pub mod tensor_file;
