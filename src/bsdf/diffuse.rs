@@ -23,6 +23,12 @@ pub struct Diffuse {
 }
 
 impl Diffuse {
+    /// A diffuse surface of the given reflectance (values in \[0, 1\]), for scenes built in
+    /// code.
+    pub fn new(reflectance: Arc<dyn Texture>) -> Self {
+        Self { reflectance }
+    }
+
     /// Reads the plugin's parameters.
     pub fn from_props(props: &Props, ctx: &mut LoadContext) -> Result<Self> {
         Ok(Self { reflectance: reflectance_param(props, "reflectance", 0.5, ctx)? })
