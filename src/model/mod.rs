@@ -10,3 +10,4 @@ pub mod pca;
 pub mod plausibility;
 pub mod skeleton;
 pub mod tensor_file;
+pub mod texture_space;
