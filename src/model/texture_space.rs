@@ -190,7 +190,7 @@ mod tests {
     fn surface() -> Vec<BakeTriangle> {
         let mut tris = Vec::new();
         let regions = [Region::Torso, Region::Head, Region::UpperLeg, Region::Tail, Region::Muzzle, Region::Paw];
-        for f in 0..6 {
+        for (f, &region) in regions.iter().enumerate() {
             let (axis, sign) = (f / 2, if f % 2 == 0 { 1.0 } else { -1.0 });
             let n = Vec3::from_array(std::array::from_fn(|a| if a == axis { sign } else { 0.0 }));
             let (u, v) = (
