@@ -207,7 +207,7 @@ mod tests {
                     uv: [uv[a], uv[b], uv[d]],
                     position: [p[a], p[b], p[d]],
                     normal: [n; 3],
-                    region: regions[f],
+                    region,
                 });
             }
         }
