@@ -8,6 +8,7 @@ pub mod coat;
 pub mod noise;
 pub mod pca;
 pub mod plausibility;
+pub mod shape_space;
 pub mod skeleton;
 pub mod tensor_file;
 pub mod texture_space;
