@@ -1,6 +1,7 @@
 //! Scene description: the XML reader, typed plugin parameters, and the assembled [`Scene`]
 //! that the renderer consumes.
 
+pub mod builder;
 pub mod loader;
 pub mod node;
 pub mod props;

@@ -654,7 +654,7 @@ fn first_tangent(n: DVec3) -> DVec3 {
 /// Mitsuba's `Transform::look_at`: columns left = normalize(cross(up, dir)), cross(dir, left),
 /// dir, origin. A zero `up` picks one perpendicular to the view direction. `None` when the
 /// result is not finite.
-fn look_at(origin: DVec3, target: DVec3, up: DVec3) -> Option<DMat4> {
+pub fn look_at(origin: DVec3, target: DVec3, up: DVec3) -> Option<DMat4> {
     let dir = (target - origin).normalize();
     let up = if up.length_squared() == 0.0 { first_tangent(dir) } else { up };
     let left = up.cross(dir).normalize();

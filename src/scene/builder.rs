@@ -1,0 +1,165 @@
+//! Scenes assembled in code rather than read from XML: the model's contact sheet and the
+//! dataset generator build their scenes here, with the same camera, emitter and material
+//! semantics as the XML reader.
+
+use super::Scene;
+use crate::bsdf::diffuse::Diffuse;
+use crate::camera::Perspective;
+use crate::emitter::Emitter;
+use crate::emitter::constant::ConstantLight;
+use crate::emitter::directional::DirectionalLight;
+use crate::error::{Error, Result};
+use crate::film::FilmConfig;
+use crate::integrator::PathConfig;
+use crate::math::Rgb;
+use crate::sampler::SamplerConfig;
+use crate::shape::Mesh;
+use crate::texture::bitmap::{Bitmap, FilterType, UvTransform, WrapMode};
+use crate::texture::image::RgbImage;
+use crate::texture::{Constant, Texture};
+use glam::{Mat4, Vec2, Vec3};
+use std::sync::Arc;
+
+/// A scene under construction.
+#[derive(Debug)]
+pub struct SceneBuilder {
+    meshes: Vec<Mesh>,
+    emitters: Vec<Emitter>,
+    environment: Option<usize>,
+    camera: Option<Perspective>,
+    film: FilmConfig,
+    sampler: SamplerConfig,
+    integrator: PathConfig,
+}
+
+impl SceneBuilder {
+    /// An empty scene rendered at `width x height` with the default gaussian filter.
+    pub fn new(width: u32, height: u32) -> Self {
+        Self {
+            meshes: Vec::new(),
+            emitters: Vec::new(),
+            environment: None,
+            camera: None,
+            film: FilmConfig { width, height, ..FilmConfig::default() },
+            sampler: SamplerConfig { spp: 64, seed: 0 },
+            integrator: PathConfig::default(),
+        }
+    }
+
+    /// A perspective camera at `origin` looking at `target`, Mitsuba's `lookat` with `fov`
+    /// degrees along x.
+    pub fn look_at(mut self, origin: Vec3, target: Vec3, up: Vec3, fov: f32) -> Result<Self> {
+        let m = crate::scene::xml::look_at(origin.as_dvec3(), target.as_dvec3(), up.as_dvec3())
+            .filter(|_| (target - origin).length() > 0.0 && fov > 0.0 && fov < 180.0)
+            .ok_or_else(|| Error::msg("camera: origin, target and up must give a view direction"))?;
+        let to_world = m.as_mat4();
+        self.camera = Some(Perspective::new(to_world, fov, "x", self.film.width, self.film.height, 0.01, 1.0e4));
+        Ok(self)
+    }
+
+    /// Samples per pixel and seed.
+    pub fn sampler(mut self, spp: u32, seed: u64) -> Self {
+        self.sampler = SamplerConfig { spp, seed };
+        self
+    }
+
+    /// Longest path (Mitsuba's max_depth; -1 unbounded).
+    pub fn max_depth(mut self, depth: i32) -> Self {
+        self.integrator.max_depth = depth;
+        self
+    }
+
+    /// Adds a shape; returns its index.
+    pub fn add_mesh(&mut self, mesh: Mesh) -> usize {
+        self.meshes.push(mesh);
+        self.meshes.len() - 1
+    }
+
+    /// Uniform environment radiance (the ambient light).
+    pub fn constant_light(&mut self, radiance: Rgb) {
+        self.emitters.push(Emitter::Constant(ConstantLight { radiance }));
+        self.environment = Some(self.emitters.len() - 1);
+    }
+
+    /// A directional light travelling along `direction`.
+    pub fn directional_light(&mut self, direction: Vec3, irradiance: Rgb) {
+        let direction = direction.normalize();
+        self.emitters.push(Emitter::Directional(DirectionalLight { irradiance, direction }));
+    }
+
+    /// The finished scene.
+    pub fn build(self) -> Result<Scene> {
+        let camera = self.camera.ok_or_else(|| Error::msg("the scene has no camera"))?;
+        Ok(Scene {
+            meshes: self.meshes,
+            emitters: self.emitters,
+            environment: self.environment,
+            camera,
+            film: self.film,
+            sampler: self.sampler,
+            integrator: self.integrator,
+        })
+    }
+}
+
+/// A diffuse BSDF of constant (linear) reflectance.
+pub fn diffuse(reflectance: Rgb) -> Arc<Diffuse> {
+    Arc::new(Diffuse::new(Arc::new(Constant(reflectance))))
+}
+
+/// A bilinear texture of 8-bit sRGB RGB texels (row 0 at v = 0), decoded to linear as
+/// Mitsuba's bitmap does for 8-bit files.
+pub fn srgb_texture(width: usize, height: usize, rgb8: &[u8]) -> Arc<dyn Texture> {
+    let pixels =
+        rgb8.chunks_exact(3).map(|c| Rgb::new(c[0] as f32 / 255.0, c[1] as f32 / 255.0, c[2] as f32 / 255.0)).collect();
+    let mut image = RgbImage { width, height, pixels, srgb: true };
+    image.linearize();
+    Arc::new(Bitmap::new(
+        Arc::new(image),
+        FilterType::Bilinear,
+        WrapMode::Clamp,
+        UvTransform::from_mat4(Mat4::IDENTITY),
+    ))
+}
+
+/// A square of side `size` in the plane y = `height`, facing up, centred on (x, z) = `centre`.
+pub fn ground(centre: Vec2, height: f32, size: f32, bsdf: Arc<Diffuse>) -> Mesh {
+    let h = size / 2.0;
+    let p = |x: f32, z: f32| Vec3::new(centre.x + x, height, centre.y + z);
+    Mesh {
+        id: Some("ground".into()),
+        positions: vec![p(-h, -h), p(h, -h), p(h, h), p(-h, h)],
+        normals: Vec::new(),
+        uvs: vec![Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y],
+        // Counter-clockwise seen from above (+y).
+        triangles: vec![[0, 2, 1], [0, 3, 2]],
+        bsdf,
+        emitter: None,
+        analytic: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::{RenderOptions, render};
+
+    #[test]
+    fn a_lit_ground_seen_from_above_has_the_closed_form_radiance() {
+        // Diffuse albedo 0.5 under a constant environment of 1 and a sun of irradiance 2 at
+        // normal incidence: L = 0.5 / pi * (pi * 1 + 2).
+        let mut b = SceneBuilder::new(8, 8)
+            .sampler(64, 1)
+            .max_depth(2)
+            .look_at(Vec3::new(0.0, 3.0, 0.0), Vec3::ZERO, Vec3::Z, 20.0)
+            .unwrap();
+        b.add_mesh(ground(Vec2::ZERO, 0.0, 100.0, diffuse(Rgb::splat(0.5))));
+        b.constant_light(Rgb::ONE);
+        b.directional_light(-Vec3::Y, Rgb::splat(2.0));
+        let img = render(&b.build().unwrap(), &RenderOptions::default()).unwrap();
+        let expect = 0.5 / std::f32::consts::PI * (std::f32::consts::PI + 2.0);
+        let mean = img.planes[0].iter().sum::<f32>() / img.planes[0].len() as f32;
+        assert!((mean - expect).abs() < 0.02 * expect, "{mean} vs {expect}");
+        assert!(SceneBuilder::new(4, 4).look_at(Vec3::ZERO, Vec3::ZERO, Vec3::Y, 40.0).is_err());
+    }
+}
