@@ -18,6 +18,7 @@ pub mod integrator;
 pub mod math;
 pub mod model;
 pub mod output;
+pub mod placement;
 pub mod pose;
 pub mod render;
 pub mod sampler;
