@@ -116,29 +116,48 @@ fn breeds() -> Vec<(String, Morphology)> {
     ]
 }
 
-fn check_shape(name: &str, t: &Template) {
-    let top = topology(&t.triangles, t.positions.len()).unwrap_or_else(|e| panic!("{name}: {e}"));
-    assert_eq!((top.euler, top.components), (2, 1), "{name}: {top:?}");
-    assert_eq!(top.vertices, t.positions.len(), "{name}: unused vertices");
-    assert!(signed_volume(&t.positions, &t.triangles) > 0.0, "{name}: inward winding");
+/// Everything wrong with a template's shape, empty when it is a clean closed genus-0 surface.
+fn shape_problems(name: &str, t: &Template) -> Vec<String> {
+    let mut out = Vec::new();
+    match topology(&t.triangles, t.positions.len()) {
+        Ok(top) => {
+            if (top.euler, top.components) != (2, 1) || top.vertices != t.positions.len() {
+                out.push(format!("{name}: {top:?}"));
+            }
+        }
+        Err(e) => out.push(format!("{name}: {e}")),
+    }
+    if signed_volume(&t.positions, &t.triangles) <= 0.0 {
+        out.push(format!("{name}: inward winding"));
+    }
     let q = min_quality(&t.positions, &t.triangles);
-    assert!(q > 0.02, "{name}: a triangle is nearly degenerate (quality {q})");
+    if q <= 0.02 {
+        out.push(format!("{name}: a triangle is nearly degenerate (quality {q})"));
+    }
     let hits = self_intersections(&t.positions, &t.triangles);
     let centroid = |f: u32| t.triangles[f as usize].iter().map(|&v| t.positions[v as usize]).sum::<Vec3>() / 3.0;
-    let report: Vec<String> = hits
-        .iter()
-        .take(8)
-        .map(|&(a, b)| {
-            format!(
-                "{}@{:.3} x {}@{:.3}",
-                t.parts[a as usize].name(),
-                centroid(a),
-                t.parts[b as usize].name(),
-                centroid(b)
-            )
-        })
-        .collect();
-    assert!(hits.is_empty(), "{name}: {} intersecting triangle pairs: {}", hits.len(), report.join("; "));
+    if !hits.is_empty() {
+        let report: Vec<String> = hits
+            .iter()
+            .take(4)
+            .map(|&(a, b)| {
+                format!(
+                    "{}@{:.3} x {}@{:.3}",
+                    t.parts[a as usize].name(),
+                    centroid(a),
+                    t.parts[b as usize].name(),
+                    centroid(b)
+                )
+            })
+            .collect();
+        out.push(format!("{name}: {} intersecting triangle pairs: {}", hits.len(), report.join("; ")));
+    }
+    out
+}
+
+fn check_shape(name: &str, t: &Template) {
+    let p = shape_problems(name, t);
+    assert!(p.is_empty(), "{}", p.join("\n"));
 }
 
 #[test]
@@ -171,6 +190,7 @@ fn fine_level_quadruples_and_stays_clean() {
 #[test]
 fn every_morphology_shares_the_topology_and_none_self_intersects() {
     let base = build_template(&Morphology::default(), BASE_LEVEL).unwrap();
+    let mut problems: Vec<String> = Vec::new();
     for (name, m) in extremes() {
         let t = build_template(&m, BASE_LEVEL).unwrap_or_else(|e| panic!("{name}: {e}"));
         assert_eq!(t.positions.len(), base.positions.len(), "{name}");
@@ -181,8 +201,9 @@ fn every_morphology_shares_the_topology_and_none_self_intersects() {
             t.landmarks.iter().map(|l| l.triangle).collect::<Vec<_>>(),
             base.landmarks.iter().map(|l| l.triangle).collect::<Vec<_>>()
         );
-        check_shape(&name, &t);
+        problems.extend(shape_problems(&name, &t));
     }
+    assert!(problems.is_empty(), "{} problems:\n{}", problems.len(), problems.join("\n"));
 }
 
 #[test]

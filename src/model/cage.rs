@@ -552,7 +552,8 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
     };
 
     // Trunk ring positions along z, placed so that the leg patches sit over the legs.
-    let z_rear = tail_base.z - 0.035 * s;
+    // The rump ends just behind the tail root, which sits at the surface.
+    let z_rear = tail_base.z - 0.012 * s;
     let z_thigh = 0.5 * (hip.z + stifle.z) - 0.005 * s;
     let z_fore = 0.5 * (arm.z + elbow.z);
     let (span_h, span_f) = (0.062 * s, 0.06 * s);
@@ -581,10 +582,12 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
     let nback = Vec3::new(0.0, naxis.z, -naxis.y).normalize();
     let nmid = lerp(neck01, head, 0.5);
     let withers_pt = at(spine2.z + 0.025 * s, dorsal(spine2.z) + 0.012 * s);
-    let poll = head_pt(-0.03 * sh, 0.064 * hv);
-    let crest = |t: f32| bezier(withers_pt, nmid + nback * neck_r * 1.25, poll, t);
+    // The neck ends a little behind the first skull ring, so the rings of the bend under the
+    // jaw do not overtake each other.
+    let poll = head_pt(-0.06 * sh, 0.058 * hv);
+    let crest = |t: f32| bezier(withers_pt, nmid + nback * neck_r * 1.1, poll, t);
     let prosternum = at(arm.z + 0.045 * s, brisket + 0.40 * depth);
-    let jaw = head_pt(0.02 * sh, -0.058 * hv);
+    let jaw = head_pt(-0.055 * sh, -0.05 * hv);
     let throat_ctrl = Vec3::new(0.0, lerp(prosternum, jaw, 0.6).y, prosternum.z.max(jaw.z) + 0.01 * s);
     let throat = |t: f32| bezier(prosternum, throat_ctrl.lerp(nmid - nback * neck_r, 0.5), jaw, t);
 
@@ -595,8 +598,8 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
         hip.y - 0.50 * depth,
         hip.y - (0.62 - 0.15 * tuck) * depth,
         hip.y - (0.55 - 0.25 * tuck) * depth,
-        brisket + (0.15 + 0.55 * tuck) * depth,
-        brisket + (0.06 + 0.25 * tuck) * depth,
+        brisket + (0.22 + 0.6 * tuck) * depth,
+        brisket + (0.08 + 0.35 * tuck) * depth,
         brisket + 0.02 * depth,
         brisket,
         brisket,
@@ -604,14 +607,14 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
     ];
     let widths = [
         0.55 * hip_hw,
-        0.88 * hip_hw,
-        1.0 * hip_hw,
         0.95 * hip_hw,
+        1.08 * hip_hw,
+        1.0 * hip_hw,
         waist_hw,
         0.92 * chest_hw,
-        chest_hw,
-        chest_hw,
-        0.97 * chest_hw,
+        0.98 * chest_hw,
+        1.05 * chest_hw,
+        1.02 * chest_hw,
         0.85 * chest_hw,
     ];
     for i in 0..10 {
@@ -623,37 +626,45 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
             _ => at(z, dorsal(z)),
         };
         let d = if i == 7 { at(z.min(withers_pt.z - 0.01 * s), d.y) } else { d };
-        let keel = if i >= 5 { 0.35 } else { 0.12 };
+        // The chest narrows to a keel; the thighs make the rear wider below than above.
+        let keel = if i >= 5 {
+            0.35
+        } else if (1..=3).contains(&i) {
+            -0.12
+        } else {
+            0.12
+        };
         sec.push(Section { d, v: at(z, belly[i]), hw: widths[i], keel, sq: 2.3 });
     }
     // Neck rings.
     for t in [0.28f32, 0.48, 0.68, 0.86] {
-        let hw = neck_r * (1.2 - 0.3 * t) * 0.92;
+        // Wide where it meets the shoulders, narrowing under the skull.
+        let hw = neck_r * (1.32 - 0.5 * t) * 0.92;
         sec.push(Section { d: crest(t), v: throat(t), hw, keel: 0.1, sq: 2.0 });
     }
     // Head rings: poll, ears, forehead, eyes, stop; then muzzle.
     let s_stop = head_len * (1.0 - m.muzzle_length);
     let s1 = 0.012 * sh;
     let skull = [
-        (-0.022 * sh, 0.060, -0.056, 0.78 * head_hw),
-        (s1, 0.074, -0.068, 0.95 * head_hw),
-        (s1 + 0.32 * (s_stop - s1), 0.076, -0.066, head_hw),
-        (s1 + 0.68 * (s_stop - s1), 0.070, -0.062, 0.9 * head_hw),
+        (-0.022 * sh, 0.066, -0.062, 0.8 * head_hw),
+        (s1, 0.082, -0.078, 0.96 * head_hw),
+        (s1 + 0.32 * (s_stop - s1), 0.084, -0.078, head_hw),
+        (s1 + 0.68 * (s_stop - s1), 0.077, -0.072, 0.9 * head_hw),
     ];
     for (sa, ut, ub, hw) in skull {
         sec.push(Section { d: head_pt(sa, ut * hv), v: head_pt(sa, ub * hv), hw, keel: 0.3, sq: 2.1 });
     }
-    let top_skull = 0.070 * hv;
+    let top_skull = 0.077 * hv;
     let top_muzzle = top_skull - stop - 0.008 * hv;
     sec.push(Section {
         d: head_pt(s_stop, top_muzzle + 0.35 * stop),
-        v: head_pt(s_stop, -0.056 * hv),
+        v: head_pt(s_stop, -0.066 * hv),
         hw: 0.55 * head_hw + 0.45 * muzzle_hw,
         keel: 0.3,
         sq: 2.2,
     });
     let mlen = head_len - s_stop;
-    for (t, dt, ub, w) in [(0.3f32, 0.0f32, -0.050f32, 1.0f32), (0.65, 0.004, -0.045, 0.94), (0.93, 0.008, -0.036, 0.8)]
+    for (t, dt, ub, w) in [(0.3f32, 0.0f32, -0.060f32, 1.0f32), (0.65, 0.004, -0.056, 0.96), (0.93, 0.008, -0.048, 0.9)]
     {
         let sa = s_stop + t * mlen;
         sec.push(Section {
@@ -719,10 +730,10 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
     };
     let rear_dir = (sec[0].point(0) - sec[1].point(0)).normalize();
     let rump =
-        cap_grid(&mut b, &tube[ring::RUMP], Vec3::new(0.0, 0.0, -1.0).lerp(rear_dir, 0.3).normalize() * 0.05 * s);
+        cap_grid(&mut b, &tube[ring::RUMP], Vec3::new(0.0, 0.0, -1.0).lerp(rear_dir, 0.3).normalize() * 0.025 * s);
     let rump_faces = b.grid(&rump, Part::Torso, false);
     let nose_dir = hdir;
-    let nose_cap = cap_grid(&mut b, &tube[ring::COUNT - 1], nose_dir * 0.02 * sh);
+    let nose_cap = cap_grid(&mut b, &tube[ring::COUNT - 1], nose_dir * 0.014 * sh);
     b.grid(&nose_cap, Part::Muzzle, true);
 
     let mut landmarks: Vec<(&'static str, Site)> = Vec::new();
@@ -751,42 +762,34 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
         };
         let heel_z = j_pad.z - 0.35 * paw_len;
         let paw_mid_z = 0.5 * (heel_z + j_tip.z);
-        let pw = 0.44 * paw_len;
-        let pl = 0.5 * (j_tip.z - heel_z);
+        let pw = 0.56 * paw_len;
+        let pl = 0.6 * (j_tip.z - heel_z);
+        let ring = |c: Vec3, ra: f32, rb: f32| LimbRing { c, ra, rb };
+        let v = |x: f32, y: f32, z: f32| Vec3::new(x, y, z) * s;
+        // The paw: a flattened ring above the pads and a wide one at the toes, forward of the
+        // pastern; the sole cap closes it on the ground.
+        let paw_top = Vec3::new(j_pad.x, j_pad.y * 0.95 + 0.006 * paw_scale, paw_mid_z - 0.15 * pl);
+        let paw_low = Vec3::new(j_pad.x, 0.35 * j_pad.y, paw_mid_z + 0.05 * pl);
         let rings: Vec<LimbRing> = if fore {
             vec![
-                LimbRing { c: j_top + Vec3::new(0.0, -0.012 * s, -0.008 * s), ra: 0.036 * limb, rb: 0.046 * limb },
-                LimbRing { c: lerp(j_top, j_mid, 0.5), ra: 0.028 * limb, rb: 0.032 * limb },
-                LimbRing { c: j_mid + Vec3::new(0.0, 0.004 * s, 0.0), ra: 0.025 * limb, rb: 0.026 * limb },
-                LimbRing {
-                    c: lerp(j_mid, j_pad, 0.5) + Vec3::new(0.0, 0.0, 0.004 * s),
-                    ra: 0.024 * limb,
-                    rb: 0.025 * limb,
-                },
-                LimbRing {
-                    c: Vec3::new(j_pad.x, j_pad.y * 0.95 + 0.006 * paw_scale, paw_mid_z - 0.2 * pl),
-                    ra: pw * 0.92,
-                    rb: pl * 0.8,
-                },
-                LimbRing { c: Vec3::new(j_pad.x, 0.35 * j_pad.y, paw_mid_z), ra: pw, rb: pl },
+                // Elbow (its point sticks out behind), forearm, carpus, pastern.
+                ring(j_top + v(0.0, -0.012, -0.01), 0.042 * limb, 0.055 * limb),
+                ring(lerp(j_top, j_mid, 0.5), 0.031 * limb, 0.035 * limb),
+                ring(j_mid + v(0.0, 0.004, 0.0), 0.027 * limb, 0.028 * limb),
+                ring(lerp(j_mid, j_pad, 0.5) + v(0.0, 0.0, 0.004), 0.026 * limb, 0.027 * limb),
+                ring(paw_top, pw, pl * 0.9),
+                ring(paw_low, pw * 1.05, pl * 1.05),
             ]
         } else {
             let hock = jt("lAnkle");
             vec![
-                LimbRing { c: j_top + Vec3::new(0.004 * s, -0.03 * s, -0.012 * s), ra: 0.036 * limb, rb: 0.048 * limb },
-                LimbRing {
-                    c: lerp(j_top, hock, 0.55) + Vec3::new(0.0, 0.0, -0.008 * s),
-                    ra: 0.027 * limb,
-                    rb: 0.035 * limb,
-                },
-                LimbRing { c: hock + Vec3::new(0.0, 0.003 * s, 0.003 * s), ra: 0.023 * limb, rb: 0.027 * limb },
-                LimbRing { c: lerp(hock, j_pad, 0.5), ra: 0.021 * limb, rb: 0.023 * limb },
-                LimbRing {
-                    c: Vec3::new(j_pad.x, j_pad.y * 0.95 + 0.006 * paw_scale, paw_mid_z - 0.2 * pl),
-                    ra: pw * 0.9,
-                    rb: pl * 0.8,
-                },
-                LimbRing { c: Vec3::new(j_pad.x, 0.35 * j_pad.y, paw_mid_z), ra: pw * 0.97, rb: pl },
+                // Stifle and lower thigh, gaskin (calf behind), hock, metatarsus.
+                ring(j_top + v(0.004, -0.03, -0.012), 0.044 * limb, 0.06 * limb),
+                ring(lerp(j_top, hock, 0.55) + v(0.0, 0.0, -0.01), 0.031 * limb, 0.042 * limb),
+                ring(hock + v(0.0, 0.003, 0.003), 0.025 * limb, 0.03 * limb),
+                ring(lerp(hock, j_pad, 0.5), 0.024 * limb, 0.026 * limb),
+                ring(paw_top, pw * 0.97, pl * 0.9),
+                ring(paw_low, pw * 1.02, pl * 1.05),
             ]
         };
         let rings: Vec<LimbRing> = rings.into_iter().map(|r| LimbRing { c: mir(r.c), ..r }).collect();
@@ -824,7 +827,16 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
         let patch = b.patch(|r, c| rump[r][c], |r, c| rump_faces[r][c], (0, 2), (1, 2));
         let (_, centre) = b.patch_frame(&patch);
         let axes = b.patch_axes(&patch);
-        let chain: Vec<Vec3> = (35..43).map(|k| joints[k]).collect();
+        // The tail's path starts at the middle of its patch and follows the tail joints that lie
+        // beyond it; rings are no thicker than the tail is long.
+        let root_gap = (centre - joints[35]).length();
+        let mut chain = vec![centre];
+        chain.extend((36..43).map(|k| joints[k]).filter(|p| (*p - joints[35]).length() > root_gap * 1.2));
+        if chain.len() < 2 {
+            // A docked tail: a stub pointing the way the tail would.
+            let dir = (joints[42] - joints[35]).normalize_or(Vec3::NEG_Z);
+            chain.push(centre + dir * (0.02 * s).max((joints[42] - joints[35]).length() - root_gap));
+        }
         let cum = cumulative(&chain);
         let total = cum[cum.len() - 1];
         let along = |t: f32| -> Vec3 {
@@ -837,9 +849,10 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
             }
             chain[chain.len() - 1]
         };
-        let rings: Vec<LimbRing> = [(0.08f32, 1.0f32), (0.3, 0.85), (0.55, 0.7), (0.78, 0.55), (0.94, 0.4)]
+        let r_max = 0.3 * total;
+        let rings: Vec<LimbRing> = [(0.1f32, 1.0f32), (0.3, 0.85), (0.55, 0.7), (0.78, 0.55), (0.94, 0.4)]
             .iter()
-            .map(|&(t, r)| LimbRing { c: along(t), ra: tail_r * r, rb: tail_r * r })
+            .map(|&(t, r)| LimbRing { c: along(t), ra: (tail_r * r).min(r_max * r), rb: (tail_r * r).min(r_max * r) })
             .collect();
         let pos = limb_rings(centre, axes, &patch.local, &rings, 0.0);
         let tip = along(1.0);
@@ -859,13 +872,21 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
         let (inner, outer) = if left { (jt("lEarInner"), jt("lEarOuter")) } else { (jt("rEarInner"), jt("rEarOuter")) };
         let ear_len = (outer - inner).length();
         let tip = centre + (outer - inner);
-        // Arc out over the skull before turning to the tip, more so for hanging ears.
-        let ctrl = centre + normal * (ear_len * (0.35 + 0.25 * m.ear_droop)) + (tip - centre) * 0.25;
+        // The ear leaves the skull along its normal, then turns to the tip; hanging ears are
+        // kept clear of the cheek.
+        let ctrl = centre + normal * (ear_len * (0.3 + 0.15 * m.ear_droop));
+        let side = if left { 1.0 } else { -1.0 };
+        let hang = ((m.ear_droop - 0.2) / 0.6).clamp(0.0, 1.0);
+        let clear = (1.12 * head_hw + 0.012 * s) * hang * hang * (3.0 - 2.0 * hang);
         let base_len = (b.pos[tv(ring::HEAD + 2, a0) as usize] - b.pos[tv(ring::HEAD, a0) as usize]).length();
         let thick = 0.010 * s;
-        let rings: Vec<LimbRing> = [(0.25f32, 0.85f32, 1.0f32), (0.6, 0.62, 0.8), (0.9, 0.28, 0.6)]
+        let rings: Vec<LimbRing> = [(0.3f32, 0.85f32, 1.0f32), (0.62, 0.65, 0.8), (0.9, 0.3, 0.6)]
             .iter()
-            .map(|&(t, w, th)| LimbRing { c: bezier(centre, ctrl, tip, t), ra: thick * th, rb: 0.5 * base_len * w })
+            .map(|&(t, w, th)| {
+                let mut c = bezier(centre, ctrl, tip, t);
+                c.x = side * (side * c.x).max(clear * t.min(0.62) / 0.62);
+                LimbRing { c, ra: thick * th, rb: 0.5 * base_len * w }
+            })
             .collect();
         let pos = limb_rings(centre, (ax_a, ax_b), &patch.local, &rings, 0.0);
         let part = if left { Part::LeftEar } else { Part::RightEar };

@@ -41,12 +41,12 @@ pub struct Morphology {
     /// Skull base (atlas) to nose tip, ratio to the withers height. 0.25 to 0.60;
     /// default 0.377.
     pub head_length: f32,
-    /// Skull width at the cheeks, ratio to the head length. 0.40 to 0.85; default 0.56.
+    /// Skull width at the cheeks, ratio to the head length. 0.40 to 0.85; default 0.66.
     pub head_width: f32,
     /// Stop to nose tip, ratio to the head length. 0.15 (flat-faced) to 0.60 (long-nosed);
     /// default 0.45.
     pub muzzle_length: f32,
-    /// Muzzle width, ratio to the head width. 0.40 to 0.90; default 0.62.
+    /// Muzzle width, ratio to the head width. 0.40 to 0.90; default 0.70.
     pub muzzle_width: f32,
     /// Drop from the forehead to the bridge of the muzzle at the stop, ratio to the head
     /// length. 0.02 to 0.25; default 0.14.
@@ -81,9 +81,9 @@ impl Default for Morphology {
             neck_length: 0.40,
             neck_thickness: 0.23,
             head_length: 0.377,
-            head_width: 0.56,
+            head_width: 0.66,
             muzzle_length: 0.45,
-            muzzle_width: 0.62,
+            muzzle_width: 0.70,
             stop_depth: 0.14,
             ear_droop: 0.0,
             ear_size: 0.367,
@@ -264,9 +264,11 @@ mod j {
 pub(crate) fn ear_direction(droop: f32) -> Vec3 {
     let n = neutral_rest_joints();
     let erect = (n[j::L_EAR_OUTER] - n[j::L_EAR_INNER]).normalize();
-    // Drop ears fold over at the base and hang beside the cheek, a little forward.
-    let axis = Vec3::new(0.0, 0.15, 1.0).normalize();
-    Mat3::from_axis_angle(axis, -droop * 2.45) * erect
+    // Semi-erect ears tip forward and out; drop ears hang down and out beside the cheek.
+    let semi = Vec3::new(0.55, 0.25, 0.45).normalize();
+    let drop = Vec3::new(0.35, -0.92, 0.12).normalize();
+    let d = droop.clamp(0.0, 1.0);
+    (erect * ((1.0 - d) * (1.0 - d)) + semi * (2.0 * d * (1.0 - d)) + drop * (d * d)).normalize()
 }
 
 /// Direction of tail segment `k` (0..7) for a carriage in -1..1, given the reference
@@ -277,8 +279,8 @@ fn tail_direction(base: Vec3, k: usize, carriage: f32) -> Vec3 {
         // Curled: the root rises steeply and each segment turns further up and forward.
         carriage * (1.25 + 0.27 * kf)
     } else {
-        // Low: the root points down and the tail hangs.
-        carriage * (0.5 + 0.06 * kf)
+        // Low: the root leaves the croup nearly level, then the tail hangs.
+        carriage * (0.12 + 0.12 * kf)
     };
     Mat3::from_rotation_x(angle) * base
 }
