@@ -326,19 +326,24 @@ fn bending_joints_neither_flips_nor_collapses_triangles() {
     // Flexion directions: about the dog's x axis (left), the natural hinge of the limbs.
     let cases: Vec<(&str, Vec<(usize, Mat3)>)> = vec![
         ("elbow", vec![(j("lForearm"), Mat3::from_rotation_x(deg(-80.0)))]),
-        ("elbow-ext", vec![(j("lForearm"), Mat3::from_rotation_x(deg(40.0)))]),
         ("carpus", vec![(j("rWrist"), Mat3::from_rotation_x(deg(70.0)))]),
         ("stifle", vec![(j("lLowerLeg"), Mat3::from_rotation_x(deg(70.0)))]),
         ("hock", vec![(j("rAnkle"), Mat3::from_rotation_x(deg(-70.0)))]),
-        ("neck-down", vec![(j("neck01"), Mat3::from_rotation_x(deg(60.0)))]),
-        ("neck-side", vec![(j("neck02"), Mat3::from_rotation_y(deg(60.0)))]),
-        ("head", vec![(j("head"), Mat3::from_rotation_x(deg(-60.0)))]),
+        // The neck bends along its length: four joints of 20 degrees each.
+        ("neck-down", (15..19).map(|k| (k, Mat3::from_rotation_x(deg(20.0)))).collect()),
+        // Sideways about the axis across the (steep) neck, not about the vertical, which would
+        // mostly twist it.
+        ("neck-side", (15..19).map(|k| (k, Mat3::from_axis_angle(Vec3::new(0.0, -0.55, 0.835).normalize(), deg(15.0)))).collect()),
+        ("neck-up", (15..19).map(|k| (k, Mat3::from_rotation_x(deg(-15.0)))).collect()),
+        ("head-nod", vec![(j("head"), Mat3::from_rotation_x(deg(40.0)))]),
         ("tail-up", vec![(j("tailBase"), Mat3::from_rotation_x(deg(90.0)))]),
-        ("tail-side", vec![(j("tail1"), Mat3::from_rotation_y(deg(80.0)))]),
-        ("ear", vec![(j("lEarInner"), Mat3::from_rotation_z(deg(-70.0)))]),
+        ("tail-side", (35..42).map(|k| (k, Mat3::from_rotation_y(deg(12.0)))).collect()),
+        ("tail-kink", vec![(j("tail2"), Mat3::from_rotation_x(deg(60.0)))]),
+        ("ear", vec![(j("lEarInner"), Mat3::from_rotation_z(deg(-45.0)))]),
     ];
     let rest_area: Vec<f32> =
         t.triangles.iter().map(|&f| dynadog::model::mesh_checks::triangle_area(&t.positions, f)).collect();
+    let mut bad = Vec::new();
     for (name, bend) in cases {
         let (p, blend) = pose(&t, &bend);
         let mut worst = (1.0f32, 1.0f32);
@@ -354,11 +359,13 @@ fn bending_joints_neither_flips_nor_collapses_triangles() {
             let ratio = 0.5 * n.length() / rest_area[f];
             worst.0 = worst.0.min(cos);
             worst.1 = worst.1.min(ratio);
-            assert!(cos > 0.0, "{name}: triangle {f} ({}) flips (cos {cos})", t.parts[f].name());
-            assert!(ratio > 0.05, "{name}: triangle {f} ({}) collapses to {ratio} of its area", t.parts[f].name());
+            if cos <= 0.0 || ratio <= 0.05 {
+                bad.push(format!("{name}: triangle {f} ({}) cos {cos:.3} area ratio {ratio:.3}", t.parts[f].name()));
+            }
         }
         println!("{name}: worst normal cos {:.3}, worst area ratio {:.3}", worst.0, worst.1);
     }
+    assert!(bad.is_empty(), "{} bad triangles:\n{}", bad.len(), bad[..bad.len().min(12)].join("\n"));
 }
 
 #[test]

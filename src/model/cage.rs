@@ -595,9 +595,11 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
     // Trunk: dorsal line, belly line (tuck-up at the loin), widths.
     let belly = [
         hip.y - 0.28 * depth,
-        hip.y - 0.50 * depth,
-        hip.y - (0.62 - 0.15 * tuck) * depth,
-        hip.y - (0.55 - 0.25 * tuck) * depth,
+        // Over the thighs the flank stays above the stifle, so the thigh hangs free of the
+        // trunk and the stifle bends inside the leg, not at the belly.
+        (hip.y - 0.42 * depth).max(stifle.y + 0.05 * s),
+        (hip.y - (0.46 - 0.1 * tuck) * depth).max(stifle.y + 0.045 * s),
+        (hip.y - (0.44 - 0.15 * tuck) * depth).max(stifle.y + 0.05 * s),
         brisket + (0.22 + 0.6 * tuck) * depth,
         brisket + (0.08 + 0.35 * tuck) * depth,
         brisket + 0.02 * depth,
@@ -783,8 +785,9 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
         } else {
             let hock = jt("lAnkle");
             vec![
-                // Stifle and lower thigh, gaskin (calf behind), hock, metatarsus.
-                ring(j_top + v(0.004, -0.03, -0.012), 0.044 * limb, 0.06 * limb),
+                // Thigh, stifle, gaskin (calf behind), hock, metatarsus.
+                ring(lerp(mir(centre), j_top + v(0.004, -0.025, -0.012), 0.45) + v(0.008, 0.0, 0.0), 0.05 * limb, 0.068 * limb),
+                ring(j_top + v(0.004, -0.025, -0.012), 0.04 * limb, 0.052 * limb),
                 ring(lerp(j_top, hock, 0.55) + v(0.0, 0.0, -0.01), 0.031 * limb, 0.042 * limb),
                 ring(hock + v(0.0, 0.003, 0.003), 0.025 * limb, 0.03 * limb),
                 ring(lerp(hock, j_pad, 0.5), 0.024 * limb, 0.026 * limb),
@@ -800,10 +803,11 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
             (Part::LhUpper, Part::LhLower, Part::LhPaw),
             (Part::RhUpper, Part::RhLower, Part::RhPaw),
         ][leg];
-        let parts = [upper, lower, lower, lower, paw, paw];
+        let parts: &[Part] =
+            if fore { &[upper, lower, lower, lower, paw, paw] } else { &[upper, upper, lower, lower, lower, paw, paw] };
         let sole = mir(Vec3::new(j_pad.x, 0.0, paw_mid_z + 0.05 * pl));
         let seam = seam_index(&patch.local, Vec2::new(0.0, -1.0));
-        let (ids, _, interior) = b.extrude(&patch, &pos, &parts, paw, &[sole], seam);
+        let (ids, _, interior) = b.extrude(&patch, &pos, parts, paw, &[sole], seam);
         let name = |f: &'static str, r: &'static str| if left { f } else { r };
         let (lname, rname) = if fore {
             (("lf_paw", "rf_paw"), ("lf_elbow", "rf_elbow"))
@@ -811,13 +815,13 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
             (("lh_paw", "rh_paw"), ("lh_knee", "rh_knee"))
         };
         landmarks.push((name(lname.0, lname.1), Site::Vertex(interior[0])));
-        // Elbow: back of the elbow ring; knee (stifle): front of the first hind ring.
-        let (ring_j, dir) = if fore { (1, Vec2::new(0.0, -1.0)) } else { (1, Vec2::new(0.0, 1.0)) };
+        // Elbow: back of the elbow ring; knee: front of the stifle ring.
+        let (ring_j, dir) = if fore { (1, Vec2::new(0.0, -1.0)) } else { (2, Vec2::new(0.0, 1.0)) };
         landmarks.push((name(rname.0, rname.1), Site::Vertex(ids[ring_j][seam_index(&patch.local, dir)])));
         let (mname, mring, mdir) = if fore {
             (name("lf_wrist", "rf_wrist"), 3, Vec2::new(0.0, 1.0))
         } else {
-            (name("lh_hock", "rh_hock"), 3, Vec2::new(0.0, -1.0))
+            (name("lh_hock", "rh_hock"), 4, Vec2::new(0.0, -1.0))
         };
         landmarks.push((mname, Site::Vertex(ids[mring][seam_index(&patch.local, mdir)])));
     }
@@ -850,14 +854,14 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
             chain[chain.len() - 1]
         };
         let r_max = 0.3 * total;
-        let rings: Vec<LimbRing> = [(0.1f32, 1.0f32), (0.3, 0.85), (0.55, 0.7), (0.78, 0.55), (0.94, 0.4)]
+        let rings: Vec<LimbRing> = [(0.08f32, 1.0f32), (0.22, 0.88), (0.37, 0.78), (0.52, 0.68), (0.67, 0.58), (0.82, 0.48), (0.95, 0.36)]
             .iter()
             .map(|&(t, r)| LimbRing { c: along(t), ra: (tail_r * r).min(r_max * r), rb: (tail_r * r).min(r_max * r) })
             .collect();
         let pos = limb_rings(centre, axes, &patch.local, &rings, 0.0);
         let tip = along(1.0);
         let seam = seam_index(&patch.local, Vec2::new(0.0, 1.0));
-        let parts = [Part::Tail; 5];
+        let parts = [Part::Tail; 7];
         let (_, _, interior) = b.extrude(&patch, &pos, &parts, Part::Tail, &[tip], seam);
         landmarks.push(("tail_base", Site::Vertex(rump[0][2])));
         landmarks.push(("tail_tip", Site::Vertex(interior[0])));

@@ -127,7 +127,7 @@ pub fn build_template(m: &Morphology, level: u32) -> Result<Template> {
         );
     }
     // Diffusion steps grow with the level so that the blend has the same width on the surface.
-    let smoothing = 6 * 4usize.pow(level.saturating_sub(1)) + 2;
+    let smoothing = 20 * 4usize.pow(level.saturating_sub(1));
     let weights = skinning_weights(&mesh.positions, &triangles, &parts, &joints, smoothing);
     Ok(Template {
         morphology: *m,
