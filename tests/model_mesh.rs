@@ -248,15 +248,23 @@ fn every_part_is_present_and_mirrored() {
 
 #[test]
 fn atlas_has_no_overlaps_and_balanced_density() {
+    let d = build_template(&Morphology::default(), BASE_LEVEL).unwrap();
     for (name, m) in [("default".to_string(), Morphology::default())].into_iter().chain(breeds()) {
         let t = build_template(&m, BASE_LEVEL).unwrap();
+        // One atlas for every dog, so one texture fits all.
+        assert_eq!((&t.uvs, &t.uv_triangles), (&d.uvs, &d.uv_triangles), "{name}");
         let r = check_atlas(&t.positions, &t.triangles, &t.uvs, &t.uv_triangles, &t.charts);
         println!("{name}: {r:?}, {} charts", t.charts.iter().max().unwrap() + 1);
         assert_eq!(r.overlapping_pairs, 0, "{name}");
         assert_eq!(r.non_positive, 0, "{name}");
         assert_eq!(r.outside, 0, "{name}");
-        assert!(r.chart_density_ratio < 3.0, "{name}: density ratio {}", r.chart_density_ratio);
         assert!(r.coverage > 0.3, "{name}: atlas only {} covered", r.coverage);
+        // Balanced on the dog it is laid out on; other shapes stretch it (a docked tail keeps
+        // the long tail's chart), which is the price of one atlas for all.
+        if name == "default" {
+            assert!(r.chart_density_ratio < 1.01, "density ratio {}", r.chart_density_ratio);
+            assert!(r.triangle_density_spread < 3.0, "spread {}", r.triangle_density_spread);
+        }
     }
 }
 

@@ -25,7 +25,7 @@ pub const AROUND: usize = 16;
 /// The cage and the sites of its named landmarks.
 #[derive(Clone, Debug)]
 pub struct Cage {
-    /// The quad mesh, with chart-space UVs packed into the unit square.
+    /// The quad mesh; corner UVs are in each chart's own metric coordinates (not packed).
     pub mesh: QuadMesh,
     /// Named landmark sites.
     pub landmarks: Vec<(&'static str, Site)>,
@@ -407,7 +407,6 @@ impl Builder {
                 }
             }
         }
-        super::uv::pack_charts(&mut mesh);
         Cage { mesh, landmarks }
     }
 }

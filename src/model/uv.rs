@@ -102,6 +102,9 @@ pub struct AtlasReport {
     pub outside: usize,
     /// Largest over smallest (UV area / surface area) among charts: 1 is perfect balance.
     pub chart_density_ratio: f32,
+    /// Spread of texel density over triangles: the 95th over the 5th percentile of
+    /// (UV area / surface area), the distortion inside charts.
+    pub triangle_density_spread: f32,
     /// Fraction of the unit square covered by charts.
     pub coverage: f32,
 }
@@ -157,18 +160,26 @@ pub fn check_atlas(
     let mut uv_area = vec![0.0f64; n_charts];
     let mut xyz_area = vec![0.0f64; n_charts];
     let mut total_uv = 0.0f64;
+    let mut per_tri = Vec::with_capacity(tris.len());
     for t in 0..tris.len() {
         let c = corners(t);
         let a = signed_area(c[0], c[1], c[2]).abs() as f64;
         let p = tris[t].map(|i| positions[i as usize]);
         let s = 0.5 * (p[1] - p[0]).cross(p[2] - p[0]).length() as f64;
+        if s > 0.0 {
+            per_tri.push(a / s);
+        }
         uv_area[charts[t] as usize] += a;
         xyz_area[charts[t] as usize] += s;
         total_uv += a;
     }
     let dens: Vec<f64> = (0..n_charts).filter(|&c| xyz_area[c] > 0.0).map(|c| uv_area[c] / xyz_area[c]).collect();
     let ratio = dens.iter().copied().fold(0.0, f64::max) / dens.iter().copied().fold(f64::INFINITY, f64::min);
+    per_tri.sort_by(f64::total_cmp);
+    let pct = |q: f64| per_tri.get(((per_tri.len() as f64 - 1.0) * q) as usize).copied().unwrap_or(0.0);
+    let spread = if pct(0.05) > 0.0 { pct(0.95) / pct(0.05) } else { f64::INFINITY };
     AtlasReport {
+        triangle_density_spread: spread as f32,
         overlapping_pairs: overlapping.len(),
         non_positive,
         outside,
