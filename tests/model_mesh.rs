@@ -247,6 +247,30 @@ fn every_part_is_present_and_mirrored() {
 }
 
 #[test]
+fn part_neighbourhoods_match_the_mesh() {
+    let t = build_template(&Morphology::default(), BASE_LEVEL).unwrap();
+    let mut edge_part: std::collections::HashMap<(u32, u32), Part> = std::collections::HashMap::new();
+    let mut adjacent = std::collections::BTreeSet::new();
+    for (f, tri) in t.triangles.iter().enumerate() {
+        for i in 0..3 {
+            let (a, b) = (tri[i], tri[(i + 1) % 3]);
+            if let Some(&q) = edge_part.get(&(b, a))
+                && q != t.parts[f]
+            {
+                adjacent.insert((q.min(t.parts[f]), q.max(t.parts[f])));
+            }
+            edge_part.insert((a, b), t.parts[f]);
+        }
+    }
+    for p in Part::ALL {
+        let mesh: Vec<Part> = Part::ALL.iter().copied().filter(|&q| adjacent.contains(&(p.min(q), p.max(q)))).collect();
+        let mut table = p.neighbours().to_vec();
+        table.sort();
+        assert_eq!(mesh, table, "{}", p.name());
+    }
+}
+
+#[test]
 fn atlas_has_no_overlaps_and_balanced_density() {
     let d = build_template(&Morphology::default(), BASE_LEVEL).unwrap();
     for (name, m) in [("default".to_string(), Morphology::default())].into_iter().chain(breeds()) {
@@ -341,7 +365,10 @@ fn bending_joints_neither_flips_nor_collapses_triangles() {
         ("neck-down", (15..19).map(|k| (k, Mat3::from_rotation_x(deg(20.0)))).collect()),
         // Sideways about the axis across the (steep) neck, not about the vertical, which would
         // mostly twist it.
-        ("neck-side", (15..19).map(|k| (k, Mat3::from_axis_angle(Vec3::new(0.0, -0.55, 0.835).normalize(), deg(15.0)))).collect()),
+        (
+            "neck-side",
+            (15..19).map(|k| (k, Mat3::from_axis_angle(Vec3::new(0.0, -0.55, 0.835).normalize(), deg(15.0)))).collect(),
+        ),
         ("neck-up", (15..19).map(|k| (k, Mat3::from_rotation_x(deg(-15.0)))).collect()),
         ("head-nod", vec![(j("head"), Mat3::from_rotation_x(deg(40.0)))]),
         ("tail-up", vec![(j("tailBase"), Mat3::from_rotation_x(deg(90.0)))]),

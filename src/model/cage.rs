@@ -684,7 +684,7 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
     for (j, p) in parts.iter_mut().enumerate() {
         *p = if j + 1 < ring::NECK + 1 {
             Part::Torso
-        } else if j < ring::HEAD {
+        } else if j + 1 < ring::HEAD {
             Part::Neck
         } else if j < ring::MUZZLE - 1 {
             Part::Head
@@ -737,11 +737,12 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
     let nose_cap = cap_grid(&mut b, &tube[ring::COUNT - 1], nose_dir * 0.014 * sh);
     b.grid(&nose_cap, Part::Muzzle, true);
 
-    let mut landmarks: Vec<(&'static str, Site)> = Vec::new();
-    landmarks.push(("nose", Site::Vertex(nose_cap[1][2])));
-    landmarks.push(("chin", Site::Vertex(tube[ring::MUZZLE][AROUND / 2])));
-    landmarks.push(("withers", Site::Vertex(tube[ring::FORE][0])));
-    landmarks.push(("throat", Site::Vertex(tube[ring::NECK + 3][AROUND / 2])));
+    let mut landmarks: Vec<(&'static str, Site)> = vec![
+        ("nose", Site::Vertex(nose_cap[1][2])),
+        ("chin", Site::Vertex(tube[ring::MUZZLE][AROUND / 2])),
+        ("withers", Site::Vertex(tube[ring::FORE][0])),
+        ("throat", Site::Vertex(tube[ring::NECK + 3][AROUND / 2])),
+    ];
 
     let tv = |i: usize, k: usize| tube[i][k % AROUND];
     let tf = |i: usize, k: usize| tube_faces[i][k % AROUND];
@@ -785,7 +786,11 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
             let hock = jt("lAnkle");
             vec![
                 // Thigh, stifle, gaskin (calf behind), hock, metatarsus.
-                ring(lerp(mir(centre), j_top + v(0.004, -0.025, -0.012), 0.45) + v(0.008, 0.0, 0.0), 0.05 * limb, 0.068 * limb),
+                ring(
+                    lerp(mir(centre), j_top + v(0.004, -0.025, -0.012), 0.45) + v(0.008, 0.0, 0.0),
+                    0.05 * limb,
+                    0.068 * limb,
+                ),
                 ring(j_top + v(0.004, -0.025, -0.012), 0.04 * limb, 0.052 * limb),
                 ring(lerp(j_top, hock, 0.55) + v(0.0, 0.0, -0.01), 0.031 * limb, 0.042 * limb),
                 ring(hock + v(0.0, 0.003, 0.003), 0.025 * limb, 0.03 * limb),
@@ -853,10 +858,15 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
             chain[chain.len() - 1]
         };
         let r_max = 0.3 * total;
-        let rings: Vec<LimbRing> = [(0.08f32, 1.0f32), (0.22, 0.88), (0.37, 0.78), (0.52, 0.68), (0.67, 0.58), (0.82, 0.48), (0.95, 0.36)]
-            .iter()
-            .map(|&(t, r)| LimbRing { c: along(t), ra: (tail_r * r).min(r_max * r), rb: (tail_r * r).min(r_max * r) })
-            .collect();
+        let rings: Vec<LimbRing> =
+            [(0.08f32, 1.0f32), (0.22, 0.88), (0.37, 0.78), (0.52, 0.68), (0.67, 0.58), (0.82, 0.48), (0.95, 0.36)]
+                .iter()
+                .map(|&(t, r)| LimbRing {
+                    c: along(t),
+                    ra: (tail_r * r).min(r_max * r),
+                    rb: (tail_r * r).min(r_max * r),
+                })
+                .collect();
         let pos = limb_rings(centre, axes, &patch.local, &rings, 0.0);
         let tip = along(1.0);
         let seam = seam_index(&patch.local, Vec2::new(0.0, 1.0));

@@ -129,7 +129,7 @@ impl Part {
         use Part::*;
         match self {
             Head => &[Muzzle, LeftEar, RightEar, LeftEye, RightEye, Neck],
-            Muzzle => &[Head, LeftEye, RightEye],
+            Muzzle => &[Head],
             LeftEar | RightEar | LeftEye | RightEye => &[Head],
             Neck => &[Head, Torso],
             Torso => &[Neck, Tail, LfUpper, RfUpper, LhUpper, RhUpper],

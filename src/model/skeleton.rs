@@ -144,13 +144,13 @@ mod tests {
 
     #[test]
     fn parents_precede_children_and_names_are_unique() {
-        for j in 0..JOINT_COUNT {
+        for (j, name) in JOINT_NAMES.iter().enumerate() {
             if let Some(p) = parent(j) {
                 assert!(p < j, "joint {j} has parent {p}");
             } else {
                 assert_eq!(j, 0);
             }
-            assert_eq!(joint_index(JOINT_NAMES[j]), Some(j));
+            assert_eq!(joint_index(name), Some(j));
         }
     }
 

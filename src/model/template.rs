@@ -86,14 +86,19 @@ struct Atlas {
 static ATLAS: [OnceLock<Atlas>; MAX_LEVEL as usize + 1] = [const { OnceLock::new() }; MAX_LEVEL as usize + 1];
 
 /// The cage of `m` subdivided `level` times, with its landmark sites followed through.
-fn subdivided(m: &Morphology, joints: &[Vec3; JOINT_COUNT], level: u32) -> Result<(QuadMesh, Vec<(&'static str, Site)>)> {
+fn subdivided(
+    m: &Morphology,
+    joints: &[Vec3; JOINT_COUNT],
+    level: u32,
+) -> Result<(QuadMesh, Vec<(&'static str, Site)>)> {
     let cage = build_cage(m, joints);
     let mut mesh = cage.mesh;
     let mut sites: Vec<(&'static str, Site)> = cage.landmarks;
     for _ in 0..level {
         let sub = catmull_clark(&mesh)?;
         for (name, site) in sites.iter_mut() {
-            let v = sub.site_vertex(*site).ok_or_else(|| Error::msg(format!("landmark {name} is lost in subdivision")))?;
+            let v =
+                sub.site_vertex(*site).ok_or_else(|| Error::msg(format!("landmark {name} is lost in subdivision")))?;
             *site = Site::Vertex(v);
         }
         mesh = sub.mesh;
@@ -111,8 +116,10 @@ fn make_atlas(mesh: &QuadMesh) -> Atlas {
         let uv = m.corner_uvs[f];
         let p = q.map(|v| m.positions[v as usize]);
         let c = m.charts[f] as usize;
-        uv_area[c] += 0.5 * ((uv[1] - uv[0]).perp_dot(uv[2] - uv[0]) + (uv[2] - uv[0]).perp_dot(uv[3] - uv[0])).abs() as f64;
-        xyz_area[c] += 0.5 * ((p[1] - p[0]).cross(p[2] - p[0]).length() + (p[2] - p[0]).cross(p[3] - p[0]).length()) as f64;
+        uv_area[c] +=
+            0.5 * ((uv[1] - uv[0]).perp_dot(uv[2] - uv[0]) + (uv[2] - uv[0]).perp_dot(uv[3] - uv[0])).abs() as f64;
+        xyz_area[c] +=
+            0.5 * ((p[1] - p[0]).cross(p[2] - p[0]).length() + (p[2] - p[0]).cross(p[3] - p[0]).length()) as f64;
     }
     let scale: Vec<f32> =
         (0..n).map(|c| if uv_area[c] > 0.0 { (xyz_area[c] / uv_area[c]).sqrt() as f32 } else { 1.0 }).collect();

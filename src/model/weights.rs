@@ -95,14 +95,14 @@ pub fn skinning_weights(
             let k = neighbours[v].len() as f32;
             let mut acc = prev[v];
             for &u in &neighbours[v] {
-                for j in 0..JOINT_COUNT {
-                    acc[j] += prev[u as usize][j];
+                for (a, b) in acc.iter_mut().zip(&prev[u as usize]) {
+                    *a += b;
                 }
             }
             let mut sum = 0.0;
-            for j in 0..JOINT_COUNT {
-                acc[j] = if allowed[v] & (1 << j) != 0 { acc[j] / (k + 1.0) } else { 0.0 };
-                sum += acc[j];
+            for (j, a) in acc.iter_mut().enumerate() {
+                *a = if allowed[v] & (1 << j) != 0 { *a / (k + 1.0) } else { 0.0 };
+                sum += *a;
             }
             if sum > 0.0 {
                 for x in acc.iter_mut() {
