@@ -1,7 +1,7 @@
 //! The template mesh: topology, geometry, atlas, weights and landmarks, for the default dog and
 //! for morphologies at the ends of the parameter ranges.
 
-use dynadog::model::export::{View, obj_text, write_preview};
+use dynadog::model::export::{View, obj_text, write_preview, write_preview_framed};
 use dynadog::model::mesh_checks::{min_quality, self_intersections, signed_volume, topology};
 use dynadog::model::morphology::{Morphology, PARAM_COUNT};
 use dynadog::model::parts::{PART_COUNT, Part};
@@ -458,5 +458,7 @@ fn write_preview_scenes() {
             let p = write_preview(&t, dir, &format!("{name}_{tag}"), v).unwrap();
             assert!(p.exists());
         }
+        let p = write_preview_framed(&t, dir, &format!("{name}_head"), View::ThreeQuarter, true).unwrap();
+        assert!(p.exists());
     }
 }

@@ -440,6 +440,8 @@ struct LimbRing {
     c: Vec3,
     ra: f32,
     rb: f32,
+    /// Turn of this ring's cross-section about the tube axis, radians.
+    twist: f32,
 }
 
 /// Positions of limb rings around their centres: the patch's (a, b) axes are carried along
@@ -466,7 +468,9 @@ fn limb_rings(
                 .map(|l| {
                     let circ = l.normalize_or_zero();
                     let q = circ.lerp(*l / l.abs().max_element().max(1e-6), square);
-                    r.c + a * (r.ra * q.x) + b * (r.rb * q.y)
+                    let (st, ct) = r.twist.sin_cos();
+                    let (ta, tb) = (a * ct + b * st, b * ct - a * st);
+                    r.c + ta * (r.ra * q.x) + tb * (r.rb * q.y)
                 })
                 .collect(),
         );
@@ -519,7 +523,7 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
     let stop = m.stop_depth * head_len;
     let tail_r = 0.5 * m.tail_thickness * h;
     let paw_len = m.paw_size * h;
-    let limb = s * (0.6 + 0.4 * m.chest_width / 0.42);
+    let limb = s * (0.6 + 0.4 * m.chest_width / 0.47);
     let skin = 0.028 * s;
     let tuck = m.tuck_up;
 
@@ -554,7 +558,8 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
     // The rump ends just behind the tail root, which sits at the surface.
     let z_rear = tail_base.z - 0.012 * s;
     let z_thigh = 0.5 * (hip.z + stifle.z) - 0.005 * s;
-    let z_fore = 0.5 * (arm.z + elbow.z);
+    // Centred nearer the elbow than the shoulder, so the elbow ring sits under its patch.
+    let z_fore = elbow.z + 0.25 * (arm.z - elbow.z);
     let (span_h, span_f) = (0.062 * s, 0.06 * s);
     let mut zs = [0.0f32; 10];
     zs[0] = z_rear;
@@ -629,7 +634,7 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
         let d = if i == 7 { at(z.min(withers_pt.z - 0.01 * s), d.y) } else { d };
         // The chest narrows to a keel; the thighs make the rear wider below than above.
         let keel = if i >= 5 {
-            0.35
+            0.28
         } else if (1..=3).contains(&i) {
             -0.12
         } else {
@@ -640,40 +645,42 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
     // Neck rings.
     for t in [0.28f32, 0.48, 0.68, 0.86] {
         // Wide where it meets the shoulders, narrowing under the skull.
-        let hw = neck_r * (1.32 - 0.5 * t) * 0.92;
+        let hw = neck_r * (1.36 - 0.6 * t) * 0.92;
         sec.push(Section { d: crest(t), v: throat(t), hw, keel: 0.1, sq: 2.0 });
     }
     // Head rings: poll, ears, forehead, eyes, stop; then muzzle.
     let s_stop = head_len * (1.0 - m.muzzle_length);
     let s1 = 0.012 * sh;
     let skull = [
-        (-0.022 * sh, 0.066, -0.062, 0.8 * head_hw),
-        (s1, 0.082, -0.078, 0.96 * head_hw),
-        (s1 + 0.32 * (s_stop - s1), 0.084, -0.078, head_hw),
-        (s1 + 0.68 * (s_stop - s1), 0.077, -0.072, 0.9 * head_hw),
+        (-0.022 * sh, 0.068, -0.062, 0.82 * head_hw),
+        (s1, 0.086, -0.08, head_hw),
+        (s1 + 0.32 * (s_stop - s1), 0.09, -0.08, head_hw),
+        // The brow, still at forehead height, so the stop reads as a step.
+        (s1 + 0.72 * (s_stop - s1), 0.086, -0.074, 0.86 * head_hw),
     ];
     for (sa, ut, ub, hw) in skull {
         sec.push(Section { d: head_pt(sa, ut * hv), v: head_pt(sa, ub * hv), hw, keel: 0.3, sq: 2.1 });
     }
-    let top_skull = 0.077 * hv;
+    let top_skull = 0.086 * hv;
     let top_muzzle = top_skull - stop - 0.008 * hv;
     sec.push(Section {
-        d: head_pt(s_stop, top_muzzle + 0.35 * stop),
+        d: head_pt(s_stop, top_muzzle + 0.2 * stop),
         v: head_pt(s_stop, -0.066 * hv),
         hw: 0.55 * head_hw + 0.45 * muzzle_hw,
         keel: 0.3,
         sq: 2.2,
     });
     let mlen = head_len - s_stop;
-    for (t, dt, ub, w) in [(0.3f32, 0.0f32, -0.060f32, 1.0f32), (0.65, 0.004, -0.056, 0.96), (0.93, 0.008, -0.048, 0.9)]
+    for (t, dt, ub, w) in [(0.3f32, 0.0f32, -0.062f32, 1.0f32), (0.65, 0.003, -0.058, 0.98), (0.93, 0.006, -0.05, 0.92)]
     {
         let sa = s_stop + t * mlen;
         sec.push(Section {
             d: head_pt(sa, top_muzzle - dt * hv),
             v: head_pt(sa, ub * hv),
             hw: w * muzzle_hw,
-            keel: 0.2,
-            sq: 2.4,
+            keel: 0.15,
+            // A boxy muzzle with a flat bridge.
+            sq: 3.0,
         });
     }
     debug_assert_eq!(sec.len(), ring::COUNT);
@@ -764,9 +771,10 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
         };
         let heel_z = j_pad.z - 0.35 * paw_len;
         let paw_mid_z = 0.5 * (heel_z + j_tip.z);
-        let pw = 0.56 * paw_len;
+        // Big paws on a narrow dog must not touch each other.
+        let pw = (0.56 * paw_len).min(0.75 * j_pad.x);
         let pl = 0.6 * (j_tip.z - heel_z);
-        let ring = |c: Vec3, ra: f32, rb: f32| LimbRing { c, ra, rb };
+        let ring = |c: Vec3, ra: f32, rb: f32| LimbRing { c, ra, rb, twist: 0.0 };
         let v = |x: f32, y: f32, z: f32| Vec3::new(x, y, z) * s;
         // The paw: a flattened ring above the pads and a wide one at the toes, forward of the
         // pastern; the sole cap closes it on the ground.
@@ -799,7 +807,29 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
                 ring(paw_low, pw * 1.02, pl * 1.05),
             ]
         };
-        let rings: Vec<LimbRing> = rings.into_iter().map(|r| LimbRing { c: mir(r.c), ..r }).collect();
+        // The top rings are no wider (across the patch) than the patch itself, so a thick leg
+        // under a narrow chest does not fold under the belly.
+        let half = |axis: usize| {
+            let (mut lo, mut hi) = (Vec3::ZERO, Vec3::ZERO);
+            for (k, l) in patch.local.iter().enumerate() {
+                let p = b.pos[patch.boundary[k] as usize];
+                if l[axis] < -0.5 {
+                    lo += p / 3.0;
+                } else if l[axis] > 0.5 {
+                    hi += p / 3.0;
+                }
+            }
+            0.5 * (hi - lo).length()
+        };
+        let (half_a, half_b) = (half(0), half(1));
+        let rings: Vec<LimbRing> = rings
+            .into_iter()
+            .enumerate()
+            .map(|(j, r)| {
+                let (ra, rb) = if j < 2 { (r.ra.min(0.9 * half_a), r.rb.min(0.9 * half_b)) } else { (r.ra, r.rb) };
+                LimbRing { c: mir(r.c), ra, rb, ..r }
+            })
+            .collect();
         let pos = limb_rings(centre, axes, &patch.local, &rings, 0.15);
         let (upper, lower, paw) = [
             (Part::LfUpper, Part::LfLower, Part::LfPaw),
@@ -865,6 +895,7 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
                     c: along(t),
                     ra: (tail_r * r).min(r_max * r),
                     rb: (tail_r * r).min(r_max * r),
+                    twist: 0.0,
                 })
                 .collect();
         let pos = limb_rings(centre, axes, &patch.local, &rings, 0.0);
@@ -892,13 +923,15 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
         let hang = ((m.ear_droop - 0.2) / 0.6).clamp(0.0, 1.0);
         let clear = (1.12 * head_hw + 0.012 * s) * hang * hang * (3.0 - 2.0 * hang);
         let base_len = (b.pos[tv(ring::HEAD + 2, a0) as usize] - b.pos[tv(ring::HEAD, a0) as usize]).length();
-        let thick = 0.010 * s;
-        let rings: Vec<LimbRing> = [(0.3f32, 0.85f32, 1.0f32), (0.62, 0.65, 0.8), (0.9, 0.3, 0.6)]
+        let thick = 0.012 * s;
+        let rings: Vec<LimbRing> = [(0.3f32, 0.95f32, 1.0f32), (0.62, 0.74, 0.8), (0.9, 0.36, 0.6)]
             .iter()
             .map(|&(t, w, th)| {
                 let mut c = bezier(centre, ctrl, tip, t);
                 c.x = side * (side * c.x).max(clear * t.min(0.62) / 0.62);
-                LimbRing { c, ra: thick * th, rb: 0.5 * base_len * w }
+                // Erect ears turn their broad face forward above the base.
+                let twist = side * (1.0 - m.ear_droop) * 1.2 * (t / 0.62).min(1.0);
+                LimbRing { c, ra: thick * th, rb: 0.5 * base_len * w, twist }
             })
             .collect();
         let pos = limb_rings(centre, (ax_a, ax_b), &patch.local, &rings, 0.0);

@@ -90,6 +90,20 @@ pub enum View {
     Front,
 }
 
+/// The box a view frames: the whole dog, or for `head` only what lies ahead of the withers and
+/// above the elbows.
+fn frame_box(t: &Template, head: bool) -> (Vec3, Vec3) {
+    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    let withers = t.joints[2];
+    for p in &t.positions {
+        if !head || (p.z > withers.z + 0.1 * withers.y && p.y > 1.05 * withers.y) {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+        }
+    }
+    (lo, hi)
+}
+
 /// A Mitsuba 3 scene showing the given part OBJs (file names relative to the scene), each in
 /// its part colour, on a floor at y = `floor`, framed on the box `lo`..`hi`.
 pub fn preview_scene(files: &[(Part, PathBuf)], lo: Vec3, hi: Vec3, floor: f32, view: View) -> String {
@@ -151,13 +165,15 @@ pub fn preview_scene(files: &[(Part, PathBuf)], lo: Vec3, hi: Vec3, floor: f32, 
 
 /// Writes per-part OBJs and a preview scene `{stem}.xml` into `dir`; returns the scene path.
 pub fn write_preview(t: &Template, dir: &Path, stem: &str, view: View) -> Result<PathBuf> {
+    write_preview_framed(t, dir, stem, view, false)
+}
+
+/// As [`write_preview`], framing the head alone when `head_close_up`.
+pub fn write_preview_framed(t: &Template, dir: &Path, stem: &str, view: View, head_close_up: bool) -> Result<PathBuf> {
     let files = write_part_objs(t, dir, stem)?;
-    let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-    for p in &t.positions {
-        lo = lo.min(*p);
-        hi = hi.max(*p);
-    }
+    let floor = t.positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
+    let (lo, hi) = frame_box(t, head_close_up);
     let path = dir.join(format!("{stem}.xml"));
-    write(&path, &preview_scene(&files, lo, hi, lo.y, view))?;
+    write(&path, &preview_scene(&files, lo, hi, floor, view))?;
     Ok(path)
 }

@@ -26,7 +26,7 @@ pub struct Morphology {
     /// default 1.0.
     pub hind_leg_ratio: f32,
     /// Widest width of the ribcage, as a ratio to the withers height. 0.28 to 0.62;
-    /// default 0.42.
+    /// default 0.47.
     pub chest_width: f32,
     /// Tuck-up of the belly under the loin: 0 = belly line level with the brisket, 1 = a
     /// sighthound's. Default 0.35.
@@ -41,7 +41,7 @@ pub struct Morphology {
     /// Skull base (atlas) to nose tip, ratio to the withers height. 0.25 to 0.60;
     /// default 0.377.
     pub head_length: f32,
-    /// Skull width at the cheeks, ratio to the head length. 0.40 to 0.85; default 0.66.
+    /// Skull width at the cheeks, ratio to the head length. 0.40 to 0.85; default 0.72.
     pub head_width: f32,
     /// Stop to nose tip, ratio to the head length. 0.15 (flat-faced) to 0.60 (long-nosed);
     /// default 0.45.
@@ -75,13 +75,13 @@ impl Default for Morphology {
             body_length: 1.09,
             chest_depth: 0.49,
             hind_leg_ratio: 1.0,
-            chest_width: 0.42,
+            chest_width: 0.47,
             tuck_up: 0.35,
             waist_width: 0.8,
             neck_length: 0.40,
             neck_thickness: 0.23,
             head_length: 0.377,
-            head_width: 0.66,
+            head_width: 0.72,
             muzzle_length: 0.45,
             muzzle_width: 0.70,
             stop_depth: 0.14,
