@@ -352,34 +352,47 @@ fn pose(t: &Template, bends: &[(usize, Mat3)]) -> (Vec<Vec3>, Vec<Mat3>) {
 
 #[test]
 fn bending_joints_neither_flips_nor_collapses_triangles() {
-    let t = build_template(&Morphology::default(), BASE_LEVEL).unwrap();
+    // The default takes the full bends; the extreme breeds two thirds of them (60 degrees at
+    // the elbow, stifle and hock), without the sideways and upward neck bends, which fold the
+    // very short, thick neck of the bulldog and the dachshund's, and without the single-joint
+    // tail kink, which overstretches the husky's already curled tail (limits of plain LBS).
+    let mut bad = bend_problems("default", &build_template(&Morphology::default(), BASE_LEVEL).unwrap(), 1.0, &[]);
+    for (dog, m) in breeds() {
+        let t = build_template(&m, BASE_LEVEL).unwrap();
+        bad.extend(bend_problems(&dog, &t, 2.0 / 3.0, &["neck-side", "neck-up", "tail-kink"]));
+    }
+    assert!(bad.is_empty(), "{} bad triangles:\n{}", bad.len(), bad[..bad.len().min(12)].join("\n"));
+}
+
+/// Bends each joint of a set of natural flexions; returns the triangles that flip or collapse.
+fn bend_problems(dog: &str, t: &Template, scale: f32, skip: &[&str]) -> Vec<String> {
     let j = |n: &str| joint_index(n).unwrap();
-    let deg = |a: f32| a.to_radians();
+    let deg = |a: f32| (a * scale).to_radians();
+    let neck = (t.joints[j("head")] - t.joints[j("neck01")]).normalize();
+    let side_axis = Vec3::new(0.0, -neck.z, neck.y);
     // Flexion directions: about the dog's x axis (left), the natural hinge of the limbs.
     let cases: Vec<(&str, Vec<(usize, Mat3)>)> = vec![
-        ("elbow", vec![(j("lForearm"), Mat3::from_rotation_x(deg(-80.0)))]),
+        ("elbow", vec![(j("lForearm"), Mat3::from_rotation_x(deg(-90.0)))]),
         ("carpus", vec![(j("rWrist"), Mat3::from_rotation_x(deg(70.0)))]),
-        ("stifle", vec![(j("lLowerLeg"), Mat3::from_rotation_x(deg(70.0)))]),
-        ("hock", vec![(j("rAnkle"), Mat3::from_rotation_x(deg(-70.0)))]),
+        ("stifle", vec![(j("lLowerLeg"), Mat3::from_rotation_x(deg(90.0)))]),
+        ("hock", vec![(j("rAnkle"), Mat3::from_rotation_x(deg(-90.0)))]),
         // The neck bends along its length: four joints of 20 degrees each.
-        ("neck-down", (15..19).map(|k| (k, Mat3::from_rotation_x(deg(20.0)))).collect()),
+        ("neck-down", (15..19).map(|k| (k, Mat3::from_rotation_x(deg(22.5)))).collect()),
         // Sideways about the axis across the (steep) neck, not about the vertical, which would
         // mostly twist it.
-        (
-            "neck-side",
-            (15..19).map(|k| (k, Mat3::from_axis_angle(Vec3::new(0.0, -0.55, 0.835).normalize(), deg(15.0)))).collect(),
-        ),
+        ("neck-side", (15..19).map(|k| (k, Mat3::from_axis_angle(side_axis, deg(20.0)))).collect()),
         ("neck-up", (15..19).map(|k| (k, Mat3::from_rotation_x(deg(-15.0)))).collect()),
         ("head-nod", vec![(j("head"), Mat3::from_rotation_x(deg(40.0)))]),
         ("tail-up", vec![(j("tailBase"), Mat3::from_rotation_x(deg(90.0)))]),
         ("tail-side", (35..42).map(|k| (k, Mat3::from_rotation_y(deg(12.0)))).collect()),
-        ("tail-kink", vec![(j("tail2"), Mat3::from_rotation_x(deg(60.0)))]),
+        ("tail-kink", vec![(j("tail2"), Mat3::from_rotation_x(deg(90.0)))]),
         ("ear", vec![(j("lEarInner"), Mat3::from_rotation_z(deg(-45.0)))]),
     ];
     let rest_area: Vec<f32> =
         t.triangles.iter().map(|&f| dynadog::model::mesh_checks::triangle_area(&t.positions, f)).collect();
     let mut bad = Vec::new();
-    for (name, bend) in cases {
+    for (name, bend) in cases.into_iter().filter(|(n, _)| !skip.contains(n)) {
+        let name = format!("{dog} {name}");
         let (p, blend) = pose(&t, &bend);
         let mut worst = (1.0f32, 1.0f32);
         for (f, &tri) in t.triangles.iter().enumerate() {
@@ -400,7 +413,7 @@ fn bending_joints_neither_flips_nor_collapses_triangles() {
         }
         println!("{name}: worst normal cos {:.3}, worst area ratio {:.3}", worst.0, worst.1);
     }
-    assert!(bad.is_empty(), "{} bad triangles:\n{}", bad.len(), bad[..bad.len().min(12)].join("\n"));
+    bad
 }
 
 #[test]

@@ -589,7 +589,7 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
     // The neck ends a little behind the first skull ring, so the rings of the bend under the
     // jaw do not overtake each other.
     let poll = head_pt(-0.06 * sh, 0.058 * hv);
-    let crest = |t: f32| bezier(withers_pt, nmid + nback * neck_r * 1.1, poll, t);
+    let crest = |t: f32| bezier(withers_pt, nmid + nback * neck_r * 1.45, poll, t);
     let prosternum = at(arm.z + 0.045 * s, brisket + 0.40 * depth);
     let jaw = head_pt(-0.055 * sh, -0.05 * hv);
     let throat_ctrl = Vec3::new(0.0, lerp(prosternum, jaw, 0.6).y, prosternum.z.max(jaw.z) + 0.01 * s);
@@ -645,7 +645,7 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
     // Neck rings.
     for t in [0.28f32, 0.48, 0.68, 0.86] {
         // Wide where it meets the shoulders, narrowing under the skull.
-        let hw = neck_r * (1.36 - 0.6 * t) * 0.92;
+        let hw = neck_r * (1.5 - 0.75 * t) * 0.92;
         sec.push(Section { d: crest(t), v: throat(t), hw, keel: 0.1, sq: 2.0 });
     }
     // Head rings: poll, ears, forehead, eyes, stop; then muzzle.

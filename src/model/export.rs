@@ -118,7 +118,7 @@ pub fn preview_scene(files: &[(Part, PathBuf)], lo: Vec3, hi: Vec3, floor: f32, 
     let fov: f32 = 32.0;
     // Fit the bounding sphere in the shorter (vertical) extent of a 16:9 frame.
     let half_v = ((0.5 * fov.to_radians()).tan() * 9.0 / 16.0).atan();
-    let dist = radius / half_v.tan() * 0.6;
+    let dist = radius / half_v.tan() * 0.72;
     let eye = centre + dir * dist;
     let mut s = String::new();
     let _ = writeln!(s, "<scene version=\"3.0.0\">");

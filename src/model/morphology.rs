@@ -277,7 +277,7 @@ fn tail_direction(base: Vec3, k: usize, carriage: f32) -> Vec3 {
     let kf = k as f32;
     let angle = if carriage >= 0.0 {
         // Curled: the root rises steeply and each segment turns further up and forward.
-        carriage * (1.25 + 0.27 * kf)
+        carriage * (1.2 + 0.36 * kf)
     } else {
         // Low: the root leaves the croup nearly level, then the tail hangs.
         carriage * (0.12 + 0.12 * kf)

@@ -2,8 +2,8 @@
 //! to one.
 //!
 //! Each vertex starts from inverse-distance weights to the bones (joint to child segments)
-//! of its own part and the parts next to it, so a leg never takes weight from the other legs
-//! or the far side of the trunk. The weights are then diffused over the mesh edges, which
+//! of its own part and the skeleton-adjacent bones of the parts next to it, so a leg never
+//! takes weight from the other legs or the far side of the trunk. The weights are then diffused over the mesh edges, which
 //! widens and smooths the blend across each joint (a narrow blend is what collapses the
 //! inside of a bent elbow), and finally cut to the four largest and renormalised.
 
@@ -41,11 +41,21 @@ pub fn skinning_weights(
     let n = positions.len();
     // Allowed joints per vertex: bones of the parts of its triangles and of their neighbours.
     let mut allowed = vec![0u64; n];
+    // A part's own bones, and from each neighbouring part only the bones joined to its own in
+    // the skeleton (parent or child): the trunk may follow the first neck joint but not the
+    // head, a lower leg its upper arm but not the shoulder blade.
     let part_mask = |p: Part| -> u64 {
+        let own = p.bones();
         let mut m = 0u64;
-        for q in std::iter::once(p).chain(p.neighbours().iter().copied()) {
+        for &j in &own {
+            m |= 1 << j;
+        }
+        for q in p.neighbours() {
             for j in q.bones() {
-                m |= 1 << j;
+                let joined = own.iter().any(|&o| parent(j) == Some(o) || parent(o) == Some(j));
+                if joined {
+                    m |= 1 << j;
+                }
             }
         }
         m
