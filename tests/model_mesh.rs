@@ -393,7 +393,7 @@ fn bend_problems(dog: &str, t: &Template, scale: f32, skip: &[&str]) -> Vec<Stri
     let mut bad = Vec::new();
     for (name, bend) in cases.into_iter().filter(|(n, _)| !skip.contains(n)) {
         let name = format!("{dog} {name}");
-        let (p, blend) = pose(&t, &bend);
+        let (p, blend) = pose(t, &bend);
         let mut worst = (1.0f32, 1.0f32);
         for (f, &tri) in t.triangles.iter().enumerate() {
             let [a, b, c] = tri.map(|i| p[i as usize]);
