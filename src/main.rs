@@ -53,6 +53,60 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
     },
+    /// Build, inspect and sample the parametric dog.
+    Model {
+        #[command(subcommand)]
+        action: ModelCommand,
+    },
+}
+
+#[derive(Subcommand)]
+enum ModelCommand {
+    /// Regenerate the model file from the breed, coat and template specs.
+    Build {
+        /// The breed library (default: the bundled assets/model/breeds.toml).
+        #[arg(long)]
+        breeds: Option<PathBuf>,
+        /// Output model file.
+        #[arg(short, long, default_value = dynadog::model::DEFAULT_MODEL)]
+        output: PathBuf,
+    },
+    /// Draw a dog and write it as glTF 2.0 binary (mesh, skin, coat texture, optional animation).
+    Sample {
+        /// The model file.
+        #[arg(long, default_value = dynadog::model::DEFAULT_MODEL)]
+        model: PathBuf,
+        /// Random seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Breed to condition the shape on (default: a random breed).
+        #[arg(long)]
+        breed: Option<String>,
+        /// Draw the shape freely, beta ~ N(0, SIGMA^2), instead of from a breed.
+        #[arg(long, value_name = "SIGMA")]
+        free: Option<f32>,
+        /// Coat (default: one of the breed's typical coats).
+        #[arg(long)]
+        coat: Option<String>,
+        /// Spread of the coat coefficients around the coat, in standard deviations.
+        #[arg(long, default_value_t = 0.15)]
+        coat_noise: f32,
+        /// Pose: a clip name (or .bvh file) and a time, CLIP[:SECONDS].
+        #[arg(long)]
+        pose: Option<String>,
+        /// Export a whole clip as a glTF animation.
+        #[arg(long)]
+        anim: Option<String>,
+        /// Output .glb file.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Components, variance explained, joints, parts, clips.
+    Info {
+        /// The model file.
+        #[arg(long, default_value = dynadog::model::DEFAULT_MODEL)]
+        model: PathBuf,
+    },
 }
 
 /// Fails early, before a long render, when an output cannot be written.
@@ -69,6 +123,7 @@ fn check_output_dir(path: &Path) -> Result<()> {
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Model { action } => run_model(action),
         Command::Render { scene, output, png, exposure, tonemap, spp, seed, threads, define, mask, quiet } => {
             let tonemap: Tonemap = tonemap.parse()?;
             if !exposure.is_finite() {
@@ -109,6 +164,79 @@ fn run(cli: Cli) -> Result<()> {
                     output.display()
                 );
             }
+            Ok(())
+        }
+    }
+}
+
+fn run_model(action: ModelCommand) -> Result<()> {
+    use dynadog::model::breeds::BreedLibrary;
+    match action {
+        ModelCommand::Build { breeds, output } => {
+            check_output_dir(&output)?;
+            let lib = match breeds {
+                Some(p) => {
+                    let text = std::fs::read_to_string(&p).map_err(|e| Error::file(&p, e.to_string()))?;
+                    BreedLibrary::parse(&text, &p)?
+                }
+                None => BreedLibrary::bundled()?,
+            };
+            let t0 = Instant::now();
+            let (file, s) = dynadog::model::build::build_model(&lib)?;
+            file.write(&output)?;
+            eprintln!(
+                "{} dogs of {} breeds; template {} vertices / {} triangles; shape: {} components ({:.1}% of the variance); texture: {} components ({:.1}%); {:.1} s -> {}",
+                s.dogs,
+                lib.breeds.len(),
+                s.template_size.0,
+                s.template_size.1,
+                s.shape_components.0,
+                100.0 * s.shape_components.1,
+                s.texture_components.0,
+                100.0 * s.texture_components.1,
+                t0.elapsed().as_secs_f64(),
+                output.display()
+            );
+            Ok(())
+        }
+        ModelCommand::Sample { model, seed, breed, free, coat, coat_noise, pose, anim, output } => {
+            use dynadog::model::sample::{SampleOptions, draw, load_clip, parse_pose_spec, to_gltf};
+            use rand::SeedableRng;
+            check_output_dir(&output)?;
+            if free.is_some_and(|s| !(s.is_finite() && s > 0.0 && s <= 10.0)) {
+                return Err(Error::msg("--free SIGMA must be in (0, 10]"));
+            }
+            if !(coat_noise.is_finite() && (0.0..=5.0).contains(&coat_noise)) {
+                return Err(Error::msg("--coat-noise must be in [0, 5]"));
+            }
+            let m = dynadog::model::DogModel::load(&model)?;
+            let mut rng = rand_pcg::Pcg64::seed_from_u64(seed);
+            let dog = draw(&m, &SampleOptions { breed, free_sigma: free, coat, coat_noise }, &mut rng)?;
+            let posed = match &pose {
+                Some(spec) => {
+                    let (clip, t) = parse_pose_spec(spec)?;
+                    let (_, joints) = m.rest(&dog.shape);
+                    let hip = dynadog::pose::kinematics::Skeleton::new(joints)?.hip_height();
+                    Some((clip.sample_retargeted(t, dynadog::pose::Wrap::Loop, hip), spec.clone()))
+                }
+                None => None,
+            };
+            let clip = anim.as_deref().map(load_clip).transpose()?;
+            let gltf = to_gltf(&m, &dog, posed.as_ref().map(|(p, s)| (p, s.as_str())), clip.as_ref())?;
+            gltf.write(&output)?;
+            eprintln!(
+                "{} dog, {} coat{}{} -> {}",
+                dog.breed.as_deref().unwrap_or("free-shape"),
+                dog.coat,
+                pose.map(|p| format!(", pose {p}")).unwrap_or_default(),
+                anim.map(|a| format!(", animation {a}")).unwrap_or_default(),
+                output.display()
+            );
+            Ok(())
+        }
+        ModelCommand::Info { model } => {
+            let m = dynadog::model::DogModel::load(&model)?;
+            print!("{}", m.info());
             Ok(())
         }
     }

@@ -11,8 +11,10 @@
 
 pub mod bake;
 pub mod breeds;
+pub mod build;
 pub mod cage;
 pub mod coat;
+pub mod dog;
 pub mod export;
 pub mod landmarks;
 pub mod mesh_checks;
@@ -22,6 +24,7 @@ pub mod parts;
 pub mod pca;
 pub mod plausibility;
 pub mod quad_mesh;
+pub mod sample;
 pub mod shape_space;
 pub mod skeleton;
 pub mod subdivision;
@@ -30,3 +33,5 @@ pub mod tensor_file;
 pub mod texture_space;
 pub mod uv;
 pub mod weights;
+
+pub use dog::{DEFAULT_MODEL, DogModel};

@@ -62,6 +62,25 @@ pub fn tonemap_to_srgb8(pixels: &[Rgb], exposure: f32, op: Tonemap) -> Vec<u8> {
     out
 }
 
+/// PNG bytes of 8-bit RGB pixels (row-major).
+pub fn encode_rgb8(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>> {
+    let img = image::RgbImage::from_raw(width, height, rgb.to_vec())
+        .ok_or_else(|| Error::msg("image size does not match its pixels"))?;
+    let mut out = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut out, image::ImageFormat::Png).map_err(|e| Error::msg(format!("cannot encode PNG: {e}")))?;
+    Ok(out.into_inner())
+}
+
+/// Writes 8-bit RGB pixels (row-major) as a PNG, atomically.
+pub fn write_rgb8(rgb: &[u8], width: u32, height: u32, path: &Path) -> Result<()> {
+    let img = image::RgbImage::from_raw(width, height, rgb.to_vec())
+        .ok_or_else(|| Error::file(path, "image size does not match its pixels"))?;
+    super::atomic_write(path, |tmp| {
+        img.save_with_format(tmp, image::ImageFormat::Png)
+            .map_err(|e| Error::file(path, format!("cannot write PNG: {e}")))
+    })
+}
+
 /// Writes the tonemapped beauty as an sRGB PNG, atomically.
 pub fn write_png(pixels: &[Rgb], width: u32, height: u32, path: &Path, exposure: f32, op: Tonemap) -> Result<()> {
     let bytes = tonemap_to_srgb8(pixels, exposure, op);
