@@ -101,6 +101,19 @@ enum ModelCommand {
         #[arg(short, long)]
         output: PathBuf,
     },
+    /// Render a contact sheet of the model with the path tracer: shape and texture components
+    /// at -2/0/+2 sigma, every breed, every clip at a few frames.
+    Sheet {
+        /// The model file.
+        #[arg(long, default_value = dynadog::model::DEFAULT_MODEL)]
+        model: PathBuf,
+        /// Samples per pixel of each tile.
+        #[arg(long, default_value_t = 32)]
+        spp: u32,
+        /// Output PNG.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
     /// Components, variance explained, joints, parts, clips.
     Info {
         /// The model file.
@@ -232,6 +245,19 @@ fn run_model(action: ModelCommand) -> Result<()> {
                 anim.map(|a| format!(", animation {a}")).unwrap_or_default(),
                 output.display()
             );
+            Ok(())
+        }
+        ModelCommand::Sheet { model, spp, output } => {
+            check_output_dir(&output)?;
+            if spp == 0 || spp > 65536 {
+                return Err(Error::msg("--spp must be in 1..=65536"));
+            }
+            let m = dynadog::model::DogModel::load(&model)?;
+            let t0 = Instant::now();
+            let opts = dynadog::model::sheet::SheetOptions { spp, ..Default::default() };
+            let (w, h, rgb) = dynadog::model::sheet::contact_sheet(&m, &opts)?;
+            dynadog::output::png::write_rgb8(&rgb, w, h, &output)?;
+            eprintln!("{w}x{h} sheet in {:.1} s -> {}", t0.elapsed().as_secs_f64(), output.display());
             Ok(())
         }
         ModelCommand::Info { model } => {

@@ -65,6 +65,17 @@ pub struct DogModel {
     pub path: PathBuf,
 }
 
+/// A mesh with one UV per vertex: the template's vertices split along the atlas seams.
+#[derive(Clone, Debug)]
+pub struct SeamSplit {
+    /// For each split vertex, the template vertex it copies.
+    pub source: Vec<u32>,
+    /// For each split vertex, its atlas UV.
+    pub uvs: Vec<Vec2>,
+    /// Triangles over the split vertices (the template's, in order).
+    pub triangles: Vec<[u32; 3]>,
+}
+
 /// A dog made by the model.
 #[derive(Clone, Debug)]
 pub struct PosedDog {
@@ -198,6 +209,24 @@ impl DogModel {
             breed_coats,
             path: path.to_path_buf(),
         })
+    }
+
+    /// The template split along its UV seams (the same for every dog).
+    pub fn seam_split(&self) -> SeamSplit {
+        let mut index = std::collections::HashMap::new();
+        let (mut source, mut uvs, mut triangles) = (Vec::new(), Vec::new(), Vec::with_capacity(self.faces.len()));
+        for (f, uvf) in self.faces.iter().zip(&self.uv_faces) {
+            let mut t = [0u32; 3];
+            for k in 0..3 {
+                t[k] = *index.entry((f[k], uvf[k])).or_insert_with(|| {
+                    source.push(f[k]);
+                    uvs.push(self.uvs[uvf[k] as usize]);
+                    (source.len() - 1) as u32
+                });
+            }
+            triangles.push(t);
+        }
+        SeamSplit { source, uvs, triangles }
     }
 
     /// The typical coats of `breed`.

@@ -8,7 +8,7 @@ use crate::model::skeleton::{JOINT_COUNT, JOINT_NAMES, parent};
 use crate::output::gltf::{Animation, SkinnedMesh};
 use crate::pose::clip::{Clip, Pose, Wrap};
 use crate::pose::kinematics::Skeleton;
-use glam::{Affine3A, Vec2, Vec3};
+use glam::{Affine3A, Vec3};
 use rand::RngExt;
 use serde_json::json;
 
@@ -132,25 +132,11 @@ pub fn to_gltf(
     let (rest, joints) = model.rest(&dog.shape);
     let skeleton = Skeleton::new(joints)?;
     // Split vertices along UV seams: glTF has one UV per vertex.
-    let mut index = std::collections::HashMap::new();
-    let (mut positions, mut uvs, mut skin, mut triangles) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut from = Vec::new();
-    for (f, uvf) in model.faces.iter().zip(&model.uv_faces) {
-        let mut t = [0u32; 3];
-        for k in 0..3 {
-            let key = (f[k], uvf[k]);
-            t[k] = *index.entry(key).or_insert_with(|| {
-                positions.push(rest[f[k] as usize]);
-                uvs.push(model.uvs[uvf[k] as usize]);
-                skin.push(model.skin_pairs[f[k] as usize]);
-                from.push(f[k]);
-                (positions.len() - 1) as u32
-            });
-        }
-        triangles.push(t);
-    }
+    let split = model.seam_split();
+    let positions: Vec<Vec3> = split.source.iter().map(|&v| rest[v as usize]).collect();
+    let skin = split.source.iter().map(|&v| model.skin_pairs[v as usize]).collect();
     let smooth = super::dog::vertex_normals(&rest, &model.faces);
-    let normals = from.iter().map(|&v| smooth[v as usize]).collect();
+    let normals = split.source.iter().map(|&v| smooth[v as usize]).collect();
     // Stand the posed dog on the ground: its lowest vertex at y = 0.
     let ground_offset = |p: &Pose| -> Result<Vec3> {
         let posed = model.posed(&dog.shape, p, Affine3A::IDENTITY)?;
@@ -186,8 +172,8 @@ pub fn to_gltf(
         name: "dog".into(),
         positions,
         normals,
-        uvs: uvs.into_iter().map(|uv: Vec2| uv).collect(),
-        triangles,
+        uvs: split.uvs,
+        triangles: split.triangles,
         joint_names: JOINT_NAMES.iter().map(|s| s.to_string()).collect(),
         joint_parents: (0..JOINT_COUNT).map(parent).collect(),
         rest_joints: joints.to_vec(),
