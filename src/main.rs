@@ -210,6 +210,14 @@ fn run_model(action: ModelCommand) -> Result<()> {
                 t0.elapsed().as_secs_f64(),
                 output.display()
             );
+            if !s.repaired.is_empty() {
+                let list: Vec<String> = s.repaired.iter().map(|(b, t)| format!("{b} {:.0}%", 100.0 * t)).collect();
+                eprintln!(
+                    "{} library dogs moved towards the default to keep their template free of self-intersections: {}",
+                    s.repaired.len(),
+                    list.join(", ")
+                );
+            }
             Ok(())
         }
         ModelCommand::Sample { model, seed, breed, free, coat, coat_noise, pose, anim, output } => {

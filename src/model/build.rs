@@ -122,6 +122,24 @@ pub fn bake_triangles(t: &Template) -> Vec<BakeTriangle> {
         .collect()
 }
 
+/// The template of `m`, or, when it intersects itself (the template's cage cannot make every
+/// combination of extreme proportions), of the nearest morphology towards the default dog that
+/// does not: `m` is moved 10% of the way to the default at a time. Returns the template and
+/// how far it was moved (0 = not at all).
+pub fn clean_template(m: &Morphology) -> Result<(Template, f32)> {
+    let d = Morphology::default().to_array();
+    let a = m.to_array();
+    for step in 0..=10 {
+        let t = step as f32 / 10.0;
+        let mixed: [f32; super::morphology::PARAM_COUNT] = std::array::from_fn(|k| a[k] + (d[k] - a[k]) * t);
+        let tpl = build_template(&Morphology::from_array(mixed), BASE_LEVEL)?;
+        if super::mesh_checks::self_intersections(&tpl.positions, &tpl.triangles).is_empty() {
+            return Ok((tpl, t));
+        }
+    }
+    Err(Error::msg("even the default dog's template intersects itself"))
+}
+
 /// What `model build` made, for the report.
 #[derive(Clone, Debug)]
 pub struct BuildSummary {
@@ -133,16 +151,23 @@ pub struct BuildSummary {
     pub texture_components: (usize, f32),
     /// Vertices and triangles of the base template.
     pub template_size: (usize, usize),
+    /// Library dogs whose proportions had to be moved towards the default to avoid a
+    /// self-intersecting template, with how far (0..1).
+    pub repaired: Vec<(String, f32)>,
 }
 
 /// Builds the model file's contents from a breed library.
 pub fn build_model(lib: &BreedLibrary) -> Result<(TensorFile, BuildSummary)> {
     let individuals = lib.individuals();
-    let templates: Vec<Result<Template>> =
-        individuals.par_iter().map(|(_, p)| build_template(&morphology_of(p), BASE_LEVEL)).collect();
+    let templates: Vec<Result<(Template, f32)>> =
+        individuals.par_iter().map(|(_, p)| clean_template(&morphology_of(p))).collect();
     let mut dogs = Vec::with_capacity(templates.len());
+    let mut repaired = Vec::new();
     for ((b, _), t) in individuals.iter().zip(templates) {
-        let t = t.map_err(|e| Error::msg(format!("breed {}: {}", lib.breeds[*b].name, e.message)))?;
+        let (t, moved) = t.map_err(|e| Error::msg(format!("breed {}: {}", lib.breeds[*b].name, e.message)))?;
+        if moved > 0.0 {
+            repaired.push((lib.breeds[*b].name.clone(), moved));
+        }
         dogs.push((*b, t));
     }
     let names: Vec<String> = lib.breeds.iter().map(|b| b.name.clone()).collect();
@@ -216,6 +241,7 @@ pub fn build_model(lib: &BreedLibrary) -> Result<(TensorFile, BuildSummary)> {
         shape_components: (shape.len(), shape.pca.explained.iter().sum()),
         texture_components: (texture.len(), texture.explained.iter().sum()),
         template_size: (nv, nf),
+        repaired,
     };
     Ok((file, summary))
 }

@@ -89,7 +89,9 @@ impl Guard {
             }
         }
         for k in 0..8 {
-            let pad = (hi[k] - lo[k]) * MARGIN;
+            // A measure the library barely varies still gets a little room (1% of its
+            // value), so reconstruction round-off cannot push a library dog outside.
+            let pad = (hi[k] - lo[k]) * MARGIN + 0.01 * hi[k].abs().max(lo[k].abs());
             lo[k] -= pad;
             hi[k] += pad;
         }

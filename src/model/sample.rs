@@ -57,10 +57,18 @@ pub fn draw<R: RngExt>(model: &DogModel, opts: &SampleOptions, rng: &mut R) -> R
         (Some(b), _) => ShapeSampling::Breed { breed: b, spread: 1.0 },
         (None, _) => ShapeSampling::Free { sigma: 1.0 },
     };
-    let shape = model
-        .shape
-        .sample(rng, how, GUARD_TRIES)
-        .ok_or_else(|| Error::msg(format!("no plausible dog in {GUARD_TRIES} draws of {how:?}")))?;
+    // The guard: plausible proportions (the shape space's skeleton check) and a rest mesh that
+    // does not intersect itself.
+    let mut shape = None;
+    for _ in 0..GUARD_TRIES {
+        let Some(beta) = model.shape.sample(rng, how, GUARD_TRIES) else { break };
+        let (v, _) = model.rest(&beta);
+        if super::mesh_checks::self_intersections(&v, &model.faces).is_empty() {
+            shape = Some(beta);
+            break;
+        }
+    }
+    let shape = shape.ok_or_else(|| Error::msg(format!("no plausible dog in {GUARD_TRIES} draws of {how:?}")))?;
     let coat = match &opts.coat {
         Some(c) => c.clone(),
         None => {

@@ -1,0 +1,175 @@
+//! The parametric dog as a whole, on the committed model file: `model build` reproduces it,
+//! breeds and random samples are plausible and free of self-intersections, every frame of
+//! every clip skins without inverted or collapsed triangles, the rest pose skins to the rest
+//! mesh, and sampled dogs export as glTF that reads back.
+
+use dynadog::model::breeds::BreedLibrary;
+use dynadog::model::build::build_model;
+use dynadog::model::mesh_checks::self_intersections;
+use dynadog::model::sample::{SampleOptions, draw, load_clip, to_gltf};
+use dynadog::model::{DEFAULT_MODEL, DogModel};
+use dynadog::pose::authoring::CLIP_NAMES;
+use dynadog::pose::clip::{Pose, Wrap};
+use dynadog::pose::kinematics::Skeleton;
+use glam::{Affine3A, Mat3, Vec3};
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+use std::path::Path;
+
+fn model_path() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(DEFAULT_MODEL)
+}
+
+fn model() -> DogModel {
+    DogModel::load(&model_path()).expect("the committed model file loads")
+}
+
+#[test]
+fn model_build_reproduces_the_committed_file_bit_for_bit() {
+    let (file, summary) = build_model(&BreedLibrary::bundled().unwrap()).unwrap();
+    let committed = std::fs::read(model_path()).unwrap();
+    assert!(
+        file.to_bytes() == committed,
+        "assets/model/dynadog.safetensors is stale: run `cargo run --release -- model build`"
+    );
+    assert_eq!(summary.dogs, 140);
+}
+
+#[test]
+fn every_breed_and_a_thousand_samples_are_plausible_and_do_not_self_intersect() {
+    let m = model();
+    let guard = m.shape.guard.as_ref().expect("a guard");
+    for (b, name) in m.shape.breeds.iter().enumerate() {
+        let beta = &m.shape.breed_mean[b];
+        let (v, j) = m.rest(beta);
+        assert!(guard.accepts(&j), "{name}: {:?}", guard.reject_reason(&j));
+        let hits = self_intersections(&v, &m.faces);
+        assert!(hits.is_empty(), "{name}: {} intersecting triangle pairs", hits.len());
+    }
+    let mut rng = Pcg64::seed_from_u64(2021);
+    let mut breeds_seen = std::collections::HashSet::new();
+    let mut bad = Vec::new();
+    for i in 0..1000 {
+        // Mostly breed-conditioned, a fifth drawn freely.
+        let opts = SampleOptions { free_sigma: (i % 5 == 4).then_some(1.0), ..Default::default() };
+        let dog = draw(&m, &opts, &mut rng).unwrap();
+        let (v, j) = m.rest(&dog.shape);
+        assert!(guard.accepts(&j));
+        breeds_seen.insert(dog.breed.clone());
+        let hits = self_intersections(&v, &m.faces);
+        if !hits.is_empty() {
+            bad.push((i, dog.breed.clone(), hits.len()));
+        }
+    }
+    assert!(bad.is_empty(), "{} of 1000 samples self-intersect: {:?}", bad.len(), &bad[..bad.len().min(10)]);
+    assert!(breeds_seen.len() > 15);
+}
+
+/// Triangles of `faces` that are inverted (the posed face normal points against the rest
+/// normal carried by the face's blended skinning transform) or collapsed (under 5% of their
+/// rest area).
+fn broken_triangles(m: &DogModel, rest: &[Vec3], posed: &[Vec3], skinning: &[Affine3A; 43]) -> (usize, usize) {
+    let blended: Vec<Mat3> = m
+        .skin_pairs
+        .iter()
+        .map(|w| w.iter().fold(Mat3::ZERO, |acc, &(j, wt)| acc + Mat3::from(skinning[j as usize].matrix3) * wt))
+        .collect();
+    let (mut inverted, mut collapsed) = (0, 0);
+    for f in &m.faces {
+        let [a, b, c] = f.map(|i| posed[i as usize]);
+        let n = (b - a).cross(c - a);
+        let [ra, rb, rc] = f.map(|i| rest[i as usize]);
+        let rest_n = (rb - ra).cross(rc - ra);
+        let carry = f.iter().fold(Mat3::ZERO, |acc, &i| acc + blended[i as usize]);
+        if n.dot(carry * rest_n) < 0.0 {
+            inverted += 1;
+        }
+        if n.length() < 0.05 * rest_n.length() {
+            collapsed += 1;
+        }
+    }
+    (inverted, collapsed)
+}
+
+#[test]
+fn every_frame_of_every_clip_skins_cleanly_on_extreme_breeds() {
+    let m = model();
+    let mut report = Vec::new();
+    let mut frames_checked = 0;
+    for breed in ["labrador_retriever", "greyhound", "dachshund", "english_bulldog", "chihuahua", "great_dane"] {
+        let b = m.shape.breed_index(breed).unwrap();
+        let beta = m.shape.breed_mean[b].clone();
+        let (rest, joints) = m.rest(&beta);
+        let skeleton = Skeleton::new(joints).unwrap();
+        let hip = skeleton.hip_height();
+        for name in CLIP_NAMES {
+            let clip = load_clip(name).unwrap();
+            for f in 0..clip.len() {
+                let pose = clip.sample_retargeted(f as f32 * clip.frame_time, Wrap::Clamp, hip);
+                let posed = m.posed(&beta, &pose, Affine3A::IDENTITY).unwrap();
+                let skinning = skeleton.skinning_transforms(&pose, Affine3A::IDENTITY);
+                let (inv, col) = broken_triangles(&m, &rest, &posed.positions, &skinning);
+                frames_checked += 1;
+                if inv + col > 0 {
+                    report.push(format!("{breed} {name} frame {f}: {inv} inverted, {col} collapsed"));
+                }
+            }
+        }
+    }
+    assert!(frames_checked > 5000);
+    assert!(
+        report.is_empty(),
+        "{} of {frames_checked} frames have broken triangles:\n{}",
+        report.len(),
+        report[..report.len().min(20)].join("\n")
+    );
+}
+
+#[test]
+fn the_rest_pose_skins_to_the_rest_mesh() {
+    let m = model();
+    let beta = m.shape.breed_mean[0].clone();
+    let posed = m.posed(&beta, &Pose::REST, Affine3A::IDENTITY).unwrap();
+    assert_eq!(posed.positions, posed.rest_positions);
+    assert_eq!(posed.joints, posed.rest_joints);
+}
+
+#[test]
+fn texture_samples_are_the_clamped_linear_model() {
+    let m = model();
+    let t = &m.texture;
+    let mut rng = Pcg64::seed_from_u64(3);
+    let beta: Vec<f32> = (0..t.len()).map(|_| 3.0 * dynadog::model::shape_space::normal(&mut rng)).collect();
+    let img = t.synthesize(&beta);
+    let mut clamped = 0;
+    for i in (0..img.len()).step_by(997) {
+        let mut v = t.mean[i] as f32 / 65535.0;
+        for (k, b) in beta.iter().enumerate() {
+            v += b * t.stddev[k] * t.scales[k] / 127.0 * (t.components[k][i] as f32 - 128.0);
+        }
+        if !(0.0..=1.0).contains(&v) {
+            clamped += 1;
+        }
+        let expect = (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+        assert!((img[i] as i32 - expect as i32).abs() <= 1, "texel {i}: {} vs {expect}", img[i]);
+    }
+    assert!(clamped > 0, "3-sigma coefficients should push some texels past [0, 1]");
+}
+
+#[test]
+fn a_sampled_dog_exports_as_gltf_that_reads_back() {
+    let m = model();
+    let mut rng = Pcg64::seed_from_u64(9);
+    let dog = draw(&m, &SampleOptions { breed: Some("beagle".into()), ..Default::default() }, &mut rng).unwrap();
+    let clip = load_clip("trot").unwrap();
+    let pose = clip.sample(0.3, Wrap::Loop);
+    let glb = to_gltf(&m, &dog, Some((&pose, "trot:0.3")), Some(&clip)).unwrap().to_glb().unwrap();
+    let (doc, buffers, images) = gltf::import_slice(&glb).unwrap();
+    assert_eq!(doc.skins().next().unwrap().joints().count(), 43);
+    assert_eq!(doc.animations().count(), 1);
+    assert_eq!(images.len(), 1);
+    assert_eq!((images[0].width, images[0].height), (m.texture.size as u32, m.texture.size as u32));
+    let prim = doc.meshes().next().unwrap().primitives().next().unwrap();
+    let n = prim.reader(|b| Some(&buffers[b.index()])).read_positions().unwrap().count();
+    assert!(n >= m.shape.vertex_count);
+}
