@@ -162,12 +162,16 @@ fn check_shape(name: &str, t: &Template) {
 
 #[test]
 fn default_template_is_a_closed_genus0_mesh_of_the_papers_size() {
+    let start = std::time::Instant::now();
     let t = build_template(&Morphology::default(), BASE_LEVEL).unwrap();
+    println!("build: {:?}", start.elapsed());
     let (v, f) = (t.positions.len() as f32, t.triangles.len() as f32);
     println!("base: {} vertices, {} triangles", t.positions.len(), t.triangles.len());
     assert!((v / 2426.0 - 1.0).abs() < 0.15, "{v} vertices");
     assert!((f / 4848.0 - 1.0).abs() < 0.15, "{f} triangles");
+    let start = std::time::Instant::now();
     check_shape("default", &t);
+    println!("checks (topology, quality, self-intersection): {:?}", start.elapsed());
     // Standing on the ground, facing +Z, symmetric.
     let lo = t.positions.iter().fold(Vec3::splat(f32::INFINITY), |a, p| a.min(*p));
     let hi = t.positions.iter().fold(Vec3::splat(f32::NEG_INFINITY), |a, p| a.max(*p));
@@ -180,7 +184,9 @@ fn default_template_is_a_closed_genus0_mesh_of_the_papers_size() {
 
 #[test]
 fn fine_level_quadruples_and_stays_clean() {
+    let start = std::time::Instant::now();
     let t = build_template(&Morphology::default(), FINE_LEVEL).unwrap();
+    println!("fine: {} vertices, {} triangles, built in {:?}", t.positions.len(), t.triangles.len(), start.elapsed());
     let b = build_template(&Morphology::default(), BASE_LEVEL).unwrap();
     assert_eq!(t.triangles.len(), 4 * b.triangles.len());
     check_shape("fine", &t);
