@@ -212,6 +212,29 @@ fn every_morphology_shares_the_topology_and_none_self_intersects() {
     assert!(problems.is_empty(), "{} problems:\n{}", problems.len(), problems.join("\n"));
 }
 
+/// Uniform random morphologies inside the ranges (a fixed seed). Parameters interact: about
+/// one in six of these still self-intersects (mostly a long head on a very short neck, and
+/// curled thick tails), so this is ignored until the cage adapts to those combinations.
+#[test]
+#[ignore]
+fn random_morphologies_do_not_self_intersect() {
+    let mut state = 12345u64;
+    let mut uniform = || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let mut problems = Vec::new();
+    for i in 0..300 {
+        let mut a = [0.0; PARAM_COUNT];
+        for (k, r) in Morphology::RANGES.iter().enumerate() {
+            a[k] = r.min + (r.max - r.min) * uniform();
+        }
+        let t = build_template(&Morphology::from_array(a), BASE_LEVEL).unwrap();
+        problems.extend(shape_problems(&format!("sample {i}"), &t));
+    }
+    assert!(problems.is_empty(), "{} of 300 samples:\n{}", problems.len(), problems.join("\n"));
+}
+
 #[test]
 fn same_morphology_gives_a_bit_identical_template() {
     let m = breeds()[1].1;

@@ -272,15 +272,17 @@ pub(crate) fn ear_direction(droop: f32) -> Vec3 {
 }
 
 /// Direction of tail segment `k` (0..7) for a carriage in -1..1, given the reference
-/// segment direction `base`.
-fn tail_direction(base: Vec3, k: usize, carriage: f32) -> Vec3 {
+/// segment direction `base`. `curl` (0..1) scales how fast a raised tail turns, so that short
+/// or thick tails are not bent tighter than their own thickness.
+fn tail_direction(base: Vec3, k: usize, carriage: f32, curl: f32) -> Vec3 {
     let kf = k as f32;
     let angle = if carriage >= 0.0 {
-        // Curled: the root rises steeply and each segment turns further up and forward.
-        carriage * (1.2 + 0.36 * kf)
+        // Curled: the root rises steeply and each segment turns further up and forward, but
+        // never back down onto the back.
+        carriage * (1.2 + 0.36 * kf * curl).min(2.7)
     } else {
         // Low: the root leaves the croup nearly level, then the tail hangs.
-        carriage * (0.12 + 0.12 * kf)
+        carriage * (0.08 + 0.1 * kf)
     };
     Mat3::from_rotation_x(angle) * base
 }
@@ -352,9 +354,10 @@ fn generate(m: &Morphology) -> [Vec3; JOINT_COUNT] {
     p[j::L_EAR_OUTER] = p[j::L_EAR_INNER] + ear_direction(m.ear_droop) * ear_len;
 
     // Tail: the reference segments, rescaled and bent by the carriage.
+    let curl = ((m.tail_length / 7.0) / (1.1 * m.tail_thickness)).clamp(0.25, 1.0);
     for k in 0..7 {
         let seg = off(j::TAIL_BASE + k, j::TAIL_BASE + k + 1);
-        p[j::TAIL_BASE + k + 1] = p[j::TAIL_BASE + k] + tail_direction(seg, k, m.tail_carriage) * tail;
+        p[j::TAIL_BASE + k + 1] = p[j::TAIL_BASE + k] + tail_direction(seg, k, m.tail_carriage, curl) * tail;
     }
 
     // Right side mirrors the left.
