@@ -577,7 +577,10 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
     // Head frame: along the skull to the nose, and up.
     let hdir = (nose - head).normalize();
     let hup = Vec3::new(0.0, hdir.z, -hdir.y).normalize();
-    let hv = 0.5 * (sh + head_hw / 0.06);
+    // Skull depth grows with head length and width, but a short or thin neck cannot carry a
+    // skull much deeper than itself (the jaw would reach down through the throat).
+    let neck_chain = (jt("head") - jt("neck01")).length();
+    let hv = (0.5 * (sh + head_hw / 0.06)).min(10.0 * neck_chain / s).min(20.0 * neck_r / s);
     let head_pt = |sa: f32, u: f32| head + hdir * sa + hup * u;
 
     // Neck: crest and throat curves from the withers / prosternum to the poll / jaw.
@@ -921,14 +924,14 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
         let ctrl = centre + normal * (ear_len * (0.3 + 0.15 * m.ear_droop));
         let side = if left { 1.0 } else { -1.0 };
         let hang = ((m.ear_droop - 0.2) / 0.6).clamp(0.0, 1.0);
-        let clear = (1.12 * head_hw + 0.012 * s) * hang * hang * (3.0 - 2.0 * hang);
+        let clear = (1.16 * head_hw + 0.013 * s) * hang * hang * (3.0 - 2.0 * hang);
         let base_len = (b.pos[tv(ring::HEAD + 2, a0) as usize] - b.pos[tv(ring::HEAD, a0) as usize]).length();
         let thick = 0.012 * s;
         let rings: Vec<LimbRing> = [(0.3f32, 0.95f32, 1.0f32), (0.62, 0.74, 0.8), (0.9, 0.36, 0.6)]
             .iter()
             .map(|&(t, w, th)| {
                 let mut c = bezier(centre, ctrl, tip, t);
-                c.x = side * (side * c.x).max(clear * t.min(0.62) / 0.62);
+                c.x = side * (side * c.x).max(clear * (t / 0.62).min(1.0));
                 // Erect ears turn their broad face forward above the base.
                 let twist = side * (1.0 - m.ear_droop) * 1.2 * (t / 0.62).min(1.0);
                 LimbRing { c, ra: thick * th, rb: 0.5 * base_len * w, twist }
