@@ -213,8 +213,9 @@ fn every_morphology_shares_the_topology_and_none_self_intersects() {
 }
 
 /// Uniform random morphologies inside the ranges (a fixed seed). Parameters interact: about
-/// one in six of these still self-intersects (mostly a long head on a very short neck, and
-/// curled thick tails), so this is ignored until the cage adapts to those combinations.
+/// one in twelve of these still self-intersects (short thick tails bent hard, a big head on a
+/// short neck, big drop ears, and a few fore-leg tops), so this is ignored until the cage
+/// adapts to those combinations. Every parameter alone at its range ends passes (above).
 #[test]
 #[ignore]
 fn random_morphologies_do_not_self_intersect() {
@@ -232,7 +233,7 @@ fn random_morphologies_do_not_self_intersect() {
         let t = build_template(&Morphology::from_array(a), BASE_LEVEL).unwrap();
         problems.extend(shape_problems(&format!("sample {i}"), &t));
     }
-    assert!(problems.is_empty(), "{} of 300 samples:\n{}", problems.len(), problems.join("\n"));
+    assert!(problems.is_empty(), "{} problems in 300 samples:\n{}", problems.len(), problems.join("\n"));
 }
 
 #[test]

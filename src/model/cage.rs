@@ -890,7 +890,7 @@ pub fn build_cage(m: &Morphology, joints: &[Vec3; JOINT_COUNT]) -> Cage {
             }
             chain[chain.len() - 1]
         };
-        let r_max = 0.3 * total;
+        let r_max = 0.2 * total;
         let rings: Vec<LimbRing> =
             [(0.08f32, 1.0f32), (0.22, 0.88), (0.37, 0.78), (0.52, 0.68), (0.67, 0.58), (0.82, 0.48), (0.95, 0.36)]
                 .iter()

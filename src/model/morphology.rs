@@ -354,10 +354,12 @@ fn generate(m: &Morphology) -> [Vec3; JOINT_COUNT] {
     p[j::L_EAR_OUTER] = p[j::L_EAR_INNER] + ear_direction(m.ear_droop) * ear_len;
 
     // Tail: the reference segments, rescaled and bent by the carriage.
+    // Short, thick tails are stiff: they neither curl nor hang as far.
     let curl = ((m.tail_length / 7.0) / (1.1 * m.tail_thickness)).clamp(0.25, 1.0);
+    let stiff = (m.tail_length / (4.0 * m.tail_thickness)).min(1.0);
     for k in 0..7 {
         let seg = off(j::TAIL_BASE + k, j::TAIL_BASE + k + 1);
-        p[j::TAIL_BASE + k + 1] = p[j::TAIL_BASE + k] + tail_direction(seg, k, m.tail_carriage, curl) * tail;
+        p[j::TAIL_BASE + k + 1] = p[j::TAIL_BASE + k] + tail_direction(seg, k, m.tail_carriage * stiff, curl) * tail;
     }
 
     // Right side mirrors the left.
