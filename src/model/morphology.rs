@@ -404,7 +404,7 @@ mod tests {
         // Longer body: hips move back, shoulders forward.
         let long = rest_joints(&Morphology { body_length: 1.6, ..d }).unwrap();
         assert!(long[j::L_LEG].z < j0[j::L_LEG].z - 0.05 && long[j::L_ARM].z > j0[j::L_ARM].z + 0.05);
-        // Deeper chest: shorter legs, elbow higher above... lower towards the ground.
+        // Deeper chest: shorter legs, so the elbow sits lower.
         let deep = rest_joints(&Morphology { chest_depth: 0.65, ..d }).unwrap();
         assert!(deep[j::L_FOREARM].y < j0[j::L_FOREARM].y - 0.05);
         // Drop ears hang: the tip below the base.
