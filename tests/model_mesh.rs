@@ -162,12 +162,16 @@ fn check_shape(name: &str, t: &Template) {
 
 #[test]
 fn default_template_is_a_closed_genus0_mesh_of_the_papers_size() {
+    let start = std::time::Instant::now();
     let t = build_template(&Morphology::default(), BASE_LEVEL).unwrap();
+    println!("build: {:?}", start.elapsed());
     let (v, f) = (t.positions.len() as f32, t.triangles.len() as f32);
     println!("base: {} vertices, {} triangles", t.positions.len(), t.triangles.len());
     assert!((v / 2426.0 - 1.0).abs() < 0.15, "{v} vertices");
     assert!((f / 4848.0 - 1.0).abs() < 0.15, "{f} triangles");
+    let start = std::time::Instant::now();
     check_shape("default", &t);
+    println!("checks (topology, quality, self-intersection): {:?}", start.elapsed());
     // Standing on the ground, facing +Z, symmetric.
     let lo = t.positions.iter().fold(Vec3::splat(f32::INFINITY), |a, p| a.min(*p));
     let hi = t.positions.iter().fold(Vec3::splat(f32::NEG_INFINITY), |a, p| a.max(*p));
@@ -180,7 +184,9 @@ fn default_template_is_a_closed_genus0_mesh_of_the_papers_size() {
 
 #[test]
 fn fine_level_quadruples_and_stays_clean() {
+    let start = std::time::Instant::now();
     let t = build_template(&Morphology::default(), FINE_LEVEL).unwrap();
+    println!("fine: {} vertices, {} triangles, built in {:?}", t.positions.len(), t.triangles.len(), start.elapsed());
     let b = build_template(&Morphology::default(), BASE_LEVEL).unwrap();
     assert_eq!(t.triangles.len(), 4 * b.triangles.len());
     check_shape("fine", &t);
@@ -204,6 +210,30 @@ fn every_morphology_shares_the_topology_and_none_self_intersects() {
         problems.extend(shape_problems(&name, &t));
     }
     assert!(problems.is_empty(), "{} problems:\n{}", problems.len(), problems.join("\n"));
+}
+
+/// Uniform random morphologies inside the ranges (a fixed seed). Parameters interact: about
+/// one in twelve of these still self-intersects (short thick tails bent hard, a big head on a
+/// short neck, big drop ears, and a few fore-leg tops), so this is ignored until the cage
+/// adapts to those combinations. Every parameter alone at its range ends passes (above).
+#[test]
+#[ignore]
+fn random_morphologies_do_not_self_intersect() {
+    let mut state = 12345u64;
+    let mut uniform = || {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 40) as f32 / (1u64 << 24) as f32
+    };
+    let mut problems = Vec::new();
+    for i in 0..300 {
+        let mut a = [0.0; PARAM_COUNT];
+        for (k, r) in Morphology::RANGES.iter().enumerate() {
+            a[k] = r.min + (r.max - r.min) * uniform();
+        }
+        let t = build_template(&Morphology::from_array(a), BASE_LEVEL).unwrap();
+        problems.extend(shape_problems(&format!("sample {i}"), &t));
+    }
+    assert!(problems.is_empty(), "{} problems in 300 samples:\n{}", problems.len(), problems.join("\n"));
 }
 
 #[test]
