@@ -215,3 +215,35 @@ fn a_sampled_dog_exports_as_gltf_that_reads_back() {
     let n = prim.reader(|b| Some(&buffers[b.index()])).read_positions().unwrap().count();
     assert!(n >= m.shape.vertex_count);
 }
+
+#[test]
+fn keypoints_of_every_convention_resolve_and_mirror() {
+    use dynadog::model::keypoints::{Convention, keypoints};
+    let m = model();
+    let b = m.shape.breed_index("beagle").unwrap();
+    let dog = m.posed(&m.shape.breed_mean[b], &Pose::REST, Affine3A::IDENTITY).unwrap();
+    for conv in [Convention::StanfordExtra, Convention::AnimalPose, Convention::Ap10k] {
+        let kp = keypoints(&m, &dog, conv);
+        assert_eq!(kp.len(), [24, 20, 17][conv as usize]);
+        for (name, p) in &kp {
+            let p = p.unwrap_or_else(|| panic!("{conv:?} {name} has no source"));
+            assert!(p.is_finite());
+        }
+        // Left keypoints are on the dog's left (+x), right ones mirror them.
+        for (name, p) in &kp {
+            let lower = name.to_lowercase();
+            let x = p.unwrap().x;
+            if lower.starts_with("left") || lower.starts_with("l_") {
+                assert!(x > 0.0, "{conv:?} {name} at x = {x}");
+            } else if lower.starts_with("right") || lower.starts_with("r_") {
+                assert!(x < 0.0, "{conv:?} {name} at x = {x}");
+            }
+        }
+    }
+    // StanfordExtra: paws on the ground, the nose in front of the eyes, the tail behind.
+    let se = keypoints(&m, &dog, Convention::StanfordExtra);
+    let at = |n: &str| se.iter().find(|(k, _)| *k == n).unwrap().1.unwrap();
+    let ground = dog.positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min);
+    assert!(at("left_front_paw").y - ground < 0.05 * m.rest(&m.shape.breed_mean[b]).1[2].y);
+    assert!(at("nose").z > at("left_eye").z && at("tail_start").z < at("withers").z);
+}

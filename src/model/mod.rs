@@ -16,6 +16,7 @@ pub mod cage;
 pub mod coat;
 pub mod dog;
 pub mod export;
+pub mod keypoints;
 pub mod label;
 pub mod landmarks;
 pub mod mesh_checks;

@@ -1,0 +1,134 @@
+//! The dog's keypoints in the conventions of real datasets, by name: StanfordExtra's 24 slots
+//! (Biggs et al. 2020; 20 labelled there, 4 more from Animal-Pose), Animal-Pose's 20 (Cao et al.
+//! 2019) and AP-10K's 17 (Yu et al. 2021). Each slot is a surface landmark of the template or a
+//! skeleton joint, so it follows both shape and pose.
+//!
+//! Anatomical reading of the names: a dog's "front knee" is the carpus (our wrist landmark), its
+//! "back elbow" in Animal-Pose is the stifle (knee) and its "back knee" the hock; AP-10K's
+//! shoulder and hip are the joints, its neck the base of the neck.
+
+use super::dog::{DogModel, PosedDog};
+use super::skeleton::joint_index;
+use glam::Vec3;
+
+/// Where a keypoint comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Source {
+    /// A named surface landmark of the template.
+    Landmark(&'static str),
+    /// A skeleton joint.
+    Joint(&'static str),
+}
+
+use Source::{Joint, Landmark};
+
+/// A keypoint convention.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Convention {
+    /// StanfordExtra's 24 slots.
+    StanfordExtra,
+    /// Animal-Pose's 20.
+    AnimalPose,
+    /// AP-10K's 17.
+    Ap10k,
+}
+
+/// StanfordExtra, in slot order.
+pub const STANFORD_EXTRA: [(&str, Source); 24] = [
+    ("left_front_paw", Landmark("lf_paw")),
+    ("left_front_middle", Landmark("lf_wrist")),
+    ("left_front_top", Landmark("lf_elbow")),
+    ("left_rear_paw", Landmark("lh_paw")),
+    ("left_rear_middle", Landmark("lh_hock")),
+    ("left_rear_top", Landmark("lh_knee")),
+    ("right_front_paw", Landmark("rf_paw")),
+    ("right_front_middle", Landmark("rf_wrist")),
+    ("right_front_top", Landmark("rf_elbow")),
+    ("right_rear_paw", Landmark("rh_paw")),
+    ("right_rear_middle", Landmark("rh_hock")),
+    ("right_rear_top", Landmark("rh_knee")),
+    ("tail_start", Landmark("tail_base")),
+    ("tail_end", Landmark("tail_tip")),
+    ("left_ear_base", Landmark("left_ear_base")),
+    ("right_ear_base", Landmark("right_ear_base")),
+    ("nose", Landmark("nose")),
+    ("chin", Landmark("chin")),
+    ("left_ear_tip", Landmark("left_ear_tip")),
+    ("right_ear_tip", Landmark("right_ear_tip")),
+    ("left_eye", Landmark("left_eye")),
+    ("right_eye", Landmark("right_eye")),
+    ("withers", Landmark("withers")),
+    ("throat", Landmark("throat")),
+];
+
+/// Animal-Pose, in its order.
+pub const ANIMAL_POSE: [(&str, Source); 20] = [
+    ("L_Eye", Landmark("left_eye")),
+    ("R_Eye", Landmark("right_eye")),
+    ("L_EarBase", Landmark("left_ear_base")),
+    ("R_EarBase", Landmark("right_ear_base")),
+    ("Nose", Landmark("nose")),
+    ("Throat", Landmark("throat")),
+    ("TailBase", Landmark("tail_base")),
+    ("Withers", Landmark("withers")),
+    ("L_F_Elbow", Landmark("lf_elbow")),
+    ("R_F_Elbow", Landmark("rf_elbow")),
+    ("L_B_Elbow", Landmark("lh_knee")),
+    ("R_B_Elbow", Landmark("rh_knee")),
+    ("L_F_Knee", Landmark("lf_wrist")),
+    ("R_F_Knee", Landmark("rf_wrist")),
+    ("L_B_Knee", Landmark("lh_hock")),
+    ("R_B_Knee", Landmark("rh_hock")),
+    ("L_F_Paw", Landmark("lf_paw")),
+    ("R_F_Paw", Landmark("rf_paw")),
+    ("L_B_Paw", Landmark("lh_paw")),
+    ("R_B_Paw", Landmark("rh_paw")),
+];
+
+/// AP-10K, in its order.
+pub const AP10K: [(&str, Source); 17] = [
+    ("L_Eye", Landmark("left_eye")),
+    ("R_Eye", Landmark("right_eye")),
+    ("Nose", Landmark("nose")),
+    ("Neck", Joint("neck01")),
+    ("Root of tail", Landmark("tail_base")),
+    ("L_Shoulder", Joint("lArm")),
+    ("L_Elbow", Landmark("lf_elbow")),
+    ("L_F_Paw", Landmark("lf_paw")),
+    ("R_Shoulder", Joint("rArm")),
+    ("R_Elbow", Landmark("rf_elbow")),
+    ("R_F_Paw", Landmark("rf_paw")),
+    ("L_Hip", Joint("lLeg")),
+    ("L_Knee", Landmark("lh_knee")),
+    ("L_B_Paw", Landmark("lh_paw")),
+    ("R_Hip", Joint("rLeg")),
+    ("R_Knee", Landmark("rh_knee")),
+    ("R_B_Paw", Landmark("rh_paw")),
+];
+
+impl Convention {
+    /// The slots of the convention: (name, source).
+    pub fn slots(self) -> &'static [(&'static str, Source)] {
+        match self {
+            Convention::StanfordExtra => &STANFORD_EXTRA,
+            Convention::AnimalPose => &ANIMAL_POSE,
+            Convention::Ap10k => &AP10K,
+        }
+    }
+}
+
+/// The 3D keypoints of a posed dog in a convention, in slot order; `None` for a slot whose
+/// landmark the model lacks.
+pub fn keypoints(model: &DogModel, dog: &PosedDog, convention: Convention) -> Vec<(&'static str, Option<Vec3>)> {
+    convention
+        .slots()
+        .iter()
+        .map(|&(name, src)| {
+            let p = match src {
+                Landmark(l) => model.landmarks.iter().position(|d| d.name == l).map(|i| dog.landmarks[i]),
+                Joint(j) => joint_index(j).map(|i| dog.joints[i]),
+            };
+            (name, p)
+        })
+        .collect()
+}
