@@ -156,21 +156,55 @@ mod tests {
 
     #[test]
     fn table_matches_the_reference() {
-        // Spot checks against the RGBD-Dog table (skeleton-and-keypoints.md).
-        let expect = [
+        // The whole RGBD-Dog table (skeleton-and-keypoints.md): (name, parent or -1), in order.
+        let table: [(&str, i32); JOINT_COUNT] = [
+            ("root", -1),
+            ("spine01", 0),
+            ("spine02", 1),
             ("lShoulder", 2),
+            ("lArm", 3),
+            ("lForearm", 4),
+            ("lWrist", 5),
+            ("lHand", 6),
+            ("lFinger", 7),
+            ("rShoulder", 2),
+            ("rArm", 9),
+            ("rForearm", 10),
+            ("rWrist", 11),
+            ("rHand", 12),
             ("rFinger", 13),
             ("neck01", 2),
+            ("neck02", 15),
+            ("neck03", 16),
+            ("neck04", 17),
+            ("head", 18),
             ("nose", 19),
+            ("lEarInner", 19),
+            ("lEarOuter", 21),
+            ("rEarInner", 19),
             ("rEarOuter", 23),
             ("lLeg", 0),
+            ("lLowerLeg", 25),
+            ("lAnkle", 26),
+            ("lFoot", 27),
+            ("lToe", 28),
             ("rLeg", 0),
+            ("rLowerLeg", 30),
+            ("rAnkle", 31),
+            ("rFoot", 32),
             ("rToe", 33),
             ("tailBase", 0),
+            ("tail1", 35),
+            ("tail2", 36),
+            ("tail3", 37),
+            ("tail4", 38),
+            ("tail5", 39),
+            ("tail6", 40),
             ("tailEnd", 41),
         ];
-        for (name, p) in expect {
-            assert_eq!(parent(joint_index(name).unwrap()), Some(p), "{name}");
+        for (j, (name, p)) in table.iter().enumerate() {
+            assert_eq!(JOINT_NAMES[j], *name, "joint {j}");
+            assert_eq!(parent(j).map_or(-1, |p| p as i32), *p, "parent of {name}");
         }
     }
 
