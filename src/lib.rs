@@ -11,6 +11,7 @@
 pub mod accel;
 pub mod bsdf;
 pub mod camera;
+pub mod dataset;
 pub mod emitter;
 pub mod error;
 pub mod film;

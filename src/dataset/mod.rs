@@ -1,0 +1,3 @@
+//! Dataset generation: many rendered dogs written as images, masks and labels.
+
+pub mod coco;
