@@ -5,12 +5,14 @@
 //! materials ([`bsdf`], [`texture`]), emitters ([`emitter`]) and a camera ([`camera`]) goes into
 //! an acceleration structure ([`accel`]); the integrator ([`integrator`]) estimates radiance per
 //! pixel into a film of beauty and AOV channels ([`film`]), which the writers ([`output`]) store
-//! as EXR and tonemapped PNG. [`render`] drives it all in parallel.
+//! as EXR and tonemapped PNG. [`render`] drives it all in parallel; [`composite`] lays the render
+//! over photographic backgrounds.
 #![warn(missing_docs)]
 
 pub mod accel;
 pub mod bsdf;
 pub mod camera;
+pub mod composite;
 pub mod emitter;
 pub mod error;
 pub mod film;
