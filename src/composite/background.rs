@@ -357,7 +357,11 @@ fn sun397_files(root: &Path, class_list: &Path, classes: Option<&[String]>) -> R
 fn unknown_class(name: &str, known: &[String]) -> String {
     let key = name.trim().trim_matches('/');
     let short = |c: &String| c.split_once('/').map_or(c.clone(), |(_, rest)| rest.to_string());
-    let first = key.rsplit('/').next().and_then(|k| k.chars().next());
+    let bare = match key.split_once('/') {
+        Some((letter, rest)) if letter.len() == 1 => rest,
+        _ => key,
+    };
+    let first = bare.chars().next();
     let mut hints: Vec<String> = known.iter().map(short).filter(|c| first.is_some_and(|f| c.starts_with(f))).collect();
     if hints.is_empty() {
         hints = known.iter().map(short).collect();
@@ -463,6 +467,8 @@ mod tests {
 
         let err = BackgroundSet::open(&root, Some(&["abbbey".to_string()]), None).unwrap_err().to_string();
         assert!(err.contains("ClassName.txt") && err.contains("abbbey") && err.contains("abbey"), "{err}");
+        let err = BackgroundSet::open(&root, Some(&["/a/apartment_building/outdor".to_string()]), None).unwrap_err();
+        assert!(err.to_string().contains("include abbey, apartment_building/outdoor)"), "{err}");
         let err = BackgroundSet::open(&root, None, Some(&root.join("missing.txt"))).unwrap_err().to_string();
         assert!(err.contains("missing.txt"), "{err}");
         fs::remove_dir_all(&root).unwrap();
