@@ -1,16 +1,19 @@
 //! dynadog: photorealistic synthetic images of dogs with exact labels, rendered by a physically
 //! based path tracer.
 //!
-//! The modules follow the pipeline: a scene description ([`scene`]) of shapes ([`shape`]),
+//! The dog: the parametric model ([`model`]) is posed ([`pose`]) and placed like a dog in a
+//! photo ([`placement`]). The renderer: a scene description ([`scene`]) of shapes ([`shape`]),
 //! materials ([`bsdf`], [`texture`]), emitters ([`emitter`]) and a camera ([`camera`]) goes into
 //! an acceleration structure ([`accel`]); the integrator ([`integrator`]) estimates radiance per
 //! pixel into a film of beauty and AOV channels ([`film`]), which the writers ([`output`]) store
-//! as EXR and tonemapped PNG. [`render`] drives it all in parallel.
+//! as EXR and tonemapped PNG; [`render`] drives it all in parallel. Then [`composite`] lays the
+//! render over photographic backgrounds, and [`dataset`] runs the whole pipeline per sample.
 #![warn(missing_docs)]
 
 pub mod accel;
 pub mod bsdf;
 pub mod camera;
+pub mod composite;
 pub mod dataset;
 pub mod emitter;
 pub mod error;

@@ -53,6 +53,60 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
     },
+    /// Generate a dataset: dogs drawn from the model, placed like dogs in photos, path traced,
+    /// composited onto backgrounds, with every label. Resumes where a killed run stopped.
+    Generate {
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Settings file (TOML; see the README). Flags below override it.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Number of samples (ids 0..COUNT).
+        #[arg(long)]
+        count: Option<u64>,
+        /// Root seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Samples per pixel.
+        #[arg(long)]
+        spp: Option<u32>,
+        /// Image width.
+        #[arg(long)]
+        width: Option<u32>,
+        /// Image height.
+        #[arg(long)]
+        height: Option<u32>,
+        /// Placement prior: StanfordExtra or COCO keypoint JSON (default: the bundled prior).
+        #[arg(long)]
+        prior: Option<PathBuf>,
+        /// Background photos: a SUN397 root or any folder of JPEG/PNG (default: bundled photos).
+        #[arg(long)]
+        backgrounds: Option<PathBuf>,
+        /// SUN397 classes to use, comma-separated (e.g. abbey,beach).
+        #[arg(long, value_delimiter = ',')]
+        classes: Option<Vec<String>>,
+        /// File of background images to leave out (one path per line, SUN397 style).
+        #[arg(long)]
+        exclude: Option<PathBuf>,
+        /// Make only shard I of N (ids with id % N == I). Default: from SLURM_ARRAY_TASK_ID /
+        /// SLURM_ARRAY_TASK_COUNT or JOB_COMPLETION_INDEX / DYNADOG_SHARD_COUNT, else all.
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Worker threads (default: all cores). The files do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress output.
+        #[arg(short, long)]
+        quiet: bool,
+    },
+    /// Rebuild manifest.jsonl, coco.json and contact_sheet.png of a dataset after a sharded
+    /// run; with several folders, the first receives the samples of the others first.
+    Merge {
+        /// Dataset folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+    },
     /// Build, inspect and sample the parametric dog.
     Model {
         #[command(subcommand)]
@@ -137,6 +191,80 @@ fn check_output_dir(path: &Path) -> Result<()> {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Model { action } => run_model(action),
+        Command::Merge { dirs } => {
+            let n = dynadog::dataset::manifest::merge(&dirs)?;
+            eprintln!("{n} samples in {}", dirs[0].display());
+            Ok(())
+        }
+        Command::Generate {
+            out,
+            config,
+            count,
+            seed,
+            spp,
+            width,
+            height,
+            prior,
+            backgrounds,
+            classes,
+            exclude,
+            shard,
+            threads,
+            quiet,
+        } => {
+            use dynadog::dataset::config::DatasetConfig;
+            use dynadog::dataset::shard::Shard;
+            let mut cfg = match &config {
+                Some(p) => DatasetConfig::read(p)?,
+                None => DatasetConfig::default(),
+            };
+            cfg.count = count.unwrap_or(cfg.count);
+            cfg.seed = seed.unwrap_or(cfg.seed);
+            cfg.spp = spp.unwrap_or(cfg.spp);
+            cfg.width = width.unwrap_or(cfg.width);
+            cfg.height = height.unwrap_or(cfg.height);
+            if prior.is_some() {
+                cfg.placement.prior = prior;
+            }
+            if backgrounds.is_some() {
+                cfg.background.dir = backgrounds;
+            }
+            if let Some(c) = classes {
+                cfg.background.classes = c;
+            }
+            if exclude.is_some() {
+                cfg.background.exclude = exclude;
+            }
+            cfg.validate()?;
+            let shard = match shard {
+                Some(s) => Shard::parse(&s)?,
+                None => Shard::from_env(|k| std::env::var(k).ok())?.unwrap_or(Shard::ALL),
+            };
+            if threads == Some(0) {
+                return Err(Error::msg("--threads must be at least 1"));
+            }
+            let opts =
+                dynadog::dataset::run::GenerateOptions { out: out.clone(), cfg, shard, threads, progress: !quiet };
+            let s = dynadog::dataset::run::generate(&opts)?;
+            if !quiet {
+                let rate = if s.seconds > 0.0 { s.made as f64 / s.seconds * 60.0 } else { 0.0 };
+                eprintln!(
+                    "{} samples made, {} already there ({} in this {}), {:.1} s, {:.1} images/min -> {}",
+                    s.made,
+                    s.kept,
+                    s.owned,
+                    if shard == Shard::ALL {
+                        "dataset".to_string()
+                    } else {
+                        format!("shard {}/{}", shard.index, shard.count)
+                    },
+                    s.seconds,
+                    rate,
+                    out.display()
+                );
+            }
+            Ok(())
+        }
         Command::Render { scene, output, png, exposure, tonemap, spp, seed, threads, define, mask, quiet } => {
             let tonemap: Tonemap = tonemap.parse()?;
             if !exposure.is_finite() {

@@ -42,6 +42,13 @@ struct TileBuffer {
 
 /// Renders `scene` into a film of beauty and AOV channels.
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<FilmImage> {
+    let accel = accel::build(&scene.meshes);
+    render_with(scene, accel.as_ref(), opts)
+}
+
+/// [`render`] with an acceleration structure already built over `scene.meshes` (callers that
+/// also trace their own rays, such as the dataset's label pass, build it once).
+pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions) -> Result<FilmImage> {
     let spp = opts.spp.unwrap_or(scene.sampler.spp);
     if spp == 0 || spp > MAX_SPP {
         return Err(Error::msg(format!("spp must be in 1..={MAX_SPP}, got {spp}")));
@@ -58,8 +65,7 @@ pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<FilmImage> {
             scene.meshes.iter().map(|m| m.id.as_ref().is_some_and(|i| ids.contains(i))).collect()
         }
     };
-    let accel = accel::build(&scene.meshes);
-    let tracer = PathTracer::new(scene, accel.as_ref(), masked);
+    let tracer = PathTracer::new(scene, accel, masked);
     let (w, h) = (scene.film.width, scene.film.height);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
     let bar = if opts.progress {

@@ -31,6 +31,10 @@ pub struct Perspective {
     pub near_clip: f32,
     /// Far clip distance.
     pub far_clip: f32,
+    /// Principal point offset in film units (fractions of width and height, x right, y down):
+    /// the whole image moves by this much, exactly, as a shifted lens would move it. Not read
+    /// from scene files; the dataset generator uses it to place the dog in the frame.
+    pub shift: Vec2,
 }
 
 /// A primary ray.
@@ -76,7 +80,14 @@ impl Perspective {
             "diagonal" => t / (1.0 + 1.0 / (aspect * aspect)).sqrt(),
             _ => t,
         };
-        Self { to_world, tan_half_x, tan_half_y: tan_half_x / aspect, near_clip: near, far_clip: far }
+        Self {
+            to_world,
+            tan_half_x,
+            tan_half_y: tan_half_x / aspect,
+            near_clip: near,
+            far_clip: far,
+            shift: Vec2::ZERO,
+        }
     }
 
     /// Reads a `<sensor type="perspective">` and its nested film and sampler.
@@ -135,6 +146,7 @@ impl Perspective {
     #[inline]
     pub fn ray(&self, s: Vec2) -> CameraRay {
         // Image left is local +X and the top row is local +Y.
+        let s = s - self.shift;
         let d = Vec3::new((1.0 - 2.0 * s.x) * self.tan_half_x, (1.0 - 2.0 * s.y) * self.tan_half_y, 1.0);
         let inv_len = 1.0 / d.length();
         let local = d * inv_len;
@@ -154,13 +166,64 @@ impl Perspective {
         if l.z <= 0.0 {
             return None;
         }
-        Some(Vec2::new(0.5 * (1.0 - l.x / (l.z * self.tan_half_x)), 0.5 * (1.0 - l.y / (l.z * self.tan_half_y))))
+        Some(
+            Vec2::new(0.5 * (1.0 - l.x / (l.z * self.tan_half_x)), 0.5 * (1.0 - l.y / (l.z * self.tan_half_y)))
+                + self.shift,
+        )
+    }
+
+    /// The pinhole intrinsics K = \[\[fx, 0, cx\], \[0, fy, cy\], \[0, 0, 1\]\] in pixels of a
+    /// `width x height` image, for the OpenCV camera frame (x right, y down, z forward), whose
+    /// world-to-camera transform is [`Self::world_to_opencv`]. Pixel centres are at +0.5.
+    pub fn intrinsics(&self, width: u32, height: u32) -> [[f64; 3]; 3] {
+        let (w, h) = (width as f64, height as f64);
+        let fx = w / (2.0 * self.tan_half_x as f64);
+        let fy = h / (2.0 * self.tan_half_y as f64);
+        let cx = w * (0.5 + self.shift.x as f64);
+        let cy = h * (0.5 + self.shift.y as f64);
+        [[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]]
+    }
+
+    /// World to the OpenCV camera frame (x right, y down, z forward) as a 4x4 row-major matrix.
+    pub fn world_to_opencv(&self) -> [[f64; 4]; 4] {
+        // Local +X is the image's left and +Y its top: flip both for OpenCV's right and down.
+        let flip = Mat4::from_scale(Vec3::new(-1.0, -1.0, 1.0));
+        let m = (flip * self.to_world.inverse()).as_dmat4().transpose();
+        m.to_cols_array_2d()
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_shift_moves_the_image_and_k_agrees_with_project() {
+        let (w, h) = (455, 256);
+        let to_world = crate::scene::xml::look_at(
+            glam::DVec3::new(0.5, 1.0, 3.0),
+            glam::DVec3::new(0.0, 0.3, 0.0),
+            glam::DVec3::Y,
+        )
+        .unwrap()
+        .as_mat4();
+        let mut cam = Perspective::new(to_world, 40.0, "x", w, h, 0.01, 1e4);
+        let p = Vec3::new(0.2, 0.5, -0.3);
+        let before = cam.project(p).unwrap();
+        cam.shift = Vec2::new(0.1, -0.05);
+        let after = cam.project(p).unwrap();
+        assert!((after - before - cam.shift).length() < 1e-6);
+        // The ray through the shifted projection passes through p.
+        let r = cam.ray(after);
+        let along = (p - r.origin).dot(r.dir);
+        assert!((r.origin + r.dir * along - p).length() < 1e-5);
+        // K [R|t] p gives the same pixel.
+        let (k, m) = (cam.intrinsics(w, h), cam.world_to_opencv());
+        let c: Vec<f64> =
+            (0..3).map(|i| m[i][0] * p.x as f64 + m[i][1] * p.y as f64 + m[i][2] * p.z as f64 + m[i][3]).collect();
+        let (u, v) = (k[0][0] * c[0] / c[2] + k[0][2], k[1][1] * c[1] / c[2] + k[1][2]);
+        assert!((u - after.x as f64 * w as f64).abs() < 1e-3 && (v - after.y as f64 * h as f64).abs() < 1e-3);
+    }
 
     #[test]
     fn fov_axes_agree_with_their_definitions() {

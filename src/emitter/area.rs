@@ -64,6 +64,13 @@ impl AreaLight {
         }
         let radiance = emission_param(&props, "radiance", 1.0)?;
         props.finish()?;
+        Self::new(radiance, mesh_index, mesh)
+            .ok_or_else(|| Error::at(&node.loc, "an area emitter's shape has no surface area"))
+    }
+
+    /// An emitter of uniform `radiance` over mesh number `mesh_index` (`None` if the mesh has
+    /// no surface area).
+    pub fn new(radiance: Rgb, mesh_index: usize, mesh: &Mesh) -> Option<Self> {
         let (surface, total) = match mesh.analytic {
             Some(Analytic::Sphere { center, radius, .. }) => {
                 (Surface::Sphere { center, radius }, 4.0 * std::f64::consts::PI * (radius as f64).powi(2))
@@ -76,9 +83,9 @@ impl AreaLight {
             }
         };
         if !(total > 0.0 && total.is_finite()) {
-            return Err(Error::at(&node.loc, "an area emitter's shape has no surface area"));
+            return None;
         }
-        Ok(Self { radiance, mesh: mesh_index, surface, inv_area: (1.0 / total) as f32 })
+        Some(Self { radiance, mesh: mesh_index, surface, inv_area: (1.0 / total) as f32 })
     }
 
     /// Radiance leaving the surface towards `-d` (ray direction `d`), given the shading normal.

@@ -1,6 +1,7 @@
 //! Small numeric building blocks shared by every stage: colours, frames, sampling warps and
 //! discrete distributions.
 
+pub mod blackbody;
 pub mod distribution;
 pub mod frame;
 pub mod rounding;

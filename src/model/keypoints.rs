@@ -107,6 +107,89 @@ pub const AP10K: [(&str, Source); 17] = [
 ];
 
 impl Convention {
+    /// Every convention, in the order labels list them.
+    pub const ALL: [Convention; 3] = [Convention::StanfordExtra, Convention::AnimalPose, Convention::Ap10k];
+
+    /// The name used in configs and label files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Convention::StanfordExtra => "stanford_extra",
+            Convention::AnimalPose => "animal_pose",
+            Convention::Ap10k => "ap10k",
+        }
+    }
+
+    /// The convention called `name` (see [`Self::name`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name() == name)
+    }
+
+    /// Limbs to draw between keypoints, as 0-based slot pairs: each leg paw-middle-top, tail,
+    /// ears, and the head to the body.
+    pub fn limbs(self) -> Vec<[usize; 2]> {
+        let names: &[[&str; 2]] = match self {
+            Convention::StanfordExtra => &[
+                ["left_front_paw", "left_front_middle"],
+                ["left_front_middle", "left_front_top"],
+                ["right_front_paw", "right_front_middle"],
+                ["right_front_middle", "right_front_top"],
+                ["left_rear_paw", "left_rear_middle"],
+                ["left_rear_middle", "left_rear_top"],
+                ["right_rear_paw", "right_rear_middle"],
+                ["right_rear_middle", "right_rear_top"],
+                ["tail_start", "tail_end"],
+                ["left_ear_base", "left_ear_tip"],
+                ["right_ear_base", "right_ear_tip"],
+                ["nose", "chin"],
+                ["withers", "tail_start"],
+                ["throat", "withers"],
+                ["left_front_top", "withers"],
+                ["right_front_top", "withers"],
+                ["left_rear_top", "tail_start"],
+                ["right_rear_top", "tail_start"],
+            ],
+            Convention::AnimalPose => &[
+                ["L_F_Paw", "L_F_Knee"],
+                ["L_F_Knee", "L_F_Elbow"],
+                ["R_F_Paw", "R_F_Knee"],
+                ["R_F_Knee", "R_F_Elbow"],
+                ["L_B_Paw", "L_B_Knee"],
+                ["L_B_Knee", "L_B_Elbow"],
+                ["R_B_Paw", "R_B_Knee"],
+                ["R_B_Knee", "R_B_Elbow"],
+                ["Withers", "TailBase"],
+                ["Throat", "Withers"],
+                ["Nose", "Throat"],
+                ["L_Eye", "L_EarBase"],
+                ["R_Eye", "R_EarBase"],
+                ["L_F_Elbow", "Withers"],
+                ["R_F_Elbow", "Withers"],
+                ["L_B_Elbow", "TailBase"],
+                ["R_B_Elbow", "TailBase"],
+            ],
+            Convention::Ap10k => &[
+                ["L_F_Paw", "L_Elbow"],
+                ["L_Elbow", "L_Shoulder"],
+                ["R_F_Paw", "R_Elbow"],
+                ["R_Elbow", "R_Shoulder"],
+                ["L_B_Paw", "L_Knee"],
+                ["L_Knee", "L_Hip"],
+                ["R_B_Paw", "R_Knee"],
+                ["R_Knee", "R_Hip"],
+                ["Neck", "Root of tail"],
+                ["Nose", "Neck"],
+                ["L_Eye", "Nose"],
+                ["R_Eye", "Nose"],
+                ["L_Shoulder", "Neck"],
+                ["R_Shoulder", "Neck"],
+                ["L_Hip", "Root of tail"],
+                ["R_Hip", "Root of tail"],
+            ],
+        };
+        let slot = |n: &str| self.slots().iter().position(|(k, _)| *k == n);
+        names.iter().filter_map(|[a, b]| Some([slot(a)?, slot(b)?])).collect()
+    }
+
     /// The slots of the convention: (name, source).
     pub fn slots(self) -> &'static [(&'static str, Source)] {
         match self {

@@ -3,4 +3,5 @@
 //! of real boxes of similar size ([`centre`]).
 
 pub mod centre;
+pub mod distance;
 pub mod prior;

@@ -6,6 +6,7 @@ use super::Scene;
 use crate::bsdf::diffuse::Diffuse;
 use crate::camera::Perspective;
 use crate::emitter::Emitter;
+use crate::emitter::area::AreaLight;
 use crate::emitter::constant::ConstantLight;
 use crate::emitter::directional::DirectionalLight;
 use crate::error::{Error, Result};
@@ -57,6 +58,11 @@ impl SceneBuilder {
         Ok(self)
     }
 
+    /// Uses `camera` as it is (its film size must be the builder's).
+    pub fn set_camera(&mut self, camera: Perspective) {
+        self.camera = Some(camera);
+    }
+
     /// Samples per pixel and seed.
     pub fn sampler(mut self, spp: u32, seed: u64) -> Self {
         self.sampler = SamplerConfig { spp, seed };
@@ -66,6 +72,12 @@ impl SceneBuilder {
     /// Longest path (Mitsuba's max_depth; -1 unbounded).
     pub fn max_depth(mut self, depth: i32) -> Self {
         self.integrator.max_depth = depth;
+        self
+    }
+
+    /// Hide directly visible emitters (the environment then shows as black, alpha 0).
+    pub fn hide_emitters(mut self, hide: bool) -> Self {
+        self.integrator.hide_emitters = hide;
         self
     }
 
@@ -85,6 +97,18 @@ impl SceneBuilder {
     pub fn directional_light(&mut self, direction: Vec3, irradiance: Rgb) {
         let direction = direction.normalize();
         self.emitters.push(Emitter::Directional(DirectionalLight { irradiance, direction }));
+    }
+
+    /// Adds `mesh` as a one-sided area light of uniform `radiance` (emitting on the side its
+    /// triangles face); returns its mesh index.
+    pub fn area_light(&mut self, mut mesh: Mesh, radiance: Rgb) -> Result<usize> {
+        let index = self.meshes.len();
+        let light =
+            AreaLight::new(radiance, index, &mesh).ok_or_else(|| Error::msg("an area light needs a surface"))?;
+        mesh.emitter = Some(self.emitters.len());
+        self.emitters.push(Emitter::Area(light));
+        self.meshes.push(mesh);
+        Ok(index)
     }
 
     /// The finished scene.

@@ -1,0 +1,176 @@
+//! Steps 2-5 of a sample: pose and skin the drawn dog, put the camera at the distance the box
+//! prior asks for, light it, and place it in the frame by shifting the camera's principal
+//! point (an exact image translation, no resampling), as DynaDog+T places its dogs.
+
+use super::config::DatasetConfig;
+use super::draw::SampleDraw;
+use crate::camera::Perspective;
+use crate::error::Result;
+use crate::math::Rgb;
+use crate::model::dog::{DogModel, PosedDog, vertex_normals};
+use crate::model::sample::lowest;
+use crate::placement::centre::{Rect, centre_distribution, placement_shift};
+use crate::placement::distance::{distance_for_size, projected_box};
+use crate::placement::prior::BoxPrior;
+use crate::pose::clip::{Clip, Wrap};
+use crate::pose::kinematics::Skeleton;
+use crate::scene::Scene;
+use crate::scene::builder::{SceneBuilder, srgb_texture};
+use crate::shape::Mesh;
+use glam::{Vec2, Vec3};
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+use std::sync::Arc;
+
+/// The id of the dog's mesh in the scene (what the silhouette channel counts).
+pub const DOG_ID: &str = "dog";
+
+/// Where the camera and dog ended up.
+#[derive(Clone, Debug)]
+pub struct Placement {
+    /// Box size (longer side, fraction of the frame) the prior asked for.
+    pub target_size: f32,
+    /// Camera-to-dog-centre distance found for it, metres.
+    pub distance: f32,
+    /// The dog's box before the move (normalised).
+    pub centred_box: Rect,
+    /// The centre drawn from the Gaussian of similar boxes (normalised).
+    pub drawn_centre: Vec2,
+    /// The move applied (normalised; an axis is 0 where moving would leave the frame).
+    pub shift: Vec2,
+}
+
+/// A sample ready to render.
+pub struct Frame {
+    /// The scene: the dog (mesh 0), maybe an area light, and the environment.
+    pub scene: Scene,
+    /// The posed dog in world space.
+    pub dog: PosedDog,
+    /// The dog's texture, 8-bit sRGB.
+    pub texture: Vec<u8>,
+    /// Placement.
+    pub placement: Placement,
+    /// World position of the camera.
+    pub camera_origin: Vec3,
+}
+
+/// Builds the frame of a drawn sample.
+pub fn build_frame(
+    cfg: &DatasetConfig,
+    model: &DogModel,
+    clip: &Clip,
+    prior: &BoxPrior,
+    d: &SampleDraw,
+) -> Result<Frame> {
+    let shape = &d.dog.shape;
+    let (_, rest_joints) = model.rest(shape);
+    let hip = Skeleton::new(rest_joints)?.hip_height();
+    let pose = clip.sample_retargeted(d.time, Wrap::Loop, hip);
+    let mut dog = model.posed(shape, &pose, d.root.transform(Vec3::ZERO))?;
+    // Stand the dog on y = 0.
+    let lift = Vec3::new(0.0, -lowest(&dog.positions), 0.0);
+    for p in dog.positions.iter_mut().chain(dog.joints.iter_mut()).chain(dog.landmarks.iter_mut()) {
+        *p += lift;
+    }
+    let (lo, hi) = dog
+        .positions
+        .iter()
+        .fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(a, b), p| (a.min(*p), b.max(*p)));
+    let centre = (lo + hi) / 2.0;
+    let elev = d.elevation.to_radians();
+    let view = Vec3::new(0.0, elev.sin(), elev.cos());
+    let (w, h) = (cfg.width, cfg.height);
+    let camera_at = |dist: f32| {
+        let m = crate::scene::xml::look_at((centre + view * dist).as_dvec3(), centre.as_dvec3(), glam::DVec3::Y)
+            .expect("the view direction is never vertical: elevation is within +-80 degrees")
+            .as_mat4();
+        Perspective::new(m, cfg.camera.fov, "x", w, h, 0.01, 1.0e4)
+    };
+    // d_root from the size prior, then the centre from boxes of the area actually reached.
+    let record = prior.records[d.size_record];
+    let target_size = record.w.max(record.h);
+    let distance = distance_for_size(camera_at, &dog.positions, target_size, cfg.camera.distance);
+    let mut camera = camera_at(distance);
+    let centred_box = projected_box(&camera, &dog.positions).unwrap_or(Rect { min: Vec2::ZERO, max: Vec2::ONE });
+    let area = (centred_box.max - centred_box.min).x * (centred_box.max - centred_box.min).y;
+    let mut rng = Pcg64::seed_from_u64(d.centre_rng_seed);
+    let drawn_centre = centre_distribution(prior, area).map(|g| g.sample(&mut rng)).unwrap_or(Vec2::splat(0.5));
+    let shift = placement_shift(centred_box, drawn_centre);
+    camera.shift = shift;
+
+    // The dog's mesh, split along the atlas seams so every vertex has one UV.
+    let split = model.seam_split();
+    let positions: Vec<Vec3> = split.source.iter().map(|&v| dog.positions[v as usize]).collect();
+    let normals = vertex_normals(&positions, &split.triangles);
+    let texture = model.texture.synthesize(&d.dog.texture);
+    let size = model.texture.size;
+    let mesh = Mesh {
+        id: Some(DOG_ID.into()),
+        positions,
+        normals,
+        uvs: split.uvs.clone(),
+        triangles: split.triangles.clone(),
+        bsdf: Arc::new(crate::bsdf::diffuse::Diffuse::new(srgb_texture(size, size, &texture))),
+        emitter: None,
+        analytic: None,
+    };
+    let origin = centre + view * distance;
+    let mut b = SceneBuilder::new(w, h).sampler(cfg.spp, d.render_seed).max_depth(cfg.max_depth).hide_emitters(true);
+    b.set_camera(camera);
+    b.add_mesh(mesh);
+    if d.ambient.max_element() > 0.0 {
+        b.constant_light(d.ambient);
+    }
+    if let Some(sun) = d.sun {
+        b.directional_light(sun.direction, sun.irradiance);
+    }
+    if let Some(p) = d.panel {
+        // A square panel beyond the camera (so it never shows in the frame), facing the dog:
+        // within 45 degrees of the camera direction at twice the camera's distance, it lies
+        // behind the camera's image plane.
+        let (az, el) = (p.azimuth.to_radians(), p.elevation.to_radians());
+        let base_az = view.x.atan2(view.z);
+        let base_el = view.y.clamp(-1.0, 1.0).asin();
+        let (a, e) = (base_az + az, (base_el + el).min(1.4));
+        let dir = Vec3::new(e.cos() * a.sin(), e.sin(), e.cos() * a.cos());
+        let r = 2.0 * distance;
+        let side = 0.4 * distance;
+        // Radiance that gives the asked irradiance at the dog from a small panel: E = L A / r^2.
+        let radiance: Rgb = p.irradiance * (r * r) / (side * side);
+        b.area_light(panel(centre + dir * r, -dir, side), radiance)?;
+    }
+    Ok(Frame {
+        scene: b.build()?,
+        dog,
+        texture,
+        placement: Placement { target_size, distance, centred_box, drawn_centre, shift },
+        camera_origin: origin,
+    })
+}
+
+/// A square of side `side` centred at `c`, facing `n` (its emitting side).
+fn panel(c: Vec3, n: Vec3, side: f32) -> Mesh {
+    let u = n.any_orthonormal_vector();
+    let v = n.cross(u);
+    let h = side / 2.0;
+    let corners = [c - u * h - v * h, c + u * h - v * h, c + u * h + v * h, c - u * h + v * h];
+    // Wind counter-clockwise about n.
+    let tri = if (corners[1] - corners[0]).cross(corners[2] - corners[0]).dot(n) > 0.0 {
+        vec![[0, 1, 2], [0, 2, 3]]
+    } else {
+        vec![[0, 2, 1], [0, 3, 2]]
+    };
+    Mesh {
+        id: Some("panel".into()),
+        positions: corners.to_vec(),
+        normals: Vec::new(),
+        uvs: Vec::new(),
+        triangles: tri,
+        bsdf: crate::scene::builder::diffuse(Rgb::ZERO),
+        emitter: None,
+        analytic: None,
+    }
+}
+
+/// Mesh 0 of a frame's scene is the dog.
+pub const DOG_MESH: u32 = 0;

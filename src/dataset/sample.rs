@@ -1,0 +1,202 @@
+//! One sample, start to finish: draw, frame, render, label, composite, and the bytes of its
+//! files. Nothing here touches the output directory; [`super::files`] writes what this makes.
+
+use super::config::DatasetConfig;
+use super::draw::{SampleDraw, draw_sample};
+use super::frame::{DOG_ID, Frame, build_frame};
+use super::labels::{Keypoint, PointKind, Visibility, joint_labels, part_ids, pixel_box};
+use crate::composite::background::{Background, BackgroundSet, load_background};
+use crate::composite::over::composite_srgb8;
+use crate::error::{Error, Result};
+use crate::film::FilmImage;
+use crate::model::dog::DogModel;
+use crate::model::keypoints::{Convention, Source};
+use crate::model::skeleton::joint_index;
+use crate::placement::prior::BoxPrior;
+use crate::pose::clip::Clip;
+use crate::render::{RenderOptions, render_with};
+use serde_json::{Value, json};
+use std::collections::BTreeSet;
+use std::sync::Mutex;
+
+/// Everything shared by the samples of a run.
+pub struct Generator {
+    /// The resolved config.
+    pub cfg: DatasetConfig,
+    /// The dog model.
+    pub model: DogModel,
+    /// The clips to draw from, by name.
+    pub clips: Vec<(String, Clip)>,
+    /// The placement prior.
+    pub prior: BoxPrior,
+    /// The backgrounds.
+    pub backgrounds: BackgroundSet,
+    /// Background files found unreadable so far (each is warned about once).
+    pub bad_backgrounds: Mutex<BTreeSet<usize>>,
+}
+
+/// A finished sample, in memory.
+pub struct SampleOutput {
+    /// Id.
+    pub id: u64,
+    /// Composite, 8-bit sRGB RGB.
+    pub image: Vec<u8>,
+    /// Silhouette coverage, 8-bit.
+    pub mask: Vec<u8>,
+    /// Part id per pixel (0 background, k + 1 part k).
+    pub parts: Vec<u8>,
+    /// The render's channels plus `part`.
+    pub aovs: FilmImage,
+    /// The label document.
+    pub labels: Value,
+}
+
+impl Generator {
+    /// The background of draw `d`: the drawn file, or the next one that loads (corrupt files
+    /// are skipped with a warning, the same way in every run, so samples stay reproducible).
+    fn background(&self, d: &SampleDraw) -> Result<Background> {
+        let n = self.backgrounds.files.len();
+        let (start, u) = d.background;
+        for k in 0..n {
+            let i = (start + k) % n;
+            if self.bad_backgrounds.lock().map(|b| b.contains(&i)).unwrap_or(false) {
+                continue;
+            }
+            match load_background(&self.backgrounds, i, u, self.cfg.width, self.cfg.height) {
+                Ok(b) => return Ok(b),
+                Err(e) => {
+                    if let Ok(mut bad) = self.bad_backgrounds.lock()
+                        && bad.insert(i)
+                    {
+                        eprintln!("warning: skipping background: {e}");
+                    }
+                }
+            }
+        }
+        Err(Error::msg(format!("no background image could be read ({n} tried)")))
+    }
+
+    /// Makes sample `id`.
+    pub fn make(&self, id: u64) -> Result<SampleOutput> {
+        let cfg = &self.cfg;
+        let model = &self.model;
+        let durations: Vec<(String, f32)> = self.clips.iter().map(|(n, c)| (n.clone(), c.duration())).collect();
+        let d = draw_sample(cfg, model, &durations, self.prior.records.len(), self.backgrounds.files.len(), id)?;
+        let clip = &self.clips.iter().find(|(n, _)| *n == d.clip).map(|(_, c)| c).ok_or_else(|| Error::msg("clip"))?;
+        let frame = build_frame(cfg, model, clip, &self.prior, &d)?;
+        let Frame { scene, dog, placement, camera_origin, .. } = &frame;
+        let accel = crate::accel::build(&scene.meshes);
+        let opts = RenderOptions { mask: Some(vec![DOG_ID.to_string()]), threads: None, ..Default::default() };
+        let mut aovs = render_with(scene, accel.as_ref(), &opts)?;
+        let (w, h) = (cfg.width, cfg.height);
+        let cam = &scene.camera;
+        let parts = part_ids(cam, accel.as_ref(), model, w, h);
+        aovs.names.push("part".into());
+        aovs.planes.push(parts.iter().map(|&p| p as f32).collect());
+
+        // Labels.
+        let (lo, hi) = dog
+            .positions
+            .iter()
+            .fold((glam::Vec3::INFINITY, glam::Vec3::NEG_INFINITY), |(a, b), p| (a.min(*p), b.max(*p)));
+        let vis = Visibility::new(cam, accel.as_ref(), model, w, h, (hi - lo).length());
+        let joints = joint_labels(&vis, &dog.joints);
+        let mut keypoints = serde_json::Map::new();
+        for conv in Convention::ALL {
+            let kps: Vec<Keypoint> = conv
+                .slots()
+                .iter()
+                .filter_map(|&(name, src)| match src {
+                    Source::Landmark(l) => model
+                        .landmarks
+                        .iter()
+                        .position(|x| x.name == l)
+                        .map(|i| vis.label(name, dog.landmarks[i], PointKind::Surface)),
+                    Source::Joint(j) => joint_index(j).map(|i| vis.label(name, dog.joints[i], PointKind::Joint(i))),
+                })
+                .collect();
+            keypoints.insert(conv.name().into(), serde_json::to_value(kps).unwrap_or(Value::Null));
+        }
+        let bbox = pixel_box(cam, &dog.positions, w, h);
+
+        // Composite.
+        let bg = self.background(&d)?;
+        let alpha = aovs.channel("A").map(<[f32]>::to_vec).unwrap_or_default();
+        let image = composite_srgb8(&aovs.rgb(), &alpha, &bg.linear);
+        let mask: Vec<u8> =
+            aovs.channel("mask.Y").unwrap_or(&[]).iter().map(|&m| (m.clamp(0.0, 1.0) * 255.0 + 0.5) as u8).collect();
+
+        let k = cam.intrinsics(w, h);
+        let light = |s: &Option<super::draw::Sun>| {
+            s.map(|s| json!({"direction": s.direction.to_array(), "irradiance": s.irradiance.to_array()}))
+        };
+        let stem = file_stem(id);
+        let labels = json!({
+            "id": id,
+            "seed": cfg.seed,
+            "files": {
+                "image": format!("images/{stem}.png"),
+                "mask": format!("masks/{stem}.png"),
+                "parts": format!("parts/{stem}.png"),
+                "aovs": format!("aovs/{stem}.exr"),
+            },
+            "width": w,
+            "height": h,
+            "dog": {
+                "breed": d.dog.breed,
+                "coat": d.dog.coat,
+                "beta_shape": d.dog.shape,
+                "beta_tex": d.dog.texture,
+            },
+            "pose": {
+                "clip": d.clip,
+                "time": d.time,
+                "theta_root_deg": {
+                    "yaw": d.root.yaw.to_degrees(),
+                    "pitch": d.root.pitch.to_degrees(),
+                    "roll": d.root.roll.to_degrees(),
+                },
+            },
+            "d_root": placement.distance,
+            "placement": {
+                "prior_record": d.size_record,
+                "target_size": placement.target_size,
+                "centred_box": [placement.centred_box.min.x, placement.centred_box.min.y,
+                                placement.centred_box.max.x, placement.centred_box.max.y],
+                "drawn_centre": placement.drawn_centre.to_array(),
+                "shift": placement.shift.to_array(),
+            },
+            "camera": {
+                "K": k,
+                "world_to_camera": cam.world_to_opencv(),
+                "position": camera_origin.to_array(),
+                "fov_x_deg": cfg.camera.fov,
+                "elevation_deg": d.elevation,
+                "convention": "OpenCV: x right, y down, z forward; pixel centres at +0.5",
+            },
+            "lights": {
+                "ambient": d.ambient.to_array(),
+                "sun": light(&d.sun),
+                "area": d.panel.map(|p| json!({
+                    "azimuth_deg": p.azimuth, "elevation_deg": p.elevation,
+                    "irradiance": p.irradiance.to_array(),
+                })),
+            },
+            "background": {
+                "file": bg.file.to_string_lossy(),
+                "source_size": [bg.source_size.0, bg.source_size.1],
+                "crop": bg.crop,
+            },
+            "render": {"spp": cfg.spp, "max_depth": cfg.max_depth, "seed": d.render_seed},
+            "bbox": bbox,
+            "joints": joints,
+            "keypoints": keypoints,
+        });
+        Ok(SampleOutput { id, image, mask, parts, aovs, labels })
+    }
+}
+
+/// The file name stem of sample `id`: at least six digits.
+pub fn file_stem(id: u64) -> String {
+    format!("{id:06}")
+}

@@ -1,0 +1,352 @@
+//! `dynadog generate` end to end, on small images: the same files whatever the thread count or
+//! shard split, a killed run resumed to the same files, labels that agree with the pixels, and
+//! placement that follows the prior.
+
+use dynadog::dataset::config::DatasetConfig;
+use dynadog::dataset::draw::draw_sample;
+use dynadog::dataset::frame::build_frame;
+use dynadog::dataset::run::generator;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn exe() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_dynadog"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("dynadog-dataset-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A small, fast dataset config.
+fn small_config(dir: &Path) -> PathBuf {
+    let p = dir.join("small.toml");
+    std::fs::write(&p, "seed = 11\nwidth = 160\nheight = 90\nspp = 4\nmax_depth = 3\n").unwrap();
+    p
+}
+
+fn generate(out: &Path, config: &Path, count: u64, extra: &[&str]) {
+    let status = exe()
+        .args(["generate", "--quiet", "--out"])
+        .arg(out)
+        .arg("--config")
+        .arg(config)
+        .args(["--count", &count.to_string()])
+        .args(extra)
+        .status()
+        .unwrap();
+    assert!(status.success(), "generate {extra:?} failed");
+}
+
+/// Every file under `dir` (relative path -> bytes).
+fn tree(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
+                if !rel.starts_with("manifest.shard-") {
+                    out.insert(rel, std::fs::read(&p).unwrap());
+                }
+            }
+        }
+    }
+    out
+}
+
+fn assert_same_files(a: &Path, b: &Path) {
+    let (ta, tb) = (tree(a), tree(b));
+    assert_eq!(ta.keys().collect::<Vec<_>>(), tb.keys().collect::<Vec<_>>(), "{} vs {}", a.display(), b.display());
+    for (k, v) in &ta {
+        assert!(v == &tb[k], "{k} differs between {} and {}", a.display(), b.display());
+    }
+}
+
+#[test]
+fn threads_shards_and_a_killed_run_all_give_the_same_files() {
+    let dir = scratch("determinism");
+    let cfg = small_config(&dir);
+    let n = 6;
+    let one = dir.join("one-thread");
+    generate(&one, &cfg, n, &["--threads", "1"]);
+    let two = dir.join("two-threads");
+    generate(&two, &cfg, n, &["--threads", "2"]);
+    assert_same_files(&one, &two);
+
+    // Two shards into one folder, merged.
+    let sharded = dir.join("sharded");
+    generate(&sharded, &cfg, n, &["--shard", "1/2"]);
+    let status = exe()
+        .args(["generate", "--quiet", "--out"])
+        .arg(&sharded)
+        .arg("--config")
+        .arg(&cfg)
+        .args(["--count", &n.to_string()])
+        .env("SLURM_ARRAY_TASK_ID", "0")
+        .env("SLURM_ARRAY_TASK_COUNT", "2")
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert!(exe().arg("merge").arg(&sharded).status().unwrap().success());
+    assert_same_files(&one, &sharded);
+
+    // Shards in separate folders, merged into the first.
+    let (a, b) = (dir.join("shard-a"), dir.join("shard-b"));
+    generate(&a, &cfg, n, &["--shard", "0/3"]);
+    generate(&b, &cfg, n, &["--shard", "1/3"]);
+    let c = dir.join("shard-c");
+    let status = exe()
+        .args(["generate", "--quiet", "--out"])
+        .arg(&c)
+        .arg("--config")
+        .arg(&cfg)
+        .args(["--count", &n.to_string()])
+        .env("JOB_COMPLETION_INDEX", "2")
+        .env("DYNADOG_SHARD_COUNT", "3")
+        .status()
+        .unwrap();
+    assert!(status.success());
+    assert!(exe().arg("merge").args([&a, &b, &c]).status().unwrap().success());
+    assert_same_files(&one, &a);
+
+    // Killed at some moment after the first samples finished, then run again.
+    let killed = dir.join("killed");
+    let mut child = exe()
+        .args(["generate", "--quiet", "--threads", "2", "--out"])
+        .arg(&killed)
+        .arg("--config")
+        .arg(&cfg)
+        .args(["--count", &n.to_string()])
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    loop {
+        let done = std::fs::read_dir(killed.join("labels")).map(|d| d.count()).unwrap_or(0);
+        if done >= 2 || t0.elapsed().as_secs() > 120 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let done = std::fs::read_dir(killed.join("labels"))
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().path().extension().is_some_and(|x| x == "json"))
+        .count();
+    assert!(done < n as usize, "the run finished before it could be killed: nothing was tested");
+    let manifest = std::fs::read_to_string(killed.join("manifest.jsonl")).unwrap_or_default();
+    // The manifest never lists a sample whose label file (written last) is missing.
+    for line in manifest.lines().filter(|l| l.ends_with('}')) {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        assert!(killed.join(v["labels"].as_str().unwrap()).exists(), "{line}");
+    }
+    generate(&killed, &cfg, n, &[]);
+    assert_same_files(&one, &killed);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn read_gray(p: &Path) -> (u32, u32, Vec<u8>) {
+    let img = image::open(p).unwrap().into_luma8();
+    (img.width(), img.height(), img.into_raw())
+}
+
+#[test]
+fn labels_agree_with_the_pixels_and_coco_round_trips() {
+    use dynadog::dataset::coco::Rle;
+    let dir = scratch("labels");
+    let cfg = small_config(&dir);
+    let out = dir.join("out");
+    let n = 8;
+    generate(&out, &cfg, n, &[]);
+    let coco: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("coco.json")).unwrap()).unwrap();
+    assert_eq!(coco["images"].as_array().unwrap().len(), n as usize);
+    assert_eq!(coco["annotations"].as_array().unwrap().len(), n as usize);
+    let manifest = std::fs::read_to_string(out.join("manifest.jsonl")).unwrap();
+    assert_eq!(manifest.lines().count(), n as usize);
+    let (mut visible, mut checked) = (0, 0);
+    for id in 0..n {
+        let stem = format!("{id:06}");
+        let labels: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join(format!("labels/{stem}.json"))).unwrap()).unwrap();
+        let (w, h, mask) = read_gray(&out.join(format!("masks/{stem}.png")));
+        assert_eq!((w, h), (160, 90));
+        // The mask is the dog's alpha from the EXR within 1/255.
+        let exr = dynadog::output::exr::read_exr(&out.join(format!("aovs/{stem}.exr"))).unwrap();
+        let alpha = exr.channel("A").unwrap();
+        let worst = mask.iter().zip(alpha).map(|(&m, &a)| (m as f32 / 255.0 - a).abs()).fold(0.0f32, f32::max);
+        assert!(worst <= 0.5 / 255.0 + 1e-6, "sample {id}: mask differs from alpha by {worst}");
+        // Part ids only where the dog is, and the EXR's part plane equals the PNG.
+        // Indexed: read the indices themselves, not the palette colours.
+        let decoder = png::Decoder::new(std::io::BufReader::new(
+            std::fs::File::open(out.join(format!("parts/{stem}.png"))).unwrap(),
+        ));
+        let mut reader = decoder.read_info().unwrap();
+        assert_eq!(reader.info().color_type, png::ColorType::Indexed);
+        let mut parts = vec![0u8; reader.output_buffer_size().unwrap()];
+        reader.next_frame(&mut parts).unwrap();
+        let part_plane = exr.channel("part").unwrap();
+        for i in 0..mask.len() {
+            assert_eq!(parts[i] as f32, part_plane[i]);
+            if parts[i] > 0 {
+                assert!(mask[i] > 0, "sample {id}: part {} at pixel {i} outside the mask", parts[i]);
+            }
+        }
+        let bbox: Vec<f64> = labels["bbox"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        let mut points: Vec<&serde_json::Value> = labels["joints"].as_array().unwrap().iter().collect();
+        for conv in ["stanford_extra", "animal_pose", "ap10k"] {
+            points.extend(labels["keypoints"][conv].as_array().unwrap());
+        }
+        for k in points {
+            let (x, y) = (k["pixel"][0].as_f64().unwrap(), k["pixel"][1].as_f64().unwrap());
+            checked += 1;
+            if k["visibility"] == 2 {
+                visible += 1;
+                // A visible keypoint lies on the mask and in the box.
+                let (px, py) = (x.floor() as usize, y.floor() as usize);
+                assert!(
+                    mask[py * w as usize + px] > 0,
+                    "sample {id}: visible {} at ({x}, {y}) off the mask",
+                    k["name"]
+                );
+                assert!(
+                    x >= bbox[0] - 1e-3
+                        && x <= bbox[0] + bbox[2] + 1e-3
+                        && y >= bbox[1] - 1e-3
+                        && y <= bbox[1] + bbox[3] + 1e-3,
+                    "sample {id}: visible {} at ({x}, {y}) outside the box {bbox:?}",
+                    k["name"]
+                );
+            }
+            if k["visibility"] == 0 {
+                assert!(x < 0.0 || y < 0.0 || x >= w as f64 || y >= h as f64, "in-frame point marked outside");
+            }
+        }
+        // coco.json: the annotation decodes to the thresholded mask.
+        let ann = &coco["annotations"][id as usize];
+        let seg = &ann["segmentation"];
+        let rle = Rle::from_compressed(seg["counts"].as_str().unwrap(), h, w).unwrap();
+        let decoded = rle.decode();
+        for i in 0..mask.len() {
+            assert_eq!(decoded[i], u8::from(mask[i] >= 128), "sample {id} pixel {i}");
+        }
+        assert_eq!(ann["area"].as_u64().unwrap(), rle.area());
+    }
+    assert!(visible > checked / 5, "only {visible} of {checked} keypoints visible");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Two-sample Kolmogorov-Smirnov test: the statistic D and its asymptotic p-value (the
+/// Kolmogorov distribution with Stephens' small-sample correction, as in Numerical Recipes).
+fn ks_two_sample(a: &mut [f64], b: &mut [f64]) -> (f64, f64) {
+    a.sort_by(f64::total_cmp);
+    b.sort_by(f64::total_cmp);
+    let (na, nb) = (a.len() as f64, b.len() as f64);
+    let (mut i, mut j, mut d) = (0, 0, 0.0f64);
+    while i < a.len() && j < b.len() {
+        let x = a[i].min(b[j]);
+        while i < a.len() && a[i] <= x {
+            i += 1;
+        }
+        while j < b.len() && b[j] <= x {
+            j += 1;
+        }
+        d = d.max((i as f64 / na - j as f64 / nb).abs());
+    }
+    let ne = (na * nb / (na + nb)).sqrt();
+    let lambda = (ne + 0.12 + 0.11 / ne) * d;
+    let mut p = 0.0;
+    for k in 1..=100 {
+        let k = k as f64;
+        p += 2.0 * (-1.0f64).powf(k - 1.0) * (-2.0 * k * k * lambda * lambda).exp();
+    }
+    (d, p.clamp(0.0, 1.0))
+}
+
+/// The standard normal CDF (Abramowitz and Stegun 7.1.26 for erf, error below 1.5e-7).
+fn normal_cdf(z: f64) -> f64 {
+    let x = z.abs() / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.327_591_1 * x);
+    let poly =
+        t * (0.254_829_592 + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
+    let erf = 1.0 - poly * (-x * x).exp();
+    if z >= 0.0 { 0.5 * (1.0 + erf) } else { 0.5 * (1.0 - erf) }
+}
+
+/// One-sample Kolmogorov-Smirnov p-value of `xs` against `cdf`.
+fn ks_one_sample(xs: &mut [f64], cdf: impl Fn(f64) -> f64) -> (f64, f64) {
+    xs.sort_by(f64::total_cmp);
+    let n = xs.len() as f64;
+    let d = xs
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| {
+            let f = cdf(x);
+            (f - i as f64 / n).abs().max((f - (i + 1) as f64 / n).abs())
+        })
+        .fold(0.0f64, f64::max);
+    (d, kolmogorov_p((n.sqrt() + 0.12 + 0.11 / n.sqrt()) * d))
+}
+
+fn kolmogorov_p(lambda: f64) -> f64 {
+    let mut p = 0.0;
+    for k in 1..=100 {
+        let k = k as f64;
+        p += 2.0 * (-1.0f64).powf(k - 1.0) * (-2.0 * k * k * lambda * lambda).exp();
+    }
+    p.clamp(0.0, 1.0)
+}
+
+/// 500 samples placed (not rendered): their box sizes against the prior's (two-sample KS),
+/// their drawn centres against the Gaussian of the prior boxes of similar area (standardised,
+/// one-sample KS against N(0, 1)), and the paper's one-axis rule applied exactly.
+#[test]
+fn placement_follows_the_prior() {
+    use dynadog::placement::centre::centre_distribution;
+    use dynadog::placement::distance::{MAX_SIDE, box_size, projected_box};
+    let cfg = DatasetConfig::default();
+    let g = generator(&cfg).unwrap();
+    let durations: Vec<(String, f32)> = g.clips.iter().map(|(n, c)| (n.clone(), c.duration())).collect();
+    let (mut sizes, mut zx, mut zy) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut restricted, n) = (0, 500);
+    for id in 0..n {
+        let d = draw_sample(&cfg, &g.model, &durations, g.prior.records.len(), g.backgrounds.files.len(), id).unwrap();
+        let clip = &g.clips.iter().find(|(n, _)| *n == d.clip).unwrap().1;
+        let f = build_frame(&cfg, &g.model, clip, &g.prior, &d).unwrap();
+        let p = &f.placement;
+        let b = projected_box(&f.scene.camera, &f.dog.positions).unwrap();
+        sizes.push(box_size(&b) as f64);
+        // The Gaussian the centre was drawn from, refitted here from the prior.
+        let s = p.centred_box.max - p.centred_box.min;
+        let gauss = centre_distribution(&g.prior, s.x * s.y).unwrap();
+        zx.push(((p.drawn_centre.x - gauss.mean.x) / gauss.cov.x.sqrt()) as f64);
+        zy.push(((p.drawn_centre.y - gauss.mean.y) / gauss.cov.w.sqrt()) as f64);
+        // The move: to the drawn centre on each axis where the box stays in the frame.
+        let (moved, before) = ((b.min + b.max) / 2.0, p.centred_box.centre());
+        for axis in 0..2 {
+            if p.shift[axis] != 0.0 {
+                assert!((moved[axis] - p.drawn_centre[axis]).abs() < 1e-4, "sample {id}");
+                assert!(b.min[axis] >= -1e-4 && b.max[axis] <= 1.0 + 1e-4, "sample {id} left the frame");
+            } else {
+                assert!((moved[axis] - before[axis]).abs() < 1e-4, "sample {id}");
+                restricted += 1;
+            }
+        }
+    }
+    let mut prior_sizes: Vec<f64> = g.prior.records.iter().map(|r| r.w.max(r.h).min(MAX_SIDE) as f64).collect();
+    let (ds, ps) = ks_two_sample(&mut sizes, &mut prior_sizes);
+    let (dx, px) = ks_one_sample(&mut zx, normal_cdf);
+    let (dy, py) = ks_one_sample(&mut zy, normal_cdf);
+    eprintln!(
+        "box size vs prior: D = {ds:.3}, p = {ps:.3}; drawn centre x: D = {dx:.3}, p = {px:.3}; y: D = {dy:.3}, p = {py:.3}; {restricted} of {} axis moves dropped by the one-axis rule",
+        2 * n
+    );
+    assert!(ps > 0.01 && px > 0.01 && py > 0.01);
+}
