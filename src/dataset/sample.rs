@@ -18,6 +18,7 @@ use crate::render::{RenderOptions, render_with};
 use serde_json::{Value, json};
 use std::collections::BTreeSet;
 use std::sync::Mutex;
+use std::time::Instant;
 
 /// Everything shared by the samples of a run.
 pub struct Generator {
@@ -78,16 +79,31 @@ impl Generator {
 
     /// Makes sample `id`.
     pub fn make(&self, id: u64) -> Result<SampleOutput> {
+        self.make_timed(id).map(|(s, _)| s)
+    }
+
+    /// [`Self::make`], with the time each stage took.
+    pub fn make_timed(&self, id: u64) -> Result<(SampleOutput, StageTimes)> {
+        let mut times = StageTimes::default();
+        let mut clock = Instant::now();
+        let mut lap = |slot: &mut f64| {
+            *slot += clock.elapsed().as_secs_f64();
+            clock = Instant::now();
+        };
         let cfg = &self.cfg;
         let model = &self.model;
         let durations: Vec<(String, f32)> = self.clips.iter().map(|(n, c)| (n.clone(), c.duration())).collect();
         let d = draw_sample(cfg, model, &durations, self.prior.records.len(), self.backgrounds.files.len(), id)?;
+        lap(&mut times.draw);
         let clip = &self.clips.iter().find(|(n, _)| *n == d.clip).map(|(_, c)| c).ok_or_else(|| Error::msg("clip"))?;
         let frame = build_frame(cfg, model, clip, &self.prior, &d)?;
+        lap(&mut times.frame);
         let Frame { scene, dog, placement, camera_origin, .. } = &frame;
         let accel = crate::accel::build(&scene.meshes);
+        lap(&mut times.bvh);
         let opts = RenderOptions { mask: Some(vec![DOG_ID.to_string()]), threads: None, ..Default::default() };
         let mut aovs = render_with(scene, accel.as_ref(), &opts)?;
+        lap(&mut times.render);
         let (w, h) = (cfg.width, cfg.height);
         let cam = &scene.camera;
         let parts = part_ids(cam, accel.as_ref(), model, w, h);
@@ -119,6 +135,8 @@ impl Generator {
         }
         let bbox = pixel_box(cam, &dog.positions, w, h);
 
+        lap(&mut times.labels);
+
         // Composite.
         let bg = self.background(&d)?;
         let alpha = aovs.channel("A").map(<[f32]>::to_vec).unwrap_or_default();
@@ -126,6 +144,7 @@ impl Generator {
         let mask: Vec<u8> =
             aovs.channel("mask.Y").unwrap_or(&[]).iter().map(|&m| (m.clamp(0.0, 1.0) * 255.0 + 0.5) as u8).collect();
 
+        lap(&mut times.composite);
         let k = cam.intrinsics(w, h);
         let light = |s: &Option<super::draw::Sun>| {
             s.map(|s| json!({"direction": s.direction.to_array(), "irradiance": s.irradiance.to_array()}))
@@ -192,8 +211,26 @@ impl Generator {
             "joints": joints,
             "keypoints": keypoints,
         });
-        Ok(SampleOutput { id, image, mask, parts, aovs, labels })
+        lap(&mut times.labels);
+        Ok((SampleOutput { id, image, mask, parts, aovs, labels }, times))
     }
+}
+
+/// Seconds spent per stage of a sample (what `cargo bench --bench dataset` reports).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StageTimes {
+    /// Drawing the parameters, with the shape guard (plausibility and self-intersection).
+    pub draw: f64,
+    /// Shape, texture, pose, skinning and placement.
+    pub frame: f64,
+    /// Building the BVH.
+    pub bvh: f64,
+    /// Path tracing.
+    pub render: f64,
+    /// Part ids, keypoint visibility and the label document.
+    pub labels: f64,
+    /// Loading the background and compositing.
+    pub composite: f64,
 }
 
 /// The file name stem of sample `id`: at least six digits.
