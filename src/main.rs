@@ -286,7 +286,7 @@ fn run(cli: Cli) -> Result<()> {
             let t0 = Instant::now();
             let scene = dynadog::scene::load_file(&scene, &LoadOptions { params })?;
             let t_load = t0.elapsed();
-            let opts = RenderOptions { spp, seed, threads, mask, progress: !quiet };
+            let opts = RenderOptions { spp, seed, threads, mask, progress: !quiet, catcher: None };
             let t1 = Instant::now();
             let img = dynadog::render::render(&scene, &opts)?;
             let t_render = t1.elapsed();

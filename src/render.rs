@@ -27,6 +27,9 @@ pub struct RenderOptions {
     pub mask: Option<Vec<String>>,
     /// Show a progress bar on stderr.
     pub progress: bool,
+    /// Id of a shape to render as a shadow catcher: invisible to camera rays, it records the
+    /// shadows of the other shapes in the `catcher.Y` and `shadow.Y` channels.
+    pub catcher: Option<String>,
 }
 
 /// Side of the square tiles the image is cut into.
@@ -65,7 +68,17 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
             scene.meshes.iter().map(|m| m.id.as_ref().is_some_and(|i| ids.contains(i))).collect()
         }
     };
-    let tracer = PathTracer::new(scene, accel, masked);
+    let catcher = match &opts.catcher {
+        None => None,
+        Some(id) => Some(
+            scene
+                .meshes
+                .iter()
+                .position(|m| m.id.as_deref() == Some(id.as_str()))
+                .ok_or_else(|| Error::msg(format!("catcher: no shape has id \"{id}\"")))? as u32,
+        ),
+    };
+    let tracer = PathTracer::new(scene, accel, masked).with_catcher(catcher);
     let (w, h) = (scene.film.width, scene.film.height);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
     let bar = if opts.progress {
@@ -151,7 +164,11 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
         None => run(&mut sums),
     }
     bar.finish_and_clear();
-    Ok(FilmImage::from_sums(w, h, &sums))
+    let mut img = FilmImage::from_sums(w, h, &sums);
+    if catcher.is_some() {
+        img.add_catcher_channels(&sums);
+    }
+    Ok(img)
 }
 
 /// Adds a tile's buffer into the film, dropping the parts outside the image.

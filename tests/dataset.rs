@@ -350,3 +350,71 @@ fn placement_follows_the_prior() {
     );
     assert!(ps > 0.01 && px > 0.01 && py > 0.01);
 }
+
+/// Runs `generate` expecting failure: exit code 2 and a one-line error that mentions `needle`.
+fn expect_error(args: &[&str], needle: &str) {
+    let out = exe().arg("generate").args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: not one line: {err}");
+    assert!(err.contains(needle), "{args:?}: {err} lacks {needle}");
+    assert!(!err.contains("panicked") && !err.contains("internal error"), "{err}");
+}
+
+#[test]
+fn bad_input_is_a_one_line_error_and_a_corrupt_background_is_skipped() {
+    let dir = scratch("bad-input");
+    let cfg = small_config(&dir);
+    let out = dir.join("out");
+    let (o, c) = (out.to_str().unwrap(), cfg.to_str().unwrap());
+    let base = ["--quiet", "--out", o, "--config", c, "--count", "2"];
+    fn with<'a>(base: &[&'a str], extra: &[&'a str]) -> Vec<&'a str> {
+        [base, extra].concat()
+    }
+    let missing = dir.join("no-such-folder");
+    expect_error(&with(&base, &["--backgrounds", missing.to_str().unwrap()]), "no-such-folder");
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    expect_error(&with(&base, &["--backgrounds", empty.to_str().unwrap()]), "empty");
+    let prior = dir.join("prior.json");
+    std::fs::write(&prior, "{ not json").unwrap();
+    expect_error(&with(&base, &["--prior", prior.to_str().unwrap()]), "prior.json");
+    expect_error(&with(&base, &["--prior", dir.join("absent.json").to_str().unwrap()]), "absent.json");
+    let bad_cfg = dir.join("bad.toml");
+    std::fs::write(&bad_cfg, "spp = 4\n[camera]\nfov = 400.0\n").unwrap();
+    expect_error(&["--quiet", "--out", o, "--config", bad_cfg.to_str().unwrap()], "camera.fov");
+    std::fs::write(&bad_cfg, "width = 2000000000\nheight = 2000000000\n").unwrap();
+    expect_error(&["--quiet", "--out", o, "--config", bad_cfg.to_str().unwrap()], "width x height");
+    expect_error(&with(&base, &["--shard", "3/2"]), "--shard");
+    // Another config into the same folder is refused, the folder untouched.
+    generate(&out, &cfg, 1, &[]);
+    let before = tree(&out);
+    let other = dir.join("other.toml");
+    std::fs::write(&other, "seed = 12\nwidth = 160\nheight = 90\nspp = 4\nmax_depth = 3\n").unwrap();
+    expect_error(&["--quiet", "--out", o, "--config", other.to_str().unwrap(), "--count", "2"], "other settings");
+    assert_eq!(tree(&out).keys().collect::<Vec<_>>(), before.keys().collect::<Vec<_>>());
+
+    // A folder with a corrupt image among good ones: warned about, counted once, skipped.
+    let bgs = dir.join("backgrounds");
+    std::fs::create_dir_all(&bgs).unwrap();
+    for (i, name) in ["a.png", "b.png"].iter().enumerate() {
+        let img = image::RgbImage::from_fn(64, 48, |x, y| image::Rgb([(x * 4) as u8, (y * 5) as u8, 60 * i as u8]));
+        img.save(bgs.join(name)).unwrap();
+    }
+    std::fs::write(bgs.join("broken.jpg"), b"\xff\xd8\xff\xe0 not really a jpeg").unwrap();
+    let out2 = dir.join("out2");
+    let run = exe()
+        .args(["generate", "--out", out2.to_str().unwrap(), "--config", c, "--count", "6", "--backgrounds"])
+        .arg(&bgs)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{err}");
+    assert_eq!(err.matches("broken.jpg").count(), 1, "{err}");
+    for id in 0..6 {
+        let l: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out2.join(format!("labels/{id:06}.json"))).unwrap()).unwrap();
+        assert_ne!(l["background"]["file"], "broken.jpg");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -42,6 +42,26 @@ pub struct DatasetConfig {
     pub placement: PlacementConfig,
     /// Label conventions.
     pub labels: LabelConfig,
+    /// The ground under the dog.
+    pub ground: GroundConfig,
+}
+
+/// The ground: a plane under the dog that catches its shadow (differential rendering: the
+/// photo is darkened by the fraction of direct light the dog takes from the ground) and
+/// bounces light onto it. Off, the dog floats in front of the photo, as in DynaDog+T.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GroundConfig {
+    /// Render the ground as a shadow catcher.
+    pub shadow_catcher: bool,
+    /// Its diffuse reflectance (what it bounces onto the dog).
+    pub albedo: f32,
+}
+
+impl Default for GroundConfig {
+    fn default() -> Self {
+        Self { shadow_catcher: true, albedo: 0.25 }
+    }
 }
 
 /// How shapes are drawn.
@@ -149,6 +169,7 @@ impl Default for DatasetConfig {
             background: BackgroundConfig::default(),
             placement: PlacementConfig::default(),
             labels: LabelConfig::default(),
+            ground: GroundConfig::default(),
         }
     }
 }
@@ -263,6 +284,9 @@ impl DatasetConfig {
         }
         if l.ambient[1] <= 0.0 && l.sun[1] <= 0.0 && (l.area[1] <= 0.0 || l.area_probability <= 0.0) {
             return bad("lights: every light is off, the dog would be black".into());
+        }
+        if !(0.0..=1.0).contains(&self.ground.albedo) {
+            return bad(format!("ground.albedo must be in [0, 1], got {}", self.ground.albedo));
         }
         if crate::model::keypoints::Convention::from_name(&self.labels.coco_keypoints).is_none() {
             return bad(format!(

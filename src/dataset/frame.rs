@@ -15,7 +15,7 @@ use crate::placement::prior::BoxPrior;
 use crate::pose::clip::{Clip, Wrap};
 use crate::pose::kinematics::Skeleton;
 use crate::scene::Scene;
-use crate::scene::builder::{SceneBuilder, srgb_texture};
+use crate::scene::builder::{SceneBuilder, diffuse, ground, srgb_texture};
 use crate::shape::Mesh;
 use glam::{Vec2, Vec3};
 use rand::SeedableRng;
@@ -24,6 +24,8 @@ use std::sync::Arc;
 
 /// The id of the dog's mesh in the scene (what the silhouette channel counts).
 pub const DOG_ID: &str = "dog";
+/// The id of the ground, the shadow catcher.
+pub const GROUND_ID: &str = "ground";
 
 /// Where the camera and dog ended up.
 #[derive(Clone, Debug)]
@@ -118,6 +120,11 @@ pub fn build_frame(
     let mut b = SceneBuilder::new(w, h).sampler(cfg.spp, d.render_seed).max_depth(cfg.max_depth).hide_emitters(true);
     b.set_camera(camera);
     b.add_mesh(mesh);
+    if cfg.ground.shadow_catcher {
+        // Far wider than the view at the dog, so its edge never shows in the shadow channel.
+        let size = 400.0 * (hi - lo).length().max(0.1) + 4.0 * distance;
+        b.add_mesh(ground(Vec2::new(centre.x, centre.z), 0.0, size, diffuse(Rgb::splat(cfg.ground.albedo))));
+    }
     if d.ambient.max_element() > 0.0 {
         b.constant_light(d.ambient);
     }
@@ -166,7 +173,7 @@ fn panel(c: Vec3, n: Vec3, side: f32) -> Mesh {
         normals: Vec::new(),
         uvs: Vec::new(),
         triangles: tri,
-        bsdf: crate::scene::builder::diffuse(Rgb::ZERO),
+        bsdf: diffuse(Rgb::ZERO),
         emitter: None,
         analytic: None,
     }

@@ -125,6 +125,7 @@ pub fn finalize(out: &Path, cfg: &DatasetConfig) -> Result<()> {
         "description": "dynadog synthetic dogs",
         "version": env!("CARGO_PKG_VERSION"),
         "keypoint_convention": conv.name(),
+        "part_ids": std::iter::once("background").chain(crate::model::parts::PART_NAMES).collect::<Vec<_>>(),
         "seed": cfg.seed,
         "count": cfg.count,
     });

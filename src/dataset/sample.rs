@@ -3,7 +3,7 @@
 
 use super::config::DatasetConfig;
 use super::draw::{SampleDraw, draw_sample};
-use super::frame::{DOG_ID, Frame, build_frame};
+use super::frame::{DOG_ID, Frame, GROUND_ID, build_frame};
 use super::labels::{Keypoint, PointKind, Visibility, joint_labels, part_ids, pixel_box};
 use crate::composite::background::{Background, BackgroundSet, load_background};
 use crate::composite::over::composite_srgb8;
@@ -101,7 +101,11 @@ impl Generator {
         let Frame { scene, dog, placement, camera_origin, .. } = &frame;
         let accel = crate::accel::build(&scene.meshes);
         lap(&mut times.bvh);
-        let opts = RenderOptions { mask: Some(vec![DOG_ID.to_string()]), threads: None, ..Default::default() };
+        let opts = RenderOptions {
+            mask: Some(vec![DOG_ID.to_string()]),
+            catcher: cfg.ground.shadow_catcher.then(|| GROUND_ID.to_string()),
+            ..Default::default()
+        };
         let mut aovs = render_with(scene, accel.as_ref(), &opts)?;
         lap(&mut times.render);
         let (w, h) = (cfg.width, cfg.height);
@@ -140,7 +144,8 @@ impl Generator {
         // Composite.
         let bg = self.background(&d)?;
         let alpha = aovs.channel("A").map(<[f32]>::to_vec).unwrap_or_default();
-        let image = composite_srgb8(&aovs.rgb(), &alpha, &bg.linear);
+        let shadow = shadow_factor(&aovs);
+        let image = composite_srgb8(&aovs.rgb(), &alpha, &bg.linear, shadow.as_deref());
         let mask: Vec<u8> =
             aovs.channel("mask.Y").unwrap_or(&[]).iter().map(|&m| (m.clamp(0.0, 1.0) * 255.0 + 0.5) as u8).collect();
 
@@ -231,6 +236,12 @@ pub struct StageTimes {
     pub labels: f64,
     /// Loading the background and compositing.
     pub composite: f64,
+}
+
+/// Per pixel, what the shadow catcher leaves of the photo: 1 - coverage x (1 - shadow).
+fn shadow_factor(aovs: &FilmImage) -> Option<Vec<f32>> {
+    let (c, s) = (aovs.channel("catcher.Y")?, aovs.channel("shadow.Y")?);
+    Some(c.iter().zip(s).map(|(c, s)| 1.0 - c * (1.0 - s)).collect())
 }
 
 /// The file name stem of sample `id`: at least six digits.

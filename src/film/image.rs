@@ -27,6 +27,12 @@ pub struct Aov {
     pub normal: Vec3,
     /// Reflectance at the hit.
     pub albedo: Rgb,
+    /// 1 when the primary ray hit the shadow catcher.
+    pub catcher: f32,
+    /// Direct light on the catcher with the scene's occluders (luminance).
+    pub shadow_with: f32,
+    /// Direct light on the catcher without them.
+    pub shadow_without: f32,
 }
 
 /// One sample's values in the order of [`CHANNELS`], then a 1 that sums to the filter weight,
@@ -44,7 +50,7 @@ impl SampleValues {
         let (n, al) = (a.normal, a.albedo);
         Self([
             f32x8::from([l.x, l.y, l.z, a.hit, a.depth, a.mask, n.x, n.y]),
-            f32x8::from([n.z, al.x, al.y, al.z, 1.0, 0.0, 0.0, 0.0]),
+            f32x8::from([n.z, al.x, al.y, al.z, 1.0, a.catcher, a.shadow_with, a.shadow_without]),
         ])
     }
 }
@@ -117,6 +123,24 @@ impl FilmImage {
             }
         }
         Self { width, height, names, planes }
+    }
+
+    /// Appends the shadow catcher's channels: `catcher.Y`, its coverage, and `shadow.Y`, the
+    /// fraction of direct light the other shapes leave on it (1 where there is no catcher or
+    /// no light), both filtered like the beauty.
+    pub fn add_catcher_channels(&mut self, sums: &[PixelSum]) {
+        let (mut cover, mut shadow) = (Vec::with_capacity(sums.len()), Vec::with_capacity(sums.len()));
+        for s in sums {
+            let [_, _, _, _, w, c, with, without] = s.0[1].to_array();
+            let c = if w > 0.0 { c / w } else { 0.0 };
+            let ratio = if without > 0.0 { (with / without).clamp(0.0, 1.0) } else { 1.0 };
+            cover.push(if c.is_finite() { c.clamp(0.0, 1.0) } else { 0.0 });
+            shadow.push(if ratio.is_finite() { ratio } else { 1.0 });
+        }
+        self.names.push("catcher.Y".into());
+        self.planes.push(cover);
+        self.names.push("shadow.Y".into());
+        self.planes.push(shadow);
     }
 
     /// The plane of a named channel.

@@ -78,6 +78,11 @@ pub struct PathTracer<'a> {
     accel: &'a dyn Accel,
     /// Per mesh: counts towards `mask.Y`.
     masked: Vec<bool>,
+    /// The shadow catcher's mesh, if any.
+    catcher: Option<u32>,
+    /// Bounds (min, max) of every other mesh: a catcher's shadow ray that misses them all is
+    /// unoccluded without a trip through the BVH (most of the ground sees no dog).
+    occluder_bounds: Vec<(Vec3, Vec3)>,
     /// Probability of picking any one emitter for next-event estimation.
     pick_pdf: f32,
     max_depth: u32,
@@ -89,7 +94,71 @@ impl<'a> PathTracer<'a> {
     pub fn new(scene: &'a Scene, accel: &'a dyn Accel, masked: Vec<bool>) -> Self {
         let n = scene.emitters.len();
         let max_depth = if scene.integrator.max_depth < 0 { u32::MAX } else { scene.integrator.max_depth as u32 };
-        Self { scene, accel, masked, pick_pdf: if n > 0 { 1.0 / n as f32 } else { 0.0 }, max_depth }
+        Self {
+            scene,
+            accel,
+            masked,
+            catcher: None,
+            occluder_bounds: Vec::new(),
+            pick_pdf: if n > 0 { 1.0 / n as f32 } else { 0.0 },
+            max_depth,
+        }
+    }
+
+    /// Makes mesh `mesh` a shadow catcher (see [`Self::li`]).
+    pub fn with_catcher(mut self, mesh: Option<u32>) -> Self {
+        self.catcher = mesh;
+        self.occluder_bounds = self
+            .scene
+            .meshes
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| Some(*i as u32) != mesh)
+            .map(|(_, m)| {
+                m.positions.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
+            })
+            .collect();
+        self
+    }
+
+    /// Whether a segment can meet any occluder's bounds (slab test, padded a little).
+    fn may_be_occluded(&self, r: &RaySegment) -> bool {
+        let inv = r.dir.recip();
+        self.occluder_bounds.iter().any(|&(lo, hi)| {
+            let pad = 1e-4 * (1.0 + (hi - lo).max_element());
+            let (t0, t1) = ((lo - Vec3::splat(pad) - r.origin) * inv, (hi + Vec3::splat(pad) - r.origin) * inv);
+            let near = t0.min(t1).max_element().max(r.t_min);
+            let far = t0.max(t1).min_element().min(r.t_max);
+            // NaN (a zero direction component exactly on a slab) counts as a possible hit.
+            near <= far || near.is_nan() || far.is_nan()
+        })
+    }
+
+    /// Direct light reaching the catcher at `p` (normal `n`), as luminance: with the scene's
+    /// occluders and without them, from one sample of every emitter. Their ratio is the
+    /// shadow the other shapes cast onto the catcher (differential rendering).
+    fn catcher_light(&self, p: Vec3, n: Vec3, sampler: &mut Sampler) -> (f32, f32) {
+        let (mut with, mut without) = (0.0f32, 0.0f32);
+        for e in &self.scene.emitters {
+            let u = sampler.next_2d();
+            let Some(es) = e.sample(&self.scene.meshes, p, n, u) else { continue };
+            let cos = es.wi.dot(n);
+            if cos <= 0.0 || es.pdf.is_nan() || es.pdf <= 0.0 {
+                continue;
+            }
+            let c = crate::math::spectrum::luminance(es.value) * cos / es.pdf;
+            if !c.is_finite() {
+                continue;
+            }
+            without += c;
+            let origin = offset_origin(p, n, es.wi);
+            let t_max = if es.dist.is_finite() { (es.dist * (1.0 - SHADOW_EPSILON)).max(0.0) } else { f32::INFINITY };
+            let shadow = RaySegment { origin, dir: es.wi, t_min: 0.0, t_max };
+            if !(self.may_be_occluded(&shadow) && self.accel.occluded(&shadow)) {
+                with += c;
+            }
+        }
+        (with, without)
     }
 
     fn environment(&self) -> Option<&'a Emitter> {
@@ -128,6 +197,16 @@ impl<'a> PathTracer<'a> {
             let mesh = &scene.meshes[hit.mesh as usize];
             let p = ray.origin + ray.dir * hit.t;
             let sp = mesh.surface(hit.triangle as usize, hit.b1, hit.b2, p);
+            if depth == 0 && self.catcher == Some(hit.mesh) {
+                // Seen directly, the catcher is transparent (alpha 0, no radiance): it only
+                // records how much light the other shapes take from it.
+                let n = if sp.ng.dot(ray.dir) < 0.0 { sp.ng } else { -sp.ng };
+                let (with, without) = self.catcher_light(p, n, sampler);
+                aov.catcher = 1.0;
+                aov.shadow_with = with;
+                aov.shadow_without = without;
+                return (l, aov);
+            }
             let frame = Frame::from_normal(sp.ns);
             let wi = frame.to_local(-ray.dir);
             if depth == 0 {
@@ -137,6 +216,7 @@ impl<'a> PathTracer<'a> {
                     mask: if self.masked[hit.mesh as usize] { 1.0 } else { 0.0 },
                     normal: sp.ns,
                     albedo: mesh.bsdf.albedo(sp.uv, wi),
+                    ..Aov::default()
                 };
             }
 

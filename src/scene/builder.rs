@@ -186,4 +186,73 @@ mod tests {
         assert!((mean - expect).abs() < 0.02 * expect, "{mean} vs {expect}");
         assert!(SceneBuilder::new(4, 4).look_at(Vec3::ZERO, Vec3::ZERO, Vec3::Y, 40.0).is_err());
     }
+
+    #[test]
+    fn a_shadow_catcher_is_transparent_and_records_the_closed_form_shadow() {
+        // A disk occluder of radius a at height h over a catcher, lit by a constant sky L and
+        // a sun of irradiance E straight down. Under its centre the sun is blocked, and the
+        // cosine-weighted sky it hides is a^2 / (a^2 + h^2), so the shadow ratio there is
+        // pi L h^2 / (a^2 + h^2) / (pi L + E).
+        let (a, h, l, e) = (1.0f32, 1.0f32, 1.0f32, 2.0f32);
+        let n = 96;
+        let rim: Vec<Vec3> = (0..n)
+            .map(|k| {
+                let t = k as f32 / n as f32 * std::f32::consts::TAU;
+                Vec3::new(a * t.cos(), h, a * t.sin())
+            })
+            .collect();
+        let mut positions = vec![Vec3::new(0.0, h, 0.0)];
+        positions.extend(&rim);
+        let triangles = (0..n as u32).map(|k| [0, 1 + (k + 1) % n as u32, 1 + k]).collect();
+        let disk = Mesh {
+            id: Some("disk".into()),
+            positions,
+            normals: Vec::new(),
+            uvs: Vec::new(),
+            triangles,
+            bsdf: diffuse(Rgb::splat(0.5)),
+            emitter: None,
+            analytic: None,
+        };
+        // Seen from low on the side, under the disk, the centre pixel looks at the ground's
+        // centre; a far corner pixel at open ground.
+        let mut b = SceneBuilder::new(9, 9)
+            .sampler(2048, 3)
+            .max_depth(3)
+            .hide_emitters(true)
+            .look_at(Vec3::new(0.0, 0.3, 6.0), Vec3::ZERO, Vec3::Y, 1.0)
+            .unwrap();
+        b.add_mesh(disk);
+        b.add_mesh(ground(Vec2::ZERO, 0.0, 1000.0, diffuse(Rgb::splat(0.3))));
+        b.constant_light(Rgb::splat(l));
+        b.directional_light(-Vec3::Y, Rgb::splat(e));
+        let opts = RenderOptions { catcher: Some("ground".into()), ..Default::default() };
+        let img = render(&b.build().unwrap(), &opts).unwrap();
+        let (c, s, alpha) =
+            (img.channel("catcher.Y").unwrap(), img.channel("shadow.Y").unwrap(), img.channel("A").unwrap());
+        let centre = 4 * 9 + 4;
+        let pi = std::f32::consts::PI;
+        let expect = pi * l * h * h / (a * a + h * h) / (pi * l + e);
+        assert!((c[centre] - 1.0).abs() < 1e-6 && alpha[centre] == 0.0);
+        assert!(img.planes[0][centre] == 0.0, "the catcher itself is not in the beauty");
+        assert!((s[centre] - expect).abs() < 0.02, "shadow {} vs {expect}", s[centre]);
+        // Without the disk nothing is taken, exactly.
+        let mut b = SceneBuilder::new(9, 9)
+            .sampler(16, 3)
+            .max_depth(3)
+            .hide_emitters(true)
+            .look_at(Vec3::new(0.0, 0.3, 6.0), Vec3::ZERO, Vec3::Y, 1.0)
+            .unwrap();
+        b.add_mesh(ground(Vec2::ZERO, 0.0, 1000.0, diffuse(Rgb::splat(0.3))));
+        b.constant_light(Rgb::splat(l));
+        b.directional_light(-Vec3::Y, Rgb::splat(e));
+        let open = render(&b.build().unwrap(), &opts).unwrap();
+        assert!(open.channel("shadow.Y").unwrap().iter().all(|&v| v == 1.0));
+        let err = render(&{
+            let mut b = SceneBuilder::new(4, 4).look_at(Vec3::new(0.0, 1.0, 3.0), Vec3::ZERO, Vec3::Y, 30.0).unwrap();
+            b.add_mesh(ground(Vec2::ZERO, 0.0, 10.0, diffuse(Rgb::splat(0.3))));
+            b.build().unwrap()
+        }, &RenderOptions { catcher: Some("nothing".into()), ..Default::default() });
+        assert!(err.is_err());
+    }
 }
