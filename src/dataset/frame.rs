@@ -82,8 +82,15 @@ pub fn build_frame(
     let elev = d.elevation.to_radians();
     let view = Vec3::new(0.0, elev.sin(), elev.cos());
     let (w, h) = (cfg.width, cfg.height);
+    // The camera stays above the ground (a low elevation from far away would put it under the
+    // plane the dog stands on): at least a tenth of the dog's height up.
+    let min_height = 0.1 * (hi.y - lo.y).max(0.05);
+    let camera_origin = |dist: f32| {
+        let o = centre + view * dist;
+        Vec3::new(o.x, o.y.max(min_height), o.z)
+    };
     let camera_at = |dist: f32| {
-        let m = crate::scene::xml::look_at((centre + view * dist).as_dvec3(), centre.as_dvec3(), glam::DVec3::Y)
+        let m = crate::scene::xml::look_at(camera_origin(dist).as_dvec3(), centre.as_dvec3(), glam::DVec3::Y)
             .expect("the view direction is never vertical: elevation is within +-80 degrees")
             .as_mat4();
         Perspective::new(m, cfg.camera.fov, "x", w, h, 0.01, 1.0e4)
@@ -116,7 +123,7 @@ pub fn build_frame(
         emitter: None,
         analytic: None,
     };
-    let origin = centre + view * distance;
+    let origin = camera_origin(distance);
     let mut b = SceneBuilder::new(w, h).sampler(cfg.spp, d.render_seed).max_depth(cfg.max_depth).hide_emitters(true);
     b.set_camera(camera);
     b.add_mesh(mesh);
@@ -136,12 +143,14 @@ pub fn build_frame(
         // within 45 degrees of the camera direction at twice the camera's distance, it lies
         // behind the camera's image plane.
         let (az, el) = (p.azimuth.to_radians(), p.elevation.to_radians());
-        let base_az = view.x.atan2(view.z);
-        let base_el = view.y.clamp(-1.0, 1.0).asin();
+        let cam_dir = (origin - centre).normalize_or(view);
+        let base_az = cam_dir.x.atan2(cam_dir.z);
+        let base_el = cam_dir.y.clamp(-1.0, 1.0).asin();
         let (a, e) = (base_az + az, (base_el + el).min(1.4));
         let dir = Vec3::new(e.cos() * a.sin(), e.sin(), e.cos() * a.cos());
-        let r = 2.0 * distance;
-        let side = 0.4 * distance;
+        let reach = (origin - centre).length();
+        let r = 2.0 * reach;
+        let side = 0.4 * reach;
         // Radiance that gives the asked irradiance at the dog from a small panel: E = L A / r^2.
         let radiance: Rgb = p.irradiance * (r * r) / (side * side);
         b.area_light(panel(centre + dir * r, -dir, side), radiance)?;

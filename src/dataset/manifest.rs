@@ -89,10 +89,10 @@ pub fn finalize(out: &Path, cfg: &DatasetConfig) -> Result<()> {
             return Err(Error::file(&mask_path, format!("mask is not {w}x{h}")));
         }
         let rle = Rle::from_coverage(mask.as_raw(), w, h)?;
-        let bbox = labels["bbox"]
-            .as_array()
-            .map(|b| std::array::from_fn(|i| b.get(i).and_then(Value::as_f64).unwrap_or(0.0) as f32))
-            .unwrap_or([0.0; 4]);
+        // COCO's box is the visible extent, the box of the segmentation; the label file's
+        // `bbox` is the exact box of the projected mesh (it also covers parts thinner than
+        // half a pixel, which the thresholded mask drops).
+        let bbox = rle.bbox().unwrap_or([0.0; 4]);
         let keypoints = labels["keypoints"][conv.name()]
             .as_array()
             .map(|kps| {

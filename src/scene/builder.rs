@@ -248,11 +248,15 @@ mod tests {
         b.directional_light(-Vec3::Y, Rgb::splat(e));
         let open = render(&b.build().unwrap(), &opts).unwrap();
         assert!(open.channel("shadow.Y").unwrap().iter().all(|&v| v == 1.0));
-        let err = render(&{
-            let mut b = SceneBuilder::new(4, 4).look_at(Vec3::new(0.0, 1.0, 3.0), Vec3::ZERO, Vec3::Y, 30.0).unwrap();
-            b.add_mesh(ground(Vec2::ZERO, 0.0, 10.0, diffuse(Rgb::splat(0.3))));
-            b.build().unwrap()
-        }, &RenderOptions { catcher: Some("nothing".into()), ..Default::default() });
+        let err = render(
+            &{
+                let mut b =
+                    SceneBuilder::new(4, 4).look_at(Vec3::new(0.0, 1.0, 3.0), Vec3::ZERO, Vec3::Y, 30.0).unwrap();
+                b.add_mesh(ground(Vec2::ZERO, 0.0, 10.0, diffuse(Rgb::splat(0.3))));
+                b.build().unwrap()
+            },
+            &RenderOptions { catcher: Some("nothing".into()), ..Default::default() },
+        );
         assert!(err.is_err());
     }
 }

@@ -5,7 +5,7 @@ Usage: python tests/coco/check_coco.py DATASET_DIR
 
 DATASET_DIR holds coco.json, images/ID.png and masks/ID.png (8-bit grey coverage). Every
 annotation's mask must decode to exactly the coverage thresholded at 0.5 (pixel >= 128), since
-that is how the generator makes it; area must equal the mask's and bbox edges agree with it within a pixel; keypoints must match
+that is how the generator makes it; area and bbox must agree with the mask; keypoints must match
 the category's schema and visible ones must lie in the image. Prints a one-line summary and exits
 0, or prints each failure and exits 1.
 """
@@ -101,17 +101,9 @@ def check(root):
             failures.append(f"{where}: mask differs from {mask_file} >= {THRESHOLD} in {diff} pixels")
         if ann.get("area") != int(expected.sum()):
             failures.append(f"{where}: area is {ann.get('area')}, the mask has {int(expected.sum())} pixels")
-        # The label box is the exact box of the projected mesh; the mask's box is in whole pixels
-        # of coverage >= 0.5, so their edges agree within a pixel.
         box = mask_utils.toBbox(rle).tolist()
-        ok = len(ann.get("bbox", [])) == 4
-        if ok and expected.any():
-            ax, ay, aw, ah = ann["bbox"]
-            bx, by, bw, bh = box
-            edges = [(ax, bx), (ay, by), (ax + aw, bx + bw), (ay + ah, by + bh)]
-            ok = all(abs(a - b) <= 1.0 for a, b in edges)
-        if not ok:
-            failures.append(f"{where}: bbox is {ann.get('bbox')}, toBbox of the mask is {box}: edges differ by over 1 px")
+        if len(ann.get("bbox", [])) != 4 or not np.allclose(ann["bbox"], box, rtol=0, atol=1e-3):
+            failures.append(f"{where}: bbox is {ann.get('bbox')}, toBbox of the mask is {box}")
 
         names = cat.get("keypoints", [])
         kps = ann.get("keypoints", [])
