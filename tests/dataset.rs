@@ -28,17 +28,22 @@ fn small_config(dir: &Path) -> PathBuf {
     p
 }
 
+/// The `generate` command for a small dataset of `count` samples into `out`.
+fn generate_command(out: &Path, config: &Path, count: u64) -> Command {
+    let mut c = exe();
+    c.args(["generate", "--quiet", "--out"]).arg(out).arg("--config").arg(config).args(["--count", &count.to_string()]);
+    c
+}
+
 fn generate(out: &Path, config: &Path, count: u64, extra: &[&str]) {
-    let status = exe()
-        .args(["generate", "--quiet", "--out"])
-        .arg(out)
-        .arg("--config")
-        .arg(config)
-        .args(["--count", &count.to_string()])
-        .args(extra)
-        .status()
-        .unwrap();
+    let status = generate_command(out, config, count).args(extra).status().unwrap();
     assert!(status.success(), "generate {extra:?} failed");
+}
+
+/// `generate` with the shard taken from a job array's environment.
+fn generate_with_env(out: &Path, config: &Path, count: u64, env: [(&str, &str); 2]) {
+    let status = generate_command(out, config, count).envs(env).status().unwrap();
+    assert!(status.success(), "generate with {env:?} failed");
 }
 
 /// Every file under `dir` (relative path -> bytes).
@@ -83,17 +88,7 @@ fn threads_shards_and_a_killed_run_all_give_the_same_files() {
     // Two shards into one folder, merged.
     let sharded = dir.join("sharded");
     generate(&sharded, &cfg, n, &["--shard", "1/2"]);
-    let status = exe()
-        .args(["generate", "--quiet", "--out"])
-        .arg(&sharded)
-        .arg("--config")
-        .arg(&cfg)
-        .args(["--count", &n.to_string()])
-        .env("SLURM_ARRAY_TASK_ID", "0")
-        .env("SLURM_ARRAY_TASK_COUNT", "2")
-        .status()
-        .unwrap();
-    assert!(status.success());
+    generate_with_env(&sharded, &cfg, n, [("SLURM_ARRAY_TASK_ID", "0"), ("SLURM_ARRAY_TASK_COUNT", "2")]);
     assert!(exe().arg("merge").arg(&sharded).status().unwrap().success());
     assert_same_files(&one, &sharded);
 
@@ -102,30 +97,13 @@ fn threads_shards_and_a_killed_run_all_give_the_same_files() {
     generate(&a, &cfg, n, &["--shard", "0/3"]);
     generate(&b, &cfg, n, &["--shard", "1/3"]);
     let c = dir.join("shard-c");
-    let status = exe()
-        .args(["generate", "--quiet", "--out"])
-        .arg(&c)
-        .arg("--config")
-        .arg(&cfg)
-        .args(["--count", &n.to_string()])
-        .env("JOB_COMPLETION_INDEX", "2")
-        .env("DYNADOG_SHARD_COUNT", "3")
-        .status()
-        .unwrap();
-    assert!(status.success());
+    generate_with_env(&c, &cfg, n, [("JOB_COMPLETION_INDEX", "2"), ("DYNADOG_SHARD_COUNT", "3")]);
     assert!(exe().arg("merge").args([&a, &b, &c]).status().unwrap().success());
     assert_same_files(&one, &a);
 
     // Killed at some moment after the first samples finished, then run again.
     let killed = dir.join("killed");
-    let mut child = exe()
-        .args(["generate", "--quiet", "--threads", "2", "--out"])
-        .arg(&killed)
-        .arg("--config")
-        .arg(&cfg)
-        .args(["--count", &n.to_string()])
-        .spawn()
-        .unwrap();
+    let mut child = generate_command(&killed, &cfg, n).args(["--threads", "2"]).spawn().unwrap();
     let t0 = std::time::Instant::now();
     loop {
         let done = std::fs::read_dir(killed.join("labels")).map(|d| d.count()).unwrap_or(0);

@@ -216,18 +216,23 @@ mod tests {
         };
         // Seen from low on the side, under the disk, the centre pixel looks at the ground's
         // centre; a far corner pixel at open ground.
-        let mut b = SceneBuilder::new(9, 9)
-            .sampler(2048, 3)
-            .max_depth(3)
-            .hide_emitters(true)
-            .look_at(Vec3::new(0.0, 0.3, 6.0), Vec3::ZERO, Vec3::Y, 1.0)
-            .unwrap();
-        b.add_mesh(disk);
-        b.add_mesh(ground(Vec2::ZERO, 0.0, 1000.0, diffuse(Rgb::splat(0.3))));
-        b.constant_light(Rgb::splat(l));
-        b.directional_light(-Vec3::Y, Rgb::splat(e));
+        let scene = |spp: u32, disk: Option<Mesh>| {
+            let mut b = SceneBuilder::new(9, 9)
+                .sampler(spp, 3)
+                .max_depth(3)
+                .hide_emitters(true)
+                .look_at(Vec3::new(0.0, 0.3, 6.0), Vec3::ZERO, Vec3::Y, 1.0)
+                .unwrap();
+            if let Some(d) = disk {
+                b.add_mesh(d);
+            }
+            b.add_mesh(ground(Vec2::ZERO, 0.0, 1000.0, diffuse(Rgb::splat(0.3))));
+            b.constant_light(Rgb::splat(l));
+            b.directional_light(-Vec3::Y, Rgb::splat(e));
+            b.build().unwrap()
+        };
         let opts = RenderOptions { catcher: Some("ground".into()), ..Default::default() };
-        let img = render(&b.build().unwrap(), &opts).unwrap();
+        let img = render(&scene(2048, Some(disk)), &opts).unwrap();
         let (c, s, alpha) =
             (img.channel("catcher.Y").unwrap(), img.channel("shadow.Y").unwrap(), img.channel("A").unwrap());
         let centre = 4 * 9 + 4;
@@ -237,16 +242,7 @@ mod tests {
         assert!(img.planes[0][centre] == 0.0, "the catcher itself is not in the beauty");
         assert!((s[centre] - expect).abs() < 0.02, "shadow {} vs {expect}", s[centre]);
         // Without the disk nothing is taken, exactly.
-        let mut b = SceneBuilder::new(9, 9)
-            .sampler(16, 3)
-            .max_depth(3)
-            .hide_emitters(true)
-            .look_at(Vec3::new(0.0, 0.3, 6.0), Vec3::ZERO, Vec3::Y, 1.0)
-            .unwrap();
-        b.add_mesh(ground(Vec2::ZERO, 0.0, 1000.0, diffuse(Rgb::splat(0.3))));
-        b.constant_light(Rgb::splat(l));
-        b.directional_light(-Vec3::Y, Rgb::splat(e));
-        let open = render(&b.build().unwrap(), &opts).unwrap();
+        let open = render(&scene(16, None), &opts).unwrap();
         assert!(open.channel("shadow.Y").unwrap().iter().all(|&v| v == 1.0));
         let err = render(
             &{
