@@ -297,7 +297,7 @@ fn placement_follows_the_prior() {
     for id in 0..n {
         let d = draw_sample(&cfg, &g.model, &durations, g.prior.records.len(), g.backgrounds.files.len(), id).unwrap();
         let clip = &g.clips.iter().find(|(n, _)| *n == d.clip).unwrap().1;
-        let f = build_frame(&cfg, &g.model, clip, &g.prior, &d).unwrap();
+        let f = build_frame(&cfg, &g.model, clip, &g.prior, &g.envmaps, &d).unwrap();
         let p = &f.placement;
         let b = projected_box(&f.scene.camera, &f.dog.positions).unwrap();
         sizes.push(box_size(&b) as f64);
@@ -364,6 +364,22 @@ fn bad_input_is_a_one_line_error_and_a_corrupt_background_is_skipped() {
     std::fs::write(&bad_cfg, "width = 2000000000\nheight = 2000000000\n").unwrap();
     expect_error(&["--quiet", "--out", o, "--config", bad_cfg.to_str().unwrap()], "width x height");
     expect_error(&with(&base, &["--shard", "3/2"]), "--shard");
+    std::fs::write(&bad_cfg, "[lights]\nenvmaps = [\"missing-sky.exr\"]\n").unwrap();
+    expect_error(&["--quiet", "--out", o, "--config", bad_cfg.to_str().unwrap()], "missing-sky.exr");
+    // An environment map lights the dog instead of the constant ambient, and is recorded.
+    let sky = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/assets/envmap.exr");
+    let env_cfg = dir.join("env.toml");
+    std::fs::write(
+        &env_cfg,
+        format!("width = 64\nheight = 36\nspp = 2\n[lights]\nenvmaps = [{:?}]\nenvmap_probability = 1.0\n", sky),
+    )
+    .unwrap();
+    let env_out = dir.join("env-out");
+    generate(&env_out, &env_cfg, 2, &[]);
+    let l: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(env_out.join("labels/000000.json")).unwrap()).unwrap();
+    assert!(l["lights"]["envmap"]["file"].as_str().unwrap().ends_with("envmap.exr"));
+    assert!(l["lights"]["ambient"].is_null());
     // Another config into the same folder is refused, the folder untouched.
     generate(&out, &cfg, 1, &[]);
     let before = tree(&out);

@@ -122,6 +122,13 @@ pub struct LightConfig {
     pub area: [f32; 2],
     /// Colour temperature range of the lights, kelvin.
     pub temperature: [f32; 2],
+    /// HDR environment maps (equirectangular EXR or HDR, Mitsuba's orientation) to light with
+    /// instead of the constant ambient; empty: the constant ambient always.
+    pub envmaps: Vec<PathBuf>,
+    /// Probability of an environment map (when there are any) instead of the constant.
+    pub envmap_probability: f32,
+    /// Scale of the environment map's radiance.
+    pub envmap_scale: [f32; 2],
 }
 
 /// The backgrounds.
@@ -201,6 +208,9 @@ impl Default for LightConfig {
             area_probability: 0.3,
             area: [2.0, 8.0],
             temperature: [3500.0, 8000.0],
+            envmaps: Vec::new(),
+            envmap_probability: 0.5,
+            envmap_scale: [0.5, 1.5],
         }
     }
 }
@@ -279,6 +289,10 @@ impl DatasetConfig {
         range("lights.sun_elevation", l.sun_elevation, 0.0, 90.0)?;
         range("lights.area", l.area, 0.0, 1.0e5)?;
         range("lights.temperature", l.temperature, 1000.0, 40000.0)?;
+        range("lights.envmap_scale", l.envmap_scale, 0.0, 1.0e4)?;
+        if !(0.0..=1.0).contains(&l.envmap_probability) {
+            return bad(format!("lights.envmap_probability must be in [0, 1], got {}", l.envmap_probability));
+        }
         if !(0.0..=1.0).contains(&l.area_probability) {
             return bad(format!("lights.area_probability must be in [0, 1], got {}", l.area_probability));
         }

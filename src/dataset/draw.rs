@@ -81,6 +81,19 @@ pub struct SampleDraw {
     pub panel: Option<Panel>,
     /// Background: index into the set (the first that loads, from here on), and crop uniforms.
     pub background: (usize, [f32; 3]),
+    /// The environment map lighting the dog instead of the constant ambient, if any.
+    pub envmap: Option<EnvmapChoice>,
+}
+
+/// Which environment map, how bright, turned how far.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvmapChoice {
+    /// Index into the config's `lights.envmaps`.
+    pub index: usize,
+    /// Radiance scale.
+    pub scale: f32,
+    /// Rotation about the vertical, degrees.
+    pub yaw: f32,
 }
 
 /// Uniform in `[r[0], r[1]]`.
@@ -153,6 +166,15 @@ pub fn draw_sample(
     let panel = (has_panel && panel.irradiance.max_element() > 0.0).then_some(panel);
     let bg_index = ((rng.random::<f64>() * backgrounds as f64) as usize).min(backgrounds.saturating_sub(1));
     let bg_u = [rng.random::<f32>(), rng.random::<f32>(), rng.random::<f32>()];
+    // Drawn last, so that adding environment maps to a config leaves every other choice as it
+    // was, and only when there are maps.
+    let maps = l.envmaps.len();
+    let envmap = if maps > 0 && rng.random::<f32>() < l.envmap_probability {
+        let index = ((rng.random::<f64>() * maps as f64) as usize).min(maps - 1);
+        Some(EnvmapChoice { index, scale: uniform(&mut rng, l.envmap_scale), yaw: rng.random::<f32>() * 360.0 })
+    } else {
+        None
+    };
     Ok(SampleDraw {
         id,
         render_seed,
@@ -167,6 +189,7 @@ pub fn draw_sample(
         sun,
         panel,
         background: (bg_index, bg_u),
+        envmap,
     })
 }
 

@@ -5,6 +5,7 @@
 use super::config::DatasetConfig;
 use super::draw::SampleDraw;
 use crate::camera::Perspective;
+use crate::emitter::envmap::EnvMap;
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::model::dog::{DogModel, PosedDog, vertex_normals};
@@ -17,6 +18,7 @@ use crate::pose::kinematics::Skeleton;
 use crate::scene::Scene;
 use crate::scene::builder::{SceneBuilder, diffuse, ground, srgb_texture};
 use crate::shape::Mesh;
+use crate::texture::image::RgbImage;
 use glam::{Vec2, Vec3};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
@@ -62,6 +64,7 @@ pub fn build_frame(
     model: &DogModel,
     clip: &Clip,
     prior: &BoxPrior,
+    envmaps: &[Arc<RgbImage>],
     d: &SampleDraw,
 ) -> Result<Frame> {
     let shape = &d.dog.shape;
@@ -132,8 +135,13 @@ pub fn build_frame(
         let size = 400.0 * (hi - lo).length().max(0.1) + 4.0 * distance;
         b.add_mesh(ground(Vec2::new(centre.x, centre.z), 0.0, size, diffuse(Rgb::splat(cfg.ground.albedo))));
     }
-    if d.ambient.max_element() > 0.0 {
-        b.constant_light(d.ambient);
+    match d.envmap.and_then(|e| Some((e, envmaps.get(e.index)?))) {
+        Some((e, img)) => {
+            let turn = glam::Mat3::from_rotation_y(e.yaw.to_radians());
+            b.envmap_light(EnvMap::from_pixels(&img.pixels, img.width, img.height, e.scale, turn));
+        }
+        None if d.ambient.max_element() > 0.0 => b.constant_light(d.ambient),
+        None => {}
     }
     if let Some(sun) = d.sun {
         b.directional_light(sun.direction, sun.irradiance);

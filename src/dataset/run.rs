@@ -130,12 +130,26 @@ pub fn generator(cfg: &DatasetConfig) -> Result<Generator> {
         )?,
         None => BackgroundSet::bundled()?,
     };
+    let envmaps = cfg
+        .lights
+        .envmaps
+        .iter()
+        .map(|p| {
+            let mut img = crate::texture::image::load_rgb(p)?;
+            if img.width < 2 || img.height < 3 {
+                return Err(Error::file(p, "an environment map must be at least 2x3 pixels"));
+            }
+            img.linearize();
+            Ok(std::sync::Arc::new(img))
+        })
+        .collect::<Result<Vec<_>>>()?;
     Ok(Generator {
         cfg: cfg.clone(),
         model,
         clips,
         prior,
         backgrounds,
+        envmaps,
         bad_backgrounds: Mutex::new(Default::default()),
     })
 }

@@ -15,9 +15,10 @@ use crate::model::skeleton::joint_index;
 use crate::placement::prior::BoxPrior;
 use crate::pose::clip::Clip;
 use crate::render::{RenderOptions, render_with};
+use crate::texture::image::RgbImage;
 use serde_json::{Value, json};
 use std::collections::BTreeSet;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// Everything shared by the samples of a run.
@@ -32,6 +33,8 @@ pub struct Generator {
     pub prior: BoxPrior,
     /// The backgrounds.
     pub backgrounds: BackgroundSet,
+    /// The environment maps of `cfg.lights.envmaps`, linear.
+    pub envmaps: Vec<Arc<RgbImage>>,
     /// Background files found unreadable so far (each is warned about once).
     pub bad_backgrounds: Mutex<BTreeSet<usize>>,
 }
@@ -96,7 +99,7 @@ impl Generator {
         let d = draw_sample(cfg, model, &durations, self.prior.records.len(), self.backgrounds.files.len(), id)?;
         lap(&mut times.draw);
         let clip = &self.clips.iter().find(|(n, _)| *n == d.clip).map(|(_, c)| c).ok_or_else(|| Error::msg("clip"))?;
-        let frame = build_frame(cfg, model, clip, &self.prior, &d)?;
+        let frame = build_frame(cfg, model, clip, &self.prior, &self.envmaps, &d)?;
         lap(&mut times.frame);
         let Frame { scene, dog, placement, camera_origin, .. } = &frame;
         let accel = crate::accel::build(&scene.meshes);
@@ -199,8 +202,12 @@ impl Generator {
                 "convention": "OpenCV: x right, y down, z forward; pixel centres at +0.5",
             },
             "lights": {
-                "ambient": d.ambient.to_array(),
+                "ambient": if d.envmap.is_some() { Value::Null } else { json!(d.ambient.to_array()) },
                 "sun": light(&d.sun),
+                "envmap": d.envmap.map(|e| json!({
+                    "file": cfg.lights.envmaps.get(e.index).map(|p| p.to_string_lossy().into_owned()),
+                    "scale": e.scale, "yaw_deg": e.yaw,
+                })),
                 "area": d.panel.map(|p| json!({
                     "azimuth_deg": p.azimuth, "elevation_deg": p.elevation,
                     "irradiance": p.irradiance.to_array(),

@@ -9,6 +9,7 @@ use crate::emitter::Emitter;
 use crate::emitter::area::AreaLight;
 use crate::emitter::constant::ConstantLight;
 use crate::emitter::directional::DirectionalLight;
+use crate::emitter::envmap::EnvMap;
 use crate::error::{Error, Result};
 use crate::film::FilmConfig;
 use crate::integrator::PathConfig;
@@ -90,6 +91,12 @@ impl SceneBuilder {
     /// Uniform environment radiance (the ambient light).
     pub fn constant_light(&mut self, radiance: Rgb) {
         self.emitters.push(Emitter::Constant(ConstantLight { radiance }));
+        self.environment = Some(self.emitters.len() - 1);
+    }
+
+    /// An environment map (replacing any other environment).
+    pub fn envmap_light(&mut self, map: EnvMap) {
+        self.emitters.push(Emitter::Envmap(map));
         self.environment = Some(self.emitters.len() - 1);
     }
 
