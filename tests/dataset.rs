@@ -21,10 +21,14 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
-/// A small, fast dataset config.
+/// A small, fast dataset config, with the shadow catcher on (so it is covered too).
 fn small_config(dir: &Path) -> PathBuf {
     let p = dir.join("small.toml");
-    std::fs::write(&p, "seed = 11\nwidth = 160\nheight = 90\nspp = 4\nmax_depth = 3\n").unwrap();
+    std::fs::write(
+        &p,
+        "seed = 11\nwidth = 160\nheight = 90\nspp = 4\nmax_depth = 3\n[ground]\nshadow_catcher = true\n",
+    )
+    .unwrap();
     p
 }
 
@@ -384,7 +388,11 @@ fn bad_input_is_a_one_line_error_and_a_corrupt_background_is_skipped() {
     generate(&out, &cfg, 1, &[]);
     let before = tree(&out);
     let other = dir.join("other.toml");
-    std::fs::write(&other, "seed = 12\nwidth = 160\nheight = 90\nspp = 4\nmax_depth = 3\n").unwrap();
+    std::fs::write(
+        &other,
+        "seed = 12\nwidth = 160\nheight = 90\nspp = 4\nmax_depth = 3\n[ground]\nshadow_catcher = true\n",
+    )
+    .unwrap();
     expect_error(&["--quiet", "--out", o, "--config", other.to_str().unwrap(), "--count", "2"], "other settings");
     assert_eq!(tree(&out).keys().collect::<Vec<_>>(), before.keys().collect::<Vec<_>>());
 

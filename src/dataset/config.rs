@@ -48,7 +48,9 @@ pub struct DatasetConfig {
 
 /// The ground: a plane under the dog that catches its shadow (differential rendering: the
 /// photo is darkened by the fraction of direct light the dog takes from the ground) and
-/// bounces light onto it. Off, the dog floats in front of the photo, as in DynaDog+T.
+/// bounces light onto it. Off by default, the dog floats in front of the photo as in
+/// DynaDog+T: the photo's own floor is rarely where the plane is (dogs are placed without
+/// regard to the photo's content), and the catcher about halves the throughput.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GroundConfig {
@@ -60,7 +62,7 @@ pub struct GroundConfig {
 
 impl Default for GroundConfig {
     fn default() -> Self {
-        Self { shadow_catcher: true, albedo: 0.25 }
+        Self { shadow_catcher: false, albedo: 0.25 }
     }
 }
 
