@@ -71,7 +71,7 @@ pub struct SampleDraw {
     pub elevation: f32,
     /// The prior record whose box size sets the distance.
     pub size_record: usize,
-    /// Uniforms for the centre draw (two normals are made from them by the placement).
+    /// Seed of the centre draw, made once the dog's box is known (its Gaussian depends on it).
     pub centre_rng_seed: u64,
     /// Ambient (constant environment) radiance.
     pub ambient: Rgb,

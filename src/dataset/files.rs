@@ -69,7 +69,7 @@ fn png_error(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::file(path, format!("cannot write PNG: {e}"))
 }
 
-/// Writes 8-bit pixels as a PNG of `colour` type (grey or indexed with `palette`), atomically.
+/// Writes 8-bit pixels as a PNG, grey or (with `palette`) indexed, atomically.
 fn write_png8(path: &Path, w: u32, h: u32, data: &[u8], palette: Option<&[[u8; 3]]>) -> Result<()> {
     atomic_write(path, |tmp| {
         let file = std::fs::File::create(tmp).map_err(|e| png_error(path, e))?;
