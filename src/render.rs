@@ -57,27 +57,24 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
         return Err(Error::msg(format!("spp must be in 1..={MAX_SPP}, got {spp}")));
     }
     let seed = opts.seed.unwrap_or(scene.sampler.seed);
+    // The mesh called `id`, for the options that name shapes.
+    let mesh_index = |id: &str, option: &str| {
+        scene
+            .meshes
+            .iter()
+            .position(|m| m.id.as_deref() == Some(id))
+            .ok_or_else(|| Error::msg(format!("{option}: no shape has id \"{id}\"")))
+    };
     let masked = match &opts.mask {
         None => vec![true; scene.meshes.len()],
         Some(ids) => {
             for id in ids {
-                if !scene.meshes.iter().any(|m| m.id.as_deref() == Some(id.as_str())) {
-                    return Err(Error::msg(format!("--mask: no shape has id \"{id}\"")));
-                }
+                mesh_index(id, "--mask")?;
             }
             scene.meshes.iter().map(|m| m.id.as_ref().is_some_and(|i| ids.contains(i))).collect()
         }
     };
-    let catcher = match &opts.catcher {
-        None => None,
-        Some(id) => Some(
-            scene
-                .meshes
-                .iter()
-                .position(|m| m.id.as_deref() == Some(id.as_str()))
-                .ok_or_else(|| Error::msg(format!("catcher: no shape has id \"{id}\"")))? as u32,
-        ),
-    };
+    let catcher = opts.catcher.as_deref().map(|id| mesh_index(id, "catcher")).transpose()?.map(|i| i as u32);
     let tracer = PathTracer::new(scene, accel, masked).with_catcher(catcher);
     let (w, h) = (scene.film.width, scene.film.height);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));

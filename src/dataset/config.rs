@@ -246,6 +246,12 @@ impl DatasetConfig {
         Ok(cfg)
     }
 
+    /// Whether `other` makes the same samples: equal in everything but `count` (ids do not
+    /// depend on how many there are, so a dataset may be extended).
+    pub fn same_dataset(&self, other: &DatasetConfig) -> bool {
+        DatasetConfig { count: self.count, ..other.clone() } == *self
+    }
+
     /// The config as TOML (what `dataset.toml` holds).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).unwrap_or_default()

@@ -15,12 +15,8 @@ use rand_pcg::Pcg64;
 
 /// The generator of sample `id` of a dataset seeded `seed`.
 pub fn sample_rng(seed: u64, id: u64) -> Pcg64 {
-    // Two rounds of a 64-bit finaliser (splitmix64's) decorrelate neighbouring ids and seeds.
-    let mix = |mut z: u64| {
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    };
+    // Two rounds of splitmix64's finaliser decorrelate neighbouring ids and seeds.
+    let mix = crate::sampler::mix64;
     let base = mix(seed ^ 0x6479_6e61_646f_6721) ^ mix(id.wrapping_add(0x9e37_79b9_7f4a_7c15));
     // Every word of the 256-bit key from its own step of a splitmix64 sequence: PCG's state
     // and increment must not share words across ids (shared words correlate the streams).

@@ -88,6 +88,11 @@ fn write_png8(path: &Path, w: u32, h: u32, data: &[u8], palette: Option<&[[u8; 3
     })
 }
 
+/// Writes `text` to `path`, atomically.
+pub fn write_text(path: &Path, text: &str) -> Result<()> {
+    atomic_write(path, |tmp| std::fs::write(tmp, text).map_err(|e| Error::file(path, e.to_string())))
+}
+
 /// Writes sample `s` into `out`, label file last.
 pub fn write_sample(out: &Path, s: &SampleOutput) -> Result<()> {
     let stem = file_stem(s.id);
@@ -98,5 +103,5 @@ pub fn write_sample(out: &Path, s: &SampleOutput) -> Result<()> {
     crate::output::exr::write_exr(&s.aovs, &out.join("aovs").join(format!("{stem}.exr")))?;
     let path = labels_path(out, s.id);
     let text = serde_json::to_string_pretty(&s.labels).map_err(|e| Error::file(&path, e.to_string()))?;
-    atomic_write(&path, |tmp| std::fs::write(tmp, text + "\n").map_err(|e| Error::file(&path, e.to_string())))
+    write_text(&path, &(text + "\n"))
 }

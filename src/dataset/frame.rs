@@ -50,8 +50,6 @@ pub struct Frame {
     pub scene: Scene,
     /// The posed dog in world space.
     pub dog: PosedDog,
-    /// The dog's texture, 8-bit sRGB.
-    pub texture: Vec<u8>,
     /// Placement.
     pub placement: Placement,
     /// World position of the camera.
@@ -77,10 +75,7 @@ pub fn build_frame(
     for p in dog.positions.iter_mut().chain(dog.joints.iter_mut()).chain(dog.landmarks.iter_mut()) {
         *p += lift;
     }
-    let (lo, hi) = dog
-        .positions
-        .iter()
-        .fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(a, b), p| (a.min(*p), b.max(*p)));
+    let (lo, hi) = crate::math::bounds(&dog.positions);
     let centre = (lo + hi) / 2.0;
     let elev = d.elevation.to_radians();
     let view = Vec3::new(0.0, elev.sin(), elev.cos());
@@ -166,7 +161,6 @@ pub fn build_frame(
     Ok(Frame {
         scene: b.build()?,
         dog,
-        texture,
         placement: Placement { target_size, distance, centred_box, drawn_centre, shift },
         camera_origin: origin,
     })

@@ -5,7 +5,7 @@
 
 use super::coco::{CocoImage, CocoInstance, KeypointSchema, Rle, coco_document, validate, write_document};
 use super::config::DatasetConfig;
-use super::files::labels_path;
+use super::files::{labels_path, write_text};
 use super::run::CONFIG_FILE;
 use super::sample::file_stem;
 use crate::error::{Error, Result};
@@ -31,7 +31,7 @@ pub fn manifest_line(labels: &Value) -> String {
 }
 
 /// Reads a label file.
-fn read_labels(path: &Path) -> Result<Value> {
+pub fn read_labels(path: &Path) -> Result<Value> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::file(path, format!("cannot read: {e}")))?;
     serde_json::from_str(&text).map_err(|e| Error::line(path, e.line() as u32, format!("not a label file: {e}")))
 }
@@ -50,10 +50,6 @@ pub fn finished_ids(out: &Path) -> Result<Vec<u64>> {
         .collect();
     ids.sort_unstable();
     Ok(ids)
-}
-
-fn write_text(path: &Path, text: &str) -> Result<()> {
-    crate::output::atomic_write(path, |tmp| std::fs::write(tmp, text).map_err(|e| Error::file(path, e.to_string())))
 }
 
 /// Rewrites `manifest` with the lines of the finished samples among `ids`, in id order.
@@ -147,7 +143,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<usize> {
     let mut cfg = DatasetConfig::read(&cfg_path)?;
     for src in others {
         let other = DatasetConfig::read(&src.join(CONFIG_FILE))?;
-        if (DatasetConfig { count: cfg.count, ..other.clone() }) != cfg {
+        if !cfg.same_dataset(&other) {
             return Err(Error::file(
                 src.join(CONFIG_FILE),
                 "holds a dataset made with other settings than the first folder",

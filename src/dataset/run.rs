@@ -60,8 +60,7 @@ fn claim_output(out: &Path, cfg: &DatasetConfig) -> Result<()> {
     let path = out.join(CONFIG_FILE);
     if path.exists() {
         let old = DatasetConfig::read(&path)?;
-        let same = DatasetConfig { count: cfg.count, ..old.clone() } == *cfg;
-        if !same {
+        if !cfg.same_dataset(&old) {
             return Err(Error::file(
                 &path,
                 "this folder holds a dataset made with other settings: use another --out, or the settings in this file",
@@ -71,8 +70,7 @@ fn claim_output(out: &Path, cfg: &DatasetConfig) -> Result<()> {
             return Ok(());
         }
     }
-    let text = config_text(cfg);
-    crate::output::atomic_write(&path, |tmp| std::fs::write(tmp, text).map_err(|e| Error::file(&path, e.to_string())))
+    super::files::write_text(&path, &config_text(cfg))
 }
 
 /// What `dataset.toml` holds for `cfg`.

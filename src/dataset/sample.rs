@@ -10,7 +10,7 @@ use crate::composite::over::composite_srgb8;
 use crate::error::{Error, Result};
 use crate::film::FilmImage;
 use crate::model::dog::DogModel;
-use crate::model::keypoints::{Convention, Source};
+use crate::model::keypoints::{Convention, Source, keypoints as model_keypoints};
 use crate::model::skeleton::joint_index;
 use crate::placement::prior::BoxPrior;
 use crate::pose::clip::Clip;
@@ -118,24 +118,22 @@ impl Generator {
         aovs.planes.push(parts.iter().map(|&p| p as f32).collect());
 
         // Labels.
-        let (lo, hi) = dog
-            .positions
-            .iter()
-            .fold((glam::Vec3::INFINITY, glam::Vec3::NEG_INFINITY), |(a, b), p| (a.min(*p), b.max(*p)));
+        let (lo, hi) = crate::math::bounds(&dog.positions);
         let vis = Visibility::new(cam, accel.as_ref(), model, w, h, (hi - lo).length());
         let joints = joint_labels(&vis, &dog.joints);
         let mut keypoints = serde_json::Map::new();
         for conv in Convention::ALL {
-            let kps: Vec<Keypoint> = conv
-                .slots()
-                .iter()
-                .filter_map(|&(name, src)| match src {
-                    Source::Landmark(l) => model
-                        .landmarks
-                        .iter()
-                        .position(|x| x.name == l)
-                        .map(|i| vis.label(name, dog.landmarks[i], PointKind::Surface)),
-                    Source::Joint(j) => joint_index(j).map(|i| vis.label(name, dog.joints[i], PointKind::Joint(i))),
+            // Positions from the model's own resolution of the slots; the slot's source says
+            // which visibility test applies.
+            let kps: Vec<Keypoint> = model_keypoints(model, dog, conv)
+                .into_iter()
+                .zip(conv.slots())
+                .filter_map(|((name, p), (_, src))| {
+                    let kind = match src {
+                        Source::Landmark(_) => PointKind::Surface,
+                        Source::Joint(j) => PointKind::Joint(joint_index(j)?),
+                    };
+                    Some(vis.label(name, p?, kind))
                 })
                 .collect();
             keypoints.insert(conv.name().into(), serde_json::to_value(kps).unwrap_or(Value::Null));

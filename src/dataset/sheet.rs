@@ -5,7 +5,7 @@
 use super::files::labels_path;
 use crate::error::{Error, Result};
 use crate::model::keypoints::Convention;
-use crate::model::label::draw_text;
+use crate::model::label::{draw_text, paste_tile};
 use std::path::Path;
 
 /// Samples shown at most.
@@ -22,8 +22,7 @@ pub fn write_contact_sheet(out: &Path, ids: &[u64], conv: Convention) -> Result<
     let mut tiles = Vec::new();
     for &id in ids {
         let lp = labels_path(out, id);
-        let text = std::fs::read_to_string(&lp).map_err(|e| Error::file(&lp, e.to_string()))?;
-        let labels: serde_json::Value = serde_json::from_str(&text).map_err(|e| Error::file(&lp, e.to_string()))?;
+        let labels = super::manifest::read_labels(&lp)?;
         let open = |key: &str| {
             let p = out.join(labels["files"][key].as_str().unwrap_or_default());
             image::open(&p).map_err(|e| Error::file(&p, format!("cannot read: {e}")))
@@ -77,11 +76,7 @@ pub fn write_contact_sheet(out: &Path, ids: &[u64], conv: Convention) -> Result<
     let mut sheet = vec![255u8; (sw * sh * 3) as usize];
     for (i, (_, _, t)) in tiles.iter().enumerate() {
         let (c, r) = ((i % COLUMNS) as u32, (i / COLUMNS) as u32);
-        for y in 0..th {
-            let dst = (((r * th + y) * sw + c * tw) * 3) as usize;
-            let src = (y * tw * 3) as usize;
-            sheet[dst..dst + (tw * 3) as usize].copy_from_slice(&t[src..src + (tw * 3) as usize]);
-        }
+        paste_tile(&mut sheet, sw, t, tw, th, c * tw, r * th);
     }
     crate::output::png::write_rgb8(&sheet, sw, sh, &out.join("contact_sheet.png"))
 }

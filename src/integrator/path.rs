@@ -9,7 +9,7 @@
 
 use crate::accel::{Accel, RaySegment};
 use crate::camera::perspective::CameraRay;
-use crate::emitter::Emitter;
+use crate::emitter::{Emitter, EmitterSample};
 use crate::error::Result;
 use crate::film::Aov;
 use crate::math::sampling::power_heuristic;
@@ -72,6 +72,19 @@ fn offset_origin(p: Vec3, ng: Vec3, d: Vec3) -> Vec3 {
     if ng.dot(d) >= 0.0 { p + ng * mag } else { p - ng * mag }
 }
 
+/// The shadow ray from surface point `p` (geometric normal `ng`) to an emitter sample: offset
+/// off the surface, and stopping short of the emitter.
+#[inline]
+fn shadow_ray(p: Vec3, ng: Vec3, es: &EmitterSample) -> RaySegment {
+    let origin = offset_origin(p, ng, es.wi);
+    let t_max = if es.dist.is_finite() {
+        ((es.dist - (origin - p).dot(es.wi)) * (1.0 - SHADOW_EPSILON)).max(0.0)
+    } else {
+        f32::INFINITY
+    };
+    RaySegment { origin, dir: es.wi, t_min: 0.0, t_max }
+}
+
 /// The path tracer bound to one scene.
 pub struct PathTracer<'a> {
     scene: &'a Scene,
@@ -114,9 +127,7 @@ impl<'a> PathTracer<'a> {
             .iter()
             .enumerate()
             .filter(|(i, _)| Some(*i as u32) != mesh)
-            .map(|(_, m)| {
-                m.positions.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
-            })
+            .map(|(_, m)| crate::math::bounds(&m.positions))
             .collect();
         self
     }
@@ -151,9 +162,7 @@ impl<'a> PathTracer<'a> {
                 continue;
             }
             without += c;
-            let origin = offset_origin(p, n, es.wi);
-            let t_max = if es.dist.is_finite() { (es.dist * (1.0 - SHADOW_EPSILON)).max(0.0) } else { f32::INFINITY };
-            let shadow = RaySegment { origin, dir: es.wi, t_min: 0.0, t_max };
+            let shadow = shadow_ray(p, n, &es);
             if !(self.may_be_occluded(&shadow) && self.accel.occluded(&shadow)) {
                 with += c;
             }
@@ -252,19 +261,10 @@ impl<'a> PathTracer<'a> {
                 if let Some(es) = scene.emitters[idx].sample(&scene.meshes, p, side_n, u2) {
                     let wo = frame.to_local(es.wi);
                     let f = bsdf.eval(sp.uv, wi, wo);
-                    if f != Rgb::ZERO {
-                        let origin = offset_origin(p, sp.ng, es.wi);
-                        let t_max = if es.dist.is_finite() {
-                            ((es.dist - (origin - p).dot(es.wi)) * (1.0 - SHADOW_EPSILON)).max(0.0)
-                        } else {
-                            f32::INFINITY
-                        };
-                        let shadow = RaySegment { origin, dir: es.wi, t_min: 0.0, t_max };
-                        if !self.accel.occluded(&shadow) {
-                            let light_pdf = es.pdf * self.pick_pdf;
-                            let w = if es.delta { 1.0 } else { power_heuristic(light_pdf, bsdf.pdf(sp.uv, wi, wo)) };
-                            l += throughput * f * es.value * (w / light_pdf);
-                        }
+                    if f != Rgb::ZERO && !self.accel.occluded(&shadow_ray(p, sp.ng, &es)) {
+                        let light_pdf = es.pdf * self.pick_pdf;
+                        let w = if es.delta { 1.0 } else { power_heuristic(light_pdf, bsdf.pdf(sp.uv, wi, wo)) };
+                        l += throughput * f * es.value * (w / light_pdf);
                     }
                 }
             }

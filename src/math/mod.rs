@@ -9,4 +9,11 @@ pub mod sampling;
 pub mod spectrum;
 
 pub use frame::Frame;
+
+use glam::Vec3;
+
+/// The axis-aligned bounds (min, max) of `points`; (+inf, -inf) when there are none.
+pub fn bounds(points: &[Vec3]) -> (Vec3, Vec3) {
+    points.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
+}
 pub use spectrum::Rgb;

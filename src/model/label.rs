@@ -1,5 +1,17 @@
-//! Text labels on contact-sheet tiles: a 5 x 7 pixel font of capitals, digits and a few
-//! signs, drawn at twice its size with a light halo so it reads on any background.
+//! Contact-sheet tiles: text labels in a 5 x 7 pixel font of capitals, digits and a few
+//! signs, drawn at twice its size with a light halo so it reads on any background, and the
+//! pasting of tiles into a sheet.
+
+/// Copies an RGB8 tile of `tw x th` into an RGB8 sheet `sheet_width` wide, its top-left
+/// corner at pixel (x, y).
+pub fn paste_tile(sheet: &mut [u8], sheet_width: u32, tile: &[u8], tw: u32, th: u32, x: u32, y: u32) {
+    let row = (tw * 3) as usize;
+    for ty in 0..th {
+        let dst = (((y + ty) * sheet_width + x) * 3) as usize;
+        let src = (ty * tw * 3) as usize;
+        sheet[dst..dst + row].copy_from_slice(&tile[src..src + row]);
+    }
+}
 
 /// Rows of a glyph, top first; bit 4 is the leftmost pixel.
 fn glyph(c: char) -> [u8; 7] {

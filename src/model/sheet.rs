@@ -4,7 +4,7 @@
 //! ground under an ambient light and a sun, seen from the front left.
 
 use super::dog::{DogModel, vertex_normals};
-use super::label::draw_text;
+use super::label::{draw_text, paste_tile};
 use super::sample::{clips_dir, load_clip, lowest};
 use crate::error::Result;
 use crate::math::Rgb;
@@ -65,9 +65,7 @@ fn render_tile(model: &DogModel, spec: &TileSpec, opts: &SheetOptions) -> Result
         emitter: None,
         analytic: None,
     };
-    let (lo, hi) = positions
-        .iter()
-        .fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(a, b), p| (a.min(*p), b.max(*p)));
+    let (lo, hi) = crate::math::bounds(&positions);
     let centre = (lo + hi) / 2.0;
     let radius = ((hi - lo) / 2.0).length().max(0.05);
     let fov = 32.0f32;
@@ -184,11 +182,7 @@ pub fn contact_sheet(model: &DogModel, opts: &SheetOptions) -> Result<(u32, u32,
         for (c, spec) in row.iter().enumerate() {
             let mut tile = render_tile(model, spec, opts)?;
             draw_text(&mut tile, tw, th, 4, 4, &spec.label, [20, 20, 20]);
-            for y in 0..th {
-                let dst = (((r as u32 * th + y) * w + c as u32 * tw) * 3) as usize;
-                let src = (y * tw * 3) as usize;
-                sheet[dst..dst + (tw * 3) as usize].copy_from_slice(&tile[src..src + (tw * 3) as usize]);
-            }
+            paste_tile(&mut sheet, w, &tile, tw, th, c as u32 * tw, r as u32 * th);
             bar.inc(1);
         }
     }

@@ -88,16 +88,26 @@ impl SceneBuilder {
         self.meshes.len() - 1
     }
 
-    /// Uniform environment radiance (the ambient light).
+    /// Uniform environment radiance (the ambient light), replacing any other environment.
     pub fn constant_light(&mut self, radiance: Rgb) {
-        self.emitters.push(Emitter::Constant(ConstantLight { radiance }));
-        self.environment = Some(self.emitters.len() - 1);
+        self.set_environment(Emitter::Constant(ConstantLight { radiance }));
     }
 
-    /// An environment map (replacing any other environment).
+    /// An environment map, replacing any other environment.
     pub fn envmap_light(&mut self, map: EnvMap) {
-        self.emitters.push(Emitter::Envmap(map));
-        self.environment = Some(self.emitters.len() - 1);
+        self.set_environment(Emitter::Envmap(map));
+    }
+
+    /// A scene has one environment: a second one takes the first one's place among the
+    /// emitters (so it is not also sampled for next-event estimation).
+    fn set_environment(&mut self, env: Emitter) {
+        match self.environment {
+            Some(i) => self.emitters[i] = env,
+            None => {
+                self.emitters.push(env);
+                self.environment = Some(self.emitters.len() - 1);
+            }
+        }
     }
 
     /// A directional light travelling along `direction`.
