@@ -7,7 +7,9 @@
 //! an acceleration structure ([`accel`]); the integrator ([`integrator`]) estimates radiance per
 //! pixel into a film of beauty and AOV channels ([`film`]), which the writers ([`output`]) store
 //! as EXR and tonemapped PNG; [`render`] drives it all in parallel. Then [`composite`] lays the
-//! render over photographic backgrounds, and [`dataset`] runs the whole pipeline per sample.
+//! render over photographic backgrounds, and [`dataset`] runs the whole pipeline per sample. For the
+//! users of the datasets, [`eval`] scores segmentation models as the paper does and [`report`]
+//! shows a dataset (and its gap to real photos) at a glance.
 #![warn(missing_docs)]
 
 pub mod accel;
@@ -17,6 +19,7 @@ pub mod composite;
 pub mod dataset;
 pub mod emitter;
 pub mod error;
+pub mod eval;
 pub mod film;
 pub mod integrator;
 pub mod math;
@@ -24,6 +27,7 @@ pub mod model;
 pub mod output;
 pub mod placement;
 pub mod pose;
+pub mod progress;
 pub mod render;
 pub mod sampler;
 pub mod scene;

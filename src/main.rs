@@ -107,6 +107,47 @@ enum Command {
         #[arg(required = true)]
         dirs: Vec<PathBuf>,
     },
+    /// Score segmentation heatmaps against ground truth as DynaDog+T does: per-image iterative
+    /// histogram thresholding from 0.7, then IoU, Dice (F1), F2 and pixel accuracy.
+    Eval {
+        /// Folder of predicted heatmaps in [0, 1] (PNG 8/16-bit, EXR, NPY), named like the images.
+        #[arg(long)]
+        pred: PathBuf,
+        /// Ground truth: a folder of binary masks or Oxford-IIIT Pet trimaps (PNG), or a COCO or
+        /// StanfordExtra JSON file with RLE (or polygon) segmentations.
+        #[arg(long)]
+        gt: PathBuf,
+        /// Binarisation: isodata (iterative intermeans, per image) or fixed.
+        #[arg(long, default_value = "isodata")]
+        binarize: String,
+        /// Initial threshold estimate for isodata (the paper's 0.7).
+        #[arg(long, default_value_t = 0.7)]
+        init_threshold: f32,
+        /// The threshold for --binarize fixed.
+        #[arg(long, default_value_t = 0.5)]
+        threshold: f32,
+        /// Ground-truth PNGs: auto, mask or trimap.
+        #[arg(long, default_value = "auto")]
+        gt_format: String,
+        /// What a trimap's border (3) counts as: pet, background or ignore.
+        #[arg(long, default_value = "pet")]
+        border: String,
+        /// Evaluate the matched images even when some files have no partner (they are listed).
+        #[arg(long)]
+        allow_unmatched: bool,
+        /// Write the summary and per-image results as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
+        /// Write one CSV row per image.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(short, long)]
+        quiet: bool,
+    },
     /// Build, inspect and sample the parametric dog.
     Model {
         #[command(subcommand)]
@@ -188,9 +229,68 @@ fn check_output_dir(path: &Path) -> Result<()> {
     Ok(())
 }
 
+/// Runs `f` on a pool of `threads` workers (all cores when None).
+fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> Result<T> + Send) -> Result<T> {
+    match threads {
+        None => f(),
+        Some(0) => Err(Error::msg("--threads must be at least 1")),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| Error::msg(format!("cannot start {n} threads: {e}")))?
+            .install(f),
+    }
+}
+
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Model { action } => run_model(action),
+        Command::Eval {
+            pred,
+            gt,
+            binarize,
+            init_threshold,
+            threshold,
+            gt_format,
+            border,
+            allow_unmatched,
+            json,
+            csv,
+            threads,
+            quiet,
+        } => {
+            use dynadog::eval::ground_truth::GtOptions;
+            use dynadog::eval::threshold::Binarize;
+            let unit = |v: f32, flag: &str| {
+                if (0.0..=1.0).contains(&v) {
+                    Ok(v)
+                } else {
+                    Err(Error::msg(format!("{flag} must be in [0, 1], got {v}")))
+                }
+            };
+            let binarize = match binarize.as_str() {
+                "isodata" => Binarize::Isodata { initial: unit(init_threshold, "--init-threshold")? },
+                "fixed" => Binarize::Fixed { threshold: unit(threshold, "--threshold")? },
+                other => return Err(Error::msg(format!("--binarize must be isodata or fixed, not \"{other}\""))),
+            };
+            let gt_opts = GtOptions { format: gt_format.parse()?, border: border.parse()? };
+            for p in json.iter().chain(csv.iter()) {
+                check_output_dir(p)?;
+            }
+            let opts =
+                dynadog::eval::run::EvalOptions { pred, gt, gt_opts, binarize, allow_unmatched, progress: !quiet };
+            let report = with_threads(threads, || dynadog::eval::run::evaluate(&opts))?;
+            print!("{}", report.table());
+            if let Some(p) = &json {
+                let text =
+                    serde_json::to_string_pretty(&report.to_json()).map_err(|e| Error::file(p, e.to_string()))?;
+                dynadog::output::write_text(p, &(text + "\n"))?;
+            }
+            if let Some(p) = &csv {
+                dynadog::output::write_text(p, &report.csv())?;
+            }
+            Ok(())
+        }
         Command::Merge { dirs } => {
             let n = dynadog::dataset::manifest::merge(&dirs)?;
             eprintln!("{n} samples in {}", dirs[0].display());

@@ -88,10 +88,7 @@ fn write_png8(path: &Path, w: u32, h: u32, data: &[u8], palette: Option<&[[u8; 3
     })
 }
 
-/// Writes `text` to `path`, atomically.
-pub fn write_text(path: &Path, text: &str) -> Result<()> {
-    atomic_write(path, |tmp| std::fs::write(tmp, text).map_err(|e| Error::file(path, e.to_string())))
-}
+pub use crate::output::write_text;
 
 /// Writes sample `s` into `out`, label file last.
 pub fn write_sample(out: &Path, s: &SampleOutput) -> Result<()> {

@@ -23,6 +23,11 @@ pub fn atomic_write(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Res
     result
 }
 
+/// Writes `text` to `path`, atomically.
+pub fn write_text(path: &Path, text: &str) -> Result<()> {
+    atomic_write(path, |tmp| std::fs::write(tmp, text).map_err(|e| Error::file(path, e.to_string())))
+}
+
 /// `dir/.name.tmp-PID` for `dir/name`: same directory (so the rename is atomic), hidden, and
 /// unique per process.
 fn temp_name(path: &Path) -> PathBuf {
