@@ -29,6 +29,7 @@ pub mod placement;
 pub mod pose;
 pub mod progress;
 pub mod render;
+pub mod report;
 pub mod sampler;
 pub mod scene;
 pub mod shape;

@@ -148,6 +148,31 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
     },
+    /// Write a self-contained HTML report of a dataset: placement against its prior, mask
+    /// areas, depth, keypoint visibility, breed/coat/clip coverage, colour statistics (beside
+    /// real photos with --real) and a gallery of samples with their labels drawn.
+    Report {
+        /// The dataset folder.
+        dir: PathBuf,
+        /// A folder of real photos (any folder of JPEG/PNG, or a SUN397 root) to compare with.
+        #[arg(long)]
+        real: Option<PathBuf>,
+        /// Real photos read at most (evenly through the sorted list).
+        #[arg(long, default_value_t = 2000)]
+        max_real: usize,
+        /// Samples in the gallery.
+        #[arg(long, default_value_t = 24)]
+        gallery: usize,
+        /// The HTML file to write.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(short, long)]
+        quiet: bool,
+    },
     /// Build, inspect and sample the parametric dog.
     Model {
         #[command(subcommand)]
@@ -244,6 +269,22 @@ fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> Result<T> +
 
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
+        Command::Report { dir, real, max_real, gallery, output, threads, quiet } => {
+            check_output_dir(&output)?;
+            let opts =
+                dynadog::report::ReportOptions { dataset: dir, real, max_real, gallery, output, progress: !quiet };
+            let s = with_threads(threads, || dynadog::report::write_report(&opts))?;
+            if !quiet {
+                eprintln!(
+                    "{} samples{} -> {} ({:.1} MB)",
+                    s.samples,
+                    if s.real_photos > 0 { format!(", {} real photos", s.real_photos) } else { String::new() },
+                    opts.output.display(),
+                    s.bytes as f64 / 1e6
+                );
+            }
+            Ok(())
+        }
         Command::Model { action } => run_model(action),
         Command::Eval {
             pred,

@@ -225,33 +225,6 @@ fn labels_agree_with_the_pixels_and_coco_round_trips() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Two-sample Kolmogorov-Smirnov test: the statistic D and its asymptotic p-value (the
-/// Kolmogorov distribution with Stephens' small-sample correction, as in Numerical Recipes).
-fn ks_two_sample(a: &mut [f64], b: &mut [f64]) -> (f64, f64) {
-    a.sort_by(f64::total_cmp);
-    b.sort_by(f64::total_cmp);
-    let (na, nb) = (a.len() as f64, b.len() as f64);
-    let (mut i, mut j, mut d) = (0, 0, 0.0f64);
-    while i < a.len() && j < b.len() {
-        let x = a[i].min(b[j]);
-        while i < a.len() && a[i] <= x {
-            i += 1;
-        }
-        while j < b.len() && b[j] <= x {
-            j += 1;
-        }
-        d = d.max((i as f64 / na - j as f64 / nb).abs());
-    }
-    let ne = (na * nb / (na + nb)).sqrt();
-    let lambda = (ne + 0.12 + 0.11 / ne) * d;
-    let mut p = 0.0;
-    for k in 1..=100 {
-        let k = k as f64;
-        p += 2.0 * (-1.0f64).powf(k - 1.0) * (-2.0 * k * k * lambda * lambda).exp();
-    }
-    (d, p.clamp(0.0, 1.0))
-}
-
 /// The standard normal CDF (Abramowitz and Stegun 7.1.26 for erf, error below 1.5e-7).
 fn normal_cdf(z: f64) -> f64 {
     let x = z.abs() / std::f64::consts::SQRT_2;
@@ -274,16 +247,7 @@ fn ks_one_sample(xs: &mut [f64], cdf: impl Fn(f64) -> f64) -> (f64, f64) {
             (f - i as f64 / n).abs().max((f - (i + 1) as f64 / n).abs())
         })
         .fold(0.0f64, f64::max);
-    (d, kolmogorov_p((n.sqrt() + 0.12 + 0.11 / n.sqrt()) * d))
-}
-
-fn kolmogorov_p(lambda: f64) -> f64 {
-    let mut p = 0.0;
-    for k in 1..=100 {
-        let k = k as f64;
-        p += 2.0 * (-1.0f64).powf(k - 1.0) * (-2.0 * k * k * lambda * lambda).exp();
-    }
-    p.clamp(0.0, 1.0)
+    (d, dynadog::math::statistics::kolmogorov_p((n.sqrt() + 0.12 + 0.11 / n.sqrt()) * d))
 }
 
 /// 500 samples placed (not rendered): their box sizes against the prior's (two-sample KS),
@@ -323,7 +287,7 @@ fn placement_follows_the_prior() {
         }
     }
     let mut prior_sizes: Vec<f64> = g.prior.records.iter().map(|r| r.w.max(r.h).min(MAX_SIDE) as f64).collect();
-    let (ds, ps) = ks_two_sample(&mut sizes, &mut prior_sizes);
+    let (ds, ps) = dynadog::math::statistics::ks_two_sample(&mut sizes, &mut prior_sizes);
     let (dx, px) = ks_one_sample(&mut zx, normal_cdf);
     let (dy, py) = ks_one_sample(&mut zy, normal_cdf);
     eprintln!(

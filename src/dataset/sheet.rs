@@ -5,7 +5,7 @@
 use super::files::labels_path;
 use crate::error::{Error, Result};
 use crate::model::keypoints::Convention;
-use crate::model::label::{draw_text, paste_tile};
+use crate::model::label::{disc, draw_text, paste_tile};
 use std::path::Path;
 
 /// Samples shown at most.
@@ -79,25 +79,4 @@ pub fn write_contact_sheet(out: &Path, ids: &[u64], conv: Convention) -> Result<
         paste_tile(&mut sheet, sw, t, tw, th, c * tw, r * th);
     }
     crate::output::png::write_rgb8(&sheet, sw, sh, &out.join("contact_sheet.png"))
-}
-
-/// A filled disc with a dark rim.
-fn disc(img: &mut [u8], w: u32, h: u32, cx: f32, cy: f32, r: f32, colour: [u8; 3]) {
-    let rim = r + 1.0;
-    let (x0, x1) = ((cx - rim).floor().max(0.0) as u32, ((cx + rim).ceil() as u32).min(w));
-    let (y0, y1) = ((cy - rim).floor().max(0.0) as u32, ((cy + rim).ceil() as u32).min(h));
-    for y in y0..y1 {
-        for x in x0..x1 {
-            let d = ((x as f32 + 0.5 - cx).powi(2) + (y as f32 + 0.5 - cy).powi(2)).sqrt();
-            let c = if d <= r {
-                colour
-            } else if d <= rim {
-                [0, 0, 0]
-            } else {
-                continue;
-            };
-            let i = ((y * w + x) * 3) as usize;
-            img[i..i + 3].copy_from_slice(&c);
-        }
-    }
 }

@@ -7,6 +7,7 @@ pub mod frame;
 pub mod rounding;
 pub mod sampling;
 pub mod spectrum;
+pub mod statistics;
 
 pub use frame::Frame;
 
