@@ -8,17 +8,12 @@ use dynadog::eval::threshold::isodata;
 use rand::{RngExt, SeedableRng};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn exe() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_dynadog"))
-}
+mod common;
+use common::exe;
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("dynadog-eval-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("eval", name)
 }
 
 /// The reference threshold: Ranju et al.'s loop written the textbook way, on a histogram of
@@ -109,8 +104,10 @@ fn thresholds_and_scores_match_the_reference_on_random_cases() {
     }
 }
 
-fn write_npy_f32(path: &Path, w: usize, h: usize, v: &[f32]) {
-    let mut header = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({h}, {w}), }}");
+/// An NPY file (format 1.0) of `descr` and `shape` holding `data`.
+fn npy_bytes(descr: &str, fortran: bool, shape: &str, data: &[u8]) -> Vec<u8> {
+    let order = if fortran { "True" } else { "False" };
+    let mut header = format!("{{'descr': '{descr}', 'fortran_order': {order}, 'shape': {shape}, }}");
     while (10 + header.len() + 1) % 64 != 0 {
         header.push(' ');
     }
@@ -118,8 +115,8 @@ fn write_npy_f32(path: &Path, w: usize, h: usize, v: &[f32]) {
     let mut out = b"\x93NUMPY\x01\x00".to_vec();
     out.extend((header.len() as u16).to_le_bytes());
     out.extend(header.as_bytes());
-    out.extend(v.iter().flat_map(|x| x.to_le_bytes()));
-    std::fs::write(path, out).unwrap();
+    out.extend(data);
+    out
 }
 
 fn write_heatmap(dir: &Path, stem: &str, format: usize, w: usize, h: usize, v: &[f32]) {
@@ -135,7 +132,11 @@ fn write_heatmap(dir: &Path, stem: &str, format: usize, w: usize, h: usize, v: &
                 .save(dir.join(format!("{stem}.png")))
                 .unwrap();
         }
-        2 => write_npy_f32(&dir.join(format!("{stem}.npy")), w, h, v),
+        2 => {
+            let data: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+            std::fs::write(dir.join(format!("{stem}.npy")), npy_bytes("<f4", false, &format!("({h}, {w})"), &data))
+                .unwrap();
+        }
         _ => {
             let img = dynadog::film::FilmImage {
                 width: w as u32,
@@ -418,5 +419,43 @@ fn trimap_detection_follows_the_levels() {
     assert_eq!(read(GtFormat::Auto, Border::Pet).kind, "trimap");
     assert_eq!(read(GtFormat::Auto, Border::Ignore).truth[2], Truth::Ignore);
     assert_eq!(read(GtFormat::Mask, Border::Pet).kind, "mask");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+#[test]
+fn npy_orders_and_dtypes() {
+    use dynadog::eval::heatmap::read_heatmap;
+    let d = scratch("npy");
+    // 2 x 3, C order, float32.
+    let vals = [0.0f32, 0.5, 1.0, 0.25, 0.75, 0.125];
+    let data: Vec<u8> = vals.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let p = d.join("c.npy");
+    std::fs::write(&p, npy_bytes("<f4", false, "(2, 3)", &data)).unwrap();
+    let h = read_heatmap(&p).unwrap();
+    assert_eq!((h.width, h.height), (3, 2));
+    assert_eq!(h.values, vals);
+    // The same array in Fortran order (columns first).
+    let cols = [0.0f32, 0.25, 0.5, 0.75, 1.0, 0.125];
+    let data: Vec<u8> = cols.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let p = d.join("f.npy");
+    std::fs::write(&p, npy_bytes("<f4", true, "(2, 3)", &data)).unwrap();
+    assert_eq!(read_heatmap(&p).unwrap().values, vals);
+    // uint8, H x W x 1.
+    let p = d.join("u8.npy");
+    std::fs::write(&p, npy_bytes("|u1", false, "(2, 1, 1)", &[0, 255])).unwrap();
+    let h = read_heatmap(&p).unwrap();
+    assert_eq!((h.width, h.height, h.values.clone()), (1, 2, vec![0.0, 1.0]));
+    // Logits are refused.
+    let p = d.join("logit.npy");
+    std::fs::write(&p, npy_bytes("<f8", false, "(1, 1)", &3.5f64.to_le_bytes())).unwrap();
+    let e = read_heatmap(&p).unwrap_err().to_string();
+    assert!(e.contains("outside [0, 1]") && e.contains("logit.npy"), "{e}");
+    // A colour array, and garbage.
+    let p = d.join("rgb.npy");
+    std::fs::write(&p, npy_bytes("|u1", false, "(2, 2, 3)", &[0; 12])).unwrap();
+    assert!(read_heatmap(&p).unwrap_err().to_string().contains("shape"));
+    let p = d.join("junk.npy");
+    std::fs::write(&p, b"hello").unwrap();
+    assert!(read_heatmap(&p).unwrap_err().to_string().contains("not an NPY"));
     std::fs::remove_dir_all(&d).ok();
 }

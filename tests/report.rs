@@ -4,17 +4,12 @@
 use dynadog::report::collect::collect;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn exe() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_dynadog"))
-}
+mod common;
+use common::exe;
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("dynadog-report-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("report", name)
 }
 
 /// A small dataset and a folder of two "real photos".

@@ -236,11 +236,7 @@ impl GroundTruth {
 
 /// Reads a mask or trimap PNG.
 pub fn read_png_truth(path: &Path, opts: GtOptions) -> Result<TruthMap> {
-    let img = image::ImageReader::open(path)
-        .and_then(|r| r.with_guessed_format())
-        .map_err(|e| Error::file(path, format!("cannot read: {e}")))?
-        .decode()
-        .map_err(|e| Error::file(path, format!("cannot decode: {e}")))?;
+    let img = crate::texture::image::open_image(path)?;
     let (width, height) = (img.width(), img.height());
     // Grey levels (the first channel), the level range, and whether any pixel has colour.
     let (levels, range, colour): (Vec<u16>, u32, bool) = match img {

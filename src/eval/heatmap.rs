@@ -61,11 +61,7 @@ fn check_range(path: &Path, h: &Heatmap) -> Result<()> {
 
 /// The grey levels of an image file, divided by the largest level of its bit depth.
 fn read_image(path: &Path) -> Result<Heatmap> {
-    let img = image::ImageReader::open(path)
-        .and_then(|r| r.with_guessed_format())
-        .map_err(|e| Error::file(path, format!("cannot read: {e}")))?
-        .decode()
-        .map_err(|e| Error::file(path, format!("cannot decode: {e}")))?;
+    let img = crate::texture::image::open_image(path)?;
     let (width, height) = (img.width(), img.height());
     let (channels, scale, samples): (usize, f32, Vec<f32>) = match &img {
         image::DynamicImage::ImageLuma8(b) => (1, 255.0, b.as_raw().iter().map(|&v| v as f32).collect()),
@@ -159,63 +155,10 @@ fn read_npy(path: &Path) -> Result<Heatmap> {
 mod tests {
     use super::*;
 
-    fn npy_bytes(descr: &str, fortran: bool, shape: &str, data: &[u8]) -> Vec<u8> {
-        let mut header = format!(
-            "{{'descr': '{descr}', 'fortran_order': {}, 'shape': {shape}, }}",
-            if fortran { "True" } else { "False" }
-        );
-        while (10 + header.len() + 1) % 64 != 0 {
-            header.push(' ');
-        }
-        header.push('\n');
-        let mut out = b"\x93NUMPY\x01\x00".to_vec();
-        out.extend((header.len() as u16).to_le_bytes());
-        out.extend(header.as_bytes());
-        out.extend(data);
-        out
-    }
-
     fn dir(name: &str) -> std::path::PathBuf {
         let d = std::env::temp_dir().join(format!("dynadog-heatmap-{name}-{}", std::process::id()));
         std::fs::create_dir_all(&d).unwrap();
         d
-    }
-
-    #[test]
-    fn npy_orders_and_dtypes() {
-        let d = dir("npy");
-        // 2 x 3, C order, float32.
-        let vals = [0.0f32, 0.5, 1.0, 0.25, 0.75, 0.125];
-        let data: Vec<u8> = vals.iter().flat_map(|v| v.to_le_bytes()).collect();
-        let p = d.join("c.npy");
-        std::fs::write(&p, npy_bytes("<f4", false, "(2, 3)", &data)).unwrap();
-        let h = read_heatmap(&p).unwrap();
-        assert_eq!((h.width, h.height), (3, 2));
-        assert_eq!(h.values, vals);
-        // The same array in Fortran order (columns first).
-        let cols = [0.0f32, 0.25, 0.5, 0.75, 1.0, 0.125];
-        let data: Vec<u8> = cols.iter().flat_map(|v| v.to_le_bytes()).collect();
-        let p = d.join("f.npy");
-        std::fs::write(&p, npy_bytes("<f4", true, "(2, 3)", &data)).unwrap();
-        assert_eq!(read_heatmap(&p).unwrap().values, vals);
-        // uint8, H x W x 1.
-        let p = d.join("u8.npy");
-        std::fs::write(&p, npy_bytes("|u1", false, "(2, 1, 1)", &[0, 255])).unwrap();
-        let h = read_heatmap(&p).unwrap();
-        assert_eq!((h.width, h.height, h.values.clone()), (1, 2, vec![0.0, 1.0]));
-        // Logits are refused.
-        let p = d.join("logit.npy");
-        std::fs::write(&p, npy_bytes("<f8", false, "(1, 1)", &3.5f64.to_le_bytes())).unwrap();
-        let e = read_heatmap(&p).unwrap_err().to_string();
-        assert!(e.contains("outside [0, 1]") && e.contains("logit.npy"), "{e}");
-        // 3-D arrays and garbage.
-        let p = d.join("rgb.npy");
-        std::fs::write(&p, npy_bytes("|u1", false, "(2, 2, 3)", &[0; 12])).unwrap();
-        assert!(read_heatmap(&p).unwrap_err().to_string().contains("shape"));
-        let p = d.join("junk.npy");
-        std::fs::write(&p, b"hello").unwrap();
-        assert!(read_heatmap(&p).unwrap_err().to_string().contains("not an NPY"));
-        std::fs::remove_dir_all(&d).ok();
     }
 
     #[test]

@@ -120,7 +120,7 @@ fn read_sample(dir: &Path, id: u64) -> Result<Sample> {
     // The composite and its mask.
     let img = open_rgb(&file("image")?)?;
     let mp = file("mask")?;
-    let mask = image::open(&mp).map_err(|e| Error::file(&mp, format!("cannot read: {e}")))?.into_luma8();
+    let mask = crate::texture::image::open_image(&mp)?.into_luma8();
     if mask.dimensions() != img.dimensions() {
         return Err(Error::file(&mp, "the mask and the image differ in size"));
     }

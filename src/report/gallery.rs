@@ -51,7 +51,7 @@ fn tile(dir: &Path, id: u64, conv: Convention) -> Result<Tile> {
     let img = open_rgb(&file("image"))?;
     let (w, h) = img.dimensions();
     let mp = file("mask");
-    let mask = image::open(&mp).map_err(|e| Error::file(&mp, format!("cannot read: {e}")))?.into_luma8();
+    let mask = crate::texture::image::open_image(&mp)?.into_luma8();
     let parts = open_rgb(&file("parts"))?;
     if mask.dimensions() != (w, h) || parts.dimensions() != (w, h) {
         return Err(Error::file(&lp, "image, mask and parts differ in size"));

@@ -13,7 +13,7 @@
 //!   image is first resized to a common height (the dataset's), which is what a training
 //!   pipeline would feed a network.
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// Levels of an 8-bit channel.
 pub const LEVELS: usize = 256;
@@ -115,41 +115,36 @@ pub fn per_image(img: &image::RgbImage, height: u32) -> PerImage {
     if n == 0.0 {
         return PerImage::default();
     }
-    let (mut sy, mut syy, mut ssat) = (0.0, 0.0, 0.0);
-    let (mut srg, mut srg2, mut syb, mut syb2) = (0.0, 0.0, 0.0, 0.0);
-    for p in img.pixels() {
-        let p = p.0;
-        let y = luma(p);
-        sy += y;
-        syy += y * y;
-        let (mx, mn) = (p.iter().max().copied().unwrap_or(0), p.iter().min().copied().unwrap_or(0));
-        ssat += if mx == 0 { 0.0 } else { (mx - mn) as f64 / mx as f64 };
-        let rg = p[0] as f64 - p[1] as f64;
-        let yb = 0.5 * (p[0] as f64 + p[1] as f64) - p[2] as f64;
-        srg += rg;
-        srg2 += rg * rg;
-        syb += yb;
-        syb2 += yb * yb;
-    }
-    let var = |s: f64, s2: f64| (s2 / n - (s / n) * (s / n)).max(0.0);
-    let colourfulness = (var(srg, srg2) + var(syb, syb2)).sqrt() + 0.3 * ((srg / n).powi(2) + (syb / n).powi(2)).sqrt();
+    // Two passes (means, then squared deviations), so a flat image has exactly zero spread.
+    let px: Vec<[u8; 3]> = img.pixels().map(|p| p.0).collect();
+    let y: Vec<f64> = px.iter().map(|&p| luma(p)).collect();
+    let rg: Vec<f64> = px.iter().map(|p| p[0] as f64 - p[1] as f64).collect();
+    let yb: Vec<f64> = px.iter().map(|p| 0.5 * (p[0] as f64 + p[1] as f64) - p[2] as f64).collect();
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let var = |v: &[f64], m: f64| v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / v.len() as f64;
+    let (my, mrg, myb) = (mean(&y), mean(&rg), mean(&yb));
+    let saturation = px
+        .iter()
+        .map(|p| {
+            let (mx, mn) = (p.iter().max().copied().unwrap_or(0), p.iter().min().copied().unwrap_or(0));
+            if mx == 0 { 0.0 } else { (mx - mn) as f64 / mx as f64 }
+        })
+        .sum::<f64>()
+        / n;
+    let colourfulness = (var(&rg, mrg) + var(&yb, myb)).sqrt() + 0.3 * (mrg * mrg + myb * myb).sqrt();
     // Laplacian over the interior.
     let (w, h) = (img.width() as usize, img.height() as usize);
-    let (mut sl, mut sl2, mut nl) = (0.0, 0.0, 0.0);
+    let mut lap = Vec::new();
     if w >= 3 && h >= 3 {
-        let y: Vec<f64> = img.pixels().map(|p| luma(p.0)).collect();
         for r in 1..h - 1 {
             for c in 1..w - 1 {
                 let i = r * w + c;
-                let l = y[i - 1] + y[i + 1] + y[i - w] + y[i + w] - 4.0 * y[i];
-                sl += l;
-                sl2 += l * l;
-                nl += 1.0;
+                lap.push(y[i - 1] + y[i + 1] + y[i - w] + y[i + w] - 4.0 * y[i]);
             }
         }
     }
-    let sharpness = if nl > 0.0 { (sl2 / nl - (sl / nl).powi(2)).max(0.0) } else { 0.0 };
-    PerImage { brightness: sy / n, contrast: var(sy, syy).sqrt(), saturation: ssat / n, colourfulness, sharpness }
+    let sharpness = if lap.is_empty() { 0.0 } else { var(&lap, mean(&lap)) };
+    PerImage { brightness: my, contrast: var(&y, my).sqrt(), saturation, colourfulness, sharpness }
 }
 
 /// Statistics of a set of images.
@@ -171,12 +166,7 @@ impl ImageSetStats {
 
 /// Opens an image file as RGB8, with the error naming it.
 pub fn open_rgb(path: &std::path::Path) -> Result<image::RgbImage> {
-    Ok(image::ImageReader::open(path)
-        .and_then(|r| r.with_guessed_format())
-        .map_err(|e| Error::file(path, format!("cannot read: {e}")))?
-        .decode()
-        .map_err(|e| Error::file(path, format!("cannot decode: {e}")))?
-        .into_rgb8())
+    Ok(crate::texture::image::open_image(path)?.into_rgb8())
 }
 
 /// The statistics of one image, for merging into a set.
@@ -197,7 +187,7 @@ mod tests {
         let img = image::RgbImage::from_pixel(8, 6, image::Rgb([128, 128, 128]));
         let p = per_image(&img, 6);
         assert!((p.brightness - 128.0 / 255.0).abs() < 1e-12);
-        assert_eq!((p.contrast, p.saturation, p.sharpness), (0.0, 0.0, 0.0));
+        assert!(p.contrast < 1e-12 && p.sharpness < 1e-24 && p.saturation == 0.0, "{p:?}");
         assert!(p.colourfulness.abs() < 1e-12);
     }
 

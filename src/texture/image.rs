@@ -37,13 +37,19 @@ impl RgbImage {
     }
 }
 
-/// Reads an image file; the error names the file and says what is wrong with it.
-pub fn load_rgb(path: &Path) -> Result<RgbImage> {
+/// Decodes an image file of any format the `image` crate reads (by content, not extension);
+/// the error names the file and says what is wrong with it.
+pub fn open_image(path: &Path) -> Result<image::DynamicImage> {
     let reader = image::ImageReader::open(path)
         .map_err(|e| Error::file(path, format!("cannot open image: {e}")))?
         .with_guessed_format()
         .map_err(|e| Error::file(path, format!("cannot read image: {e}")))?;
-    let img = reader.decode().map_err(|e| Error::file(path, format!("cannot decode image: {e}")))?;
+    reader.decode().map_err(|e| Error::file(path, format!("cannot decode image: {e}")))
+}
+
+/// Reads an image file as linear-or-sRGB float RGB; the error names the file.
+pub fn load_rgb(path: &Path) -> Result<RgbImage> {
+    let img = open_image(path)?;
     let srgb = !matches!(img.color(), image::ColorType::Rgb32F | image::ColorType::Rgba32F);
     let (width, height) = (img.width() as usize, img.height() as usize);
     if width == 0 || height == 0 {
