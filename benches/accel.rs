@@ -1,12 +1,14 @@
-//! Acceleration-structure benchmarks: BVH build time, and closest-hit and shadow rays per
-//! second, on a ~5,000 and a ~500,000 triangle mesh (bumpy spheres, so that the BVH is not
-//! trivially regular), with rays from a camera-like origin through the whole object.
+//! Acceleration-structure benchmarks for every backend of the build (obvhs; Embree with
+//! `--features embree`): BVH build time, and closest-hit and shadow rays per second, on a
+//! ~5,000 and a ~500,000 triangle mesh (bumpy spheres, so that the BVH is not trivially
+//! regular), with coherent rays (a 64 x 64 camera grid in raster order) and incoherent ones
+//! (random origins around the object towards random points of it, in random order).
 //!
-//! Run: `cargo bench --bench accel`. Criterion reports time per batch of rays; rays per second
-//! is the batch size (4096) divided by that time.
+//! Run: `cargo bench --bench accel [--features embree]`. Criterion reports time per batch of
+//! rays and, from the throughput, rays (elements) per second.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use dynadog::accel::{Accel, ObvhsAccel, RaySegment};
+use dynadog::accel::{Backend, RaySegment, build_with};
 use dynadog::bsdf::Absorber;
 use dynadog::shape::Mesh;
 use glam::Vec3;
@@ -48,18 +50,40 @@ fn bumpy_sphere(n: usize) -> Mesh {
     }
 }
 
-/// Rays from a point outside the object towards random points of its bounding box.
-fn rays(count: usize) -> Vec<RaySegment> {
+/// A deterministic xorshift stream of floats in [0, 1).
+fn uniform() -> impl FnMut() -> f32 {
     let mut state = 0x2545f4914f6cdd1du64;
-    let mut next = || {
+    move || {
         state ^= state << 13;
         state ^= state >> 7;
         state ^= state << 17;
         (state >> 40) as f32 / (1u64 << 24) as f32
-    };
+    }
+}
+
+/// A 64 x 64 grid of camera rays through the object's bounds, in raster order.
+fn coherent_rays() -> Vec<RaySegment> {
     let origin = Vec3::new(0.3, 0.5, 4.0);
-    (0..count)
+    let mut v = Vec::new();
+    for y in 0..64 {
+        for x in 0..64 {
+            let target = Vec3::new(-1.2 + 2.4 * (x as f32 + 0.5) / 64.0, 1.2 - 2.4 * (y as f32 + 0.5) / 64.0, 0.0);
+            v.push(RaySegment { origin, dir: (target - origin).normalize(), t_min: 0.0, t_max: f32::INFINITY });
+        }
+    }
+    v
+}
+
+/// 4096 rays from random points on a sphere of radius 3 around the object towards random
+/// points of its bounding box.
+fn incoherent_rays() -> Vec<RaySegment> {
+    let mut next = uniform();
+    (0..4096)
         .map(|_| {
+            let z = next() * 2.0 - 1.0;
+            let phi = next() * std::f32::consts::TAU;
+            let s = (1.0 - z * z).sqrt();
+            let origin = 3.0 * Vec3::new(s * phi.cos(), s * phi.sin(), z);
             let target = Vec3::new(next() * 2.4 - 1.2, next() * 2.4 - 1.2, next() * 2.4 - 1.2);
             RaySegment { origin, dir: (target - origin).normalize(), t_min: 0.0, t_max: f32::INFINITY }
         })
@@ -67,25 +91,27 @@ fn rays(count: usize) -> Vec<RaySegment> {
 }
 
 fn bench(c: &mut Criterion) {
-    let batch = rays(4096);
     for (label, n) in [("5k", 72usize), ("500k", 708usize)] {
-        let mesh = bumpy_sphere(n);
-        let meshes = vec![mesh];
+        let meshes = vec![bumpy_sphere(n)];
         let tris = meshes[0].triangles.len();
-        let mut g = c.benchmark_group(format!("bvh_{label}_{tris}_tris"));
-        g.sample_size(10);
-        g.bench_function("build", |b| b.iter(|| black_box(ObvhsAccel::new(&meshes))));
-        let accel = ObvhsAccel::new(&meshes);
-        g.throughput(Throughput::Elements(batch.len() as u64));
-        g.bench_with_input(BenchmarkId::new("closest_hit", batch.len()), &batch, |b, rays| {
-            b.iter(|| rays.iter().filter(|r| accel.intersect(r).is_some()).count())
-        });
-        // Shadow rays ending halfway to the far side: a mix of occluded and free segments.
-        let shadow: Vec<RaySegment> = batch.iter().map(|r| RaySegment { t_max: 3.0, ..*r }).collect();
-        g.bench_with_input(BenchmarkId::new("shadow", shadow.len()), &shadow, |b, rays| {
-            b.iter(|| rays.iter().filter(|r| accel.occluded(r)).count())
-        });
-        g.finish();
+        for backend in Backend::available() {
+            let mut g = c.benchmark_group(format!("{}_{label}_{tris}_tris", backend.name()));
+            g.sample_size(10);
+            g.bench_function("build", |b| b.iter(|| black_box(build_with(&meshes, backend).unwrap())));
+            let accel = build_with(&meshes, backend).unwrap();
+            for (kind, batch) in [("coherent", coherent_rays()), ("incoherent", incoherent_rays())] {
+                g.throughput(Throughput::Elements(batch.len() as u64));
+                g.bench_with_input(BenchmarkId::new(format!("closest_hit_{kind}"), batch.len()), &batch, |b, rays| {
+                    b.iter(|| rays.iter().filter(|r| accel.intersect(r).is_some()).count())
+                });
+                // Shadow rays ending 3 units out: a mix of occluded and free segments.
+                let shadow: Vec<RaySegment> = batch.iter().map(|r| RaySegment { t_max: 3.0, ..*r }).collect();
+                g.bench_with_input(BenchmarkId::new(format!("shadow_{kind}"), shadow.len()), &shadow, |b, rays| {
+                    b.iter(|| rays.iter().filter(|r| accel.occluded(r)).count())
+                });
+            }
+            g.finish();
+        }
     }
 }
 

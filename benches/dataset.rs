@@ -22,8 +22,14 @@ fn main() {
 
     // The pipeline as `dynadog generate` runs it.
     let t0 = Instant::now();
-    let opts =
-        GenerateOptions { out: out.join("run"), cfg: cfg.clone(), shard: Shard::ALL, threads: None, progress: false };
+    let opts = GenerateOptions {
+        out: out.join("run"),
+        cfg: cfg.clone(),
+        shard: Shard::ALL,
+        threads: None,
+        progress: false,
+        backend: Default::default(),
+    };
     let s = generate(&opts).expect("generate");
     let wall = t0.elapsed().as_secs_f64();
     let rate = s.made as f64 / s.seconds * 60.0;

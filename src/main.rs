@@ -49,6 +49,9 @@ enum Command {
         /// Shape ids whose coverage goes into mask.Y (default: all shapes).
         #[arg(long, value_delimiter = ',')]
         mask: Option<Vec<String>>,
+        /// Ray-tracing backend: obvhs, or embree in a build with the `embree` feature.
+        #[arg(long, default_value = "obvhs")]
+        backend: String,
         /// No progress bar.
         #[arg(short, long)]
         quiet: bool,
@@ -96,6 +99,10 @@ enum Command {
         /// Worker threads (default: all cores). The files do not depend on it.
         #[arg(long)]
         threads: Option<usize>,
+        /// Ray-tracing backend: obvhs, or embree in a build with the `embree` feature. The images
+        /// of the two differ in the last bits (hit points), so keep one per dataset.
+        #[arg(long, default_value = "obvhs")]
+        backend: String,
         /// No progress output.
         #[arg(short, long)]
         quiet: bool,
@@ -351,8 +358,10 @@ fn run(cli: Cli) -> Result<()> {
             exclude,
             shard,
             threads,
+            backend,
             quiet,
         } => {
+            let backend: dynadog::accel::Backend = backend.parse()?;
             use dynadog::dataset::config::DatasetConfig;
             use dynadog::dataset::shard::Shard;
             let mut cfg = match &config {
@@ -384,8 +393,14 @@ fn run(cli: Cli) -> Result<()> {
             if threads == Some(0) {
                 return Err(Error::msg("--threads must be at least 1"));
             }
-            let opts =
-                dynadog::dataset::run::GenerateOptions { out: out.clone(), cfg, shard, threads, progress: !quiet };
+            let opts = dynadog::dataset::run::GenerateOptions {
+                out: out.clone(),
+                cfg,
+                shard,
+                threads,
+                progress: !quiet,
+                backend,
+            };
             let s = dynadog::dataset::run::generate(&opts)?;
             if !quiet {
                 let rate = if s.seconds > 0.0 { s.made as f64 / s.seconds * 60.0 } else { 0.0 };
@@ -406,7 +421,8 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Render { scene, output, png, exposure, tonemap, spp, seed, threads, define, mask, quiet } => {
+        Command::Render { scene, output, png, exposure, tonemap, spp, seed, threads, define, mask, backend, quiet } => {
+            let backend: dynadog::accel::Backend = backend.parse()?;
             let tonemap: Tonemap = tonemap.parse()?;
             if !exposure.is_finite() {
                 return Err(Error::msg("--exposure must be a finite number"));
@@ -427,7 +443,7 @@ fn run(cli: Cli) -> Result<()> {
             let t0 = Instant::now();
             let scene = dynadog::scene::load_file(&scene, &LoadOptions { params })?;
             let t_load = t0.elapsed();
-            let opts = RenderOptions { spp, seed, threads, mask, progress: !quiet, catcher: None };
+            let opts = RenderOptions { spp, seed, threads, mask, progress: !quiet, catcher: None, backend };
             let t1 = Instant::now();
             let img = dynadog::render::render(&scene, &opts)?;
             let t_render = t1.elapsed();

@@ -30,6 +30,8 @@ pub struct RenderOptions {
     /// Id of a shape to render as a shadow catcher: invisible to camera rays, it records the
     /// shadows of the other shapes in the `catcher.Y` and `shadow.Y` channels.
     pub catcher: Option<String>,
+    /// The acceleration structure to build.
+    pub backend: accel::Backend,
 }
 
 /// Side of the square tiles the image is cut into.
@@ -45,7 +47,7 @@ struct TileBuffer {
 
 /// Renders `scene` into a film of beauty and AOV channels.
 pub fn render(scene: &Scene, opts: &RenderOptions) -> Result<FilmImage> {
-    let accel = accel::build(&scene.meshes);
+    let accel = accel::build_with(&scene.meshes, opts.backend)?;
     render_with(scene, accel.as_ref(), opts)
 }
 

@@ -69,3 +69,30 @@ fn an_existing_output_survives_a_failed_render() {
     assert_eq!(std::fs::read(&exr).unwrap(), b"previous result");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `--backend` is checked before any work: an unknown name, or Embree in a build without it,
+/// is one line and exit code 2.
+#[test]
+fn backend_flag_is_checked() {
+    let dir = temp_dir("backend");
+    let run = |backend: &str| {
+        Command::new(env!("CARGO_BIN_EXE_dynadog"))
+            .args(["render", "scenes/studio.xml", "-o"])
+            .arg(dir.join("b.exr"))
+            .args(["--spp", "1", "-D", "res_x=8", "-D", "res_y=8", "--quiet", "--backend", backend])
+            .output()
+            .unwrap()
+    };
+    let out = run("optix");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--backend must be obvhs or embree"));
+    let out = run("embree");
+    if cfg!(feature = "embree") {
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    } else {
+        assert_eq!(out.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&out.stderr).contains("built without Embree"));
+    }
+    assert!(run("obvhs").status.success());
+    std::fs::remove_dir_all(&dir).ok();
+}

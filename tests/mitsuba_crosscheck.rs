@@ -43,6 +43,7 @@
 mod common;
 
 use common::stats::{self, RgbImage, Thresholds};
+use dynadog::accel::Backend;
 use dynadog::film::FilmImage;
 use dynadog::output::exr::{read_exr, write_exr};
 use dynadog::render::{RenderOptions, render};
@@ -150,13 +151,16 @@ struct Mutant<'a> {
 }
 
 /// Renders `scene` (or `mutant`, a changed copy of its XML) twice at `spp` with the seeds of
-/// scene number `index`, compares with the Mitsuba reference, prints and logs the figures and
-/// returns the report.
-fn render_and_compare(scene: &str, index: u64, spp: u32, mutant: Option<&Mutant>) -> stats::Report {
-    let name = match mutant {
+/// scene number `index` on `backend`, compares with the Mitsuba reference, prints and logs the
+/// figures and returns the report.
+fn render_and_compare(scene: &str, index: u64, spp: u32, mutant: Option<&Mutant>, backend: Backend) -> stats::Report {
+    let mut name = match mutant {
         Some(m) => format!("{scene}/{}", m.label),
         None => scene.to_string(),
     };
+    if backend != Backend::Obvhs {
+        name += &format!("@{}", backend.name());
+    }
     let path = tests_dir().join("scenes").join(format!("{scene}.xml"));
     let r = [read_reference(scene, "a"), read_reference(scene, "b")];
 
@@ -174,7 +178,7 @@ fn render_and_compare(scene: &str, index: u64, spp: u32, mutant: Option<&Mutant>
     let seeds = [0x5eed_0000 + index, 0x7777_0000_0000 + index];
     let t1 = Instant::now();
     let d = seeds.map(|seed| {
-        let img = render(&loaded, &RenderOptions { spp: Some(spp), seed: Some(seed), ..Default::default() })
+        let img = render(&loaded, &RenderOptions { spp: Some(spp), seed: Some(seed), backend, ..Default::default() })
             .unwrap_or_else(|e| panic!("{name}: rendering failed: {e}"));
         rgb_of(&img, &name)
     });
@@ -197,12 +201,19 @@ fn render_and_compare(scene: &str, index: u64, spp: u32, mutant: Option<&Mutant>
     report
 }
 
-/// Renders `scene` twice at `spp` (times the spp scale) and compares with the Mitsuba
-/// reference.
+/// Renders `scene` twice at `spp` (times the spp scale) with every backend of this build and
+/// compares with the Mitsuba reference.
 fn crosscheck(scene: &str, index: u64, spp: u32) {
     let spp = ((spp as f64 * spp_scale()).round() as u32).max(1);
-    let report = render_and_compare(scene, index, spp, None);
-    assert!(report.passed(), "{scene} does not match Mitsuba: {}", report.failures.join("; "));
+    for backend in Backend::available() {
+        let report = render_and_compare(scene, index, spp, None, backend);
+        assert!(
+            report.passed(),
+            "{scene} does not match Mitsuba with the {} backend: {}",
+            backend.name(),
+            report.failures.join("; ")
+        );
+    }
 }
 
 /// One `#[test]` per scene: `name: spp` (per render; each scene is rendered twice). The spp
@@ -257,7 +268,7 @@ fn mutant_must_fail(scene: &str, label: &str, old: &str, new: &str, expect: &str
     assert_eq!(text.matches(old).count(), 1, "{label}: {old:?} must occur exactly once in {}", path.display());
     let mutant = Mutant { label, xml: text.replacen(old, new, 1) };
     let (index, spp) = scene_entry(scene);
-    let report = render_and_compare(scene, index, spp, Some(&mutant));
+    let report = render_and_compare(scene, index, spp, Some(&mutant), Backend::Obvhs);
     assert!(!report.passed(), "{scene}/{label}: the comparison does not see the mutation: {report}");
     assert!(
         report.failures.iter().any(|f| f.starts_with(expect)),

@@ -35,6 +35,8 @@ pub struct GenerateOptions {
     pub threads: Option<usize>,
     /// Show progress on stderr.
     pub progress: bool,
+    /// The ray-tracing backend.
+    pub backend: crate::accel::Backend,
 }
 
 /// What a run did.
@@ -149,6 +151,7 @@ pub fn generator(cfg: &DatasetConfig) -> Result<Generator> {
         backgrounds,
         envmaps,
         bad_backgrounds: Mutex::new(Default::default()),
+        backend: Default::default(),
     })
 }
 
@@ -201,7 +204,7 @@ pub fn generate(opts: &GenerateOptions) -> Result<GenerateSummary> {
     let cfg = &opts.cfg;
     cfg.validate()?;
     let run = || -> Result<GenerateSummary> {
-        let generator = generator(cfg)?;
+        let generator = Generator { backend: opts.backend, ..generator(cfg)? };
         claim_output(&opts.out, cfg)?;
         prepare(&opts.out)?;
         let owned: Vec<u64> = (0..cfg.count).filter(|&id| opts.shard.owns(id)).collect();

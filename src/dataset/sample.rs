@@ -37,6 +37,8 @@ pub struct Generator {
     pub envmaps: Vec<Arc<RgbImage>>,
     /// Background files found unreadable so far (each is warned about once).
     pub bad_backgrounds: Mutex<BTreeSet<usize>>,
+    /// The ray-tracing backend.
+    pub backend: crate::accel::Backend,
 }
 
 /// A finished sample, in memory.
@@ -102,7 +104,7 @@ impl Generator {
         let frame = build_frame(cfg, model, clip, &self.prior, &self.envmaps, &d)?;
         lap(&mut times.frame);
         let Frame { scene, dog, placement, camera_origin, .. } = &frame;
-        let accel = crate::accel::build(&scene.meshes);
+        let accel = crate::accel::build_with(&scene.meshes, self.backend)?;
         lap(&mut times.bvh);
         let opts = RenderOptions {
             mask: Some(vec![DOG_ID.to_string()]),
@@ -216,7 +218,7 @@ impl Generator {
                 "source_size": [bg.source_size.0, bg.source_size.1],
                 "crop": bg.crop,
             },
-            "render": {"spp": cfg.spp, "max_depth": cfg.max_depth, "seed": d.render_seed},
+            "render": {"spp": cfg.spp, "max_depth": cfg.max_depth, "seed": d.render_seed, "backend": self.backend.name()},
             "bbox": bbox,
             "joints": joints,
             "keypoints": keypoints,

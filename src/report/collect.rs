@@ -241,13 +241,13 @@ pub fn collect(dir: &Path, progress: bool) -> Result<DatasetStats> {
 
 /// Statistics of real photos under `dir` (any folder of JPEG/PNG, or a SUN397 root), at most
 /// `max` of them taken evenly through the sorted list, each resized to `height` rows for the
-/// per-image figures.
+/// per-image figures. Returns the statistics, the photos used and how many were found.
 pub fn real_photos(
     dir: &Path,
     max: usize,
     height: u32,
     progress: bool,
-) -> Result<(ImageSetStats, Vec<std::path::PathBuf>)> {
+) -> Result<(ImageSetStats, Vec<std::path::PathBuf>, usize)> {
     let set = crate::composite::background::BackgroundSet::open(dir, None, None)?;
     let n = set.files.len();
     let take = max.min(n).max(1);
@@ -266,7 +266,7 @@ pub fn real_photos(
     for p in &parts {
         all.merge(p);
     }
-    Ok((all, picked))
+    Ok((all, picked, n))
 }
 
 #[cfg(test)]

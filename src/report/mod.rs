@@ -52,8 +52,7 @@ pub fn write_report(opts: &ReportOptions) -> Result<ReportSummary> {
     let st = collect::collect(&opts.dataset, opts.progress)?;
     let real = match &opts.real {
         Some(dir) => {
-            let found = crate::composite::background::BackgroundSet::open(dir, None, None)?.files.len();
-            let (stats, used) = collect::real_photos(dir, opts.max_real, st.size.1.max(1), opts.progress)?;
+            let (stats, used, found) = collect::real_photos(dir, opts.max_real, st.size.1.max(1), opts.progress)?;
             let step = used.len().div_ceil(REAL_THUMBNAILS).max(1);
             let thumbnails: Vec<Vec<u8>> = used
                 .iter()
@@ -65,11 +64,13 @@ pub fn write_report(opts: &ReportOptions) -> Result<ReportSummary> {
         }
         None => None,
     };
-    let conv = std::fs::read_to_string(opts.dataset.join("dataset.toml"))
-        .ok()
-        .and_then(|_| crate::dataset::config::DatasetConfig::read(&opts.dataset.join("dataset.toml")).ok())
-        .and_then(|c| Convention::from_name(&c.labels.coco_keypoints))
-        .unwrap_or(Convention::StanfordExtra);
+    let cfg_path = opts.dataset.join("dataset.toml");
+    let conv = if cfg_path.is_file() {
+        Convention::from_name(&crate::dataset::config::DatasetConfig::read(&cfg_path)?.labels.coco_keypoints)
+    } else {
+        None
+    }
+    .unwrap_or(Convention::StanfordExtra);
     // The gallery: samples spread evenly over the ids.
     let n = st.ids.len();
     let take = opts.gallery.min(n);
