@@ -124,8 +124,9 @@ def run_mitsuba(variant, scene_path, spp, seed, out, warmup):
     return t["load"] + t["render"], None
 
 
-def run_dynadog(exe, scene_path, spp, seed, out):
+def run_dynadog(exe, scene_path, spp, seed, out, backend="obvhs"):
     cmd = [exe, "render", scene_path, "-o", out, "--spp", str(spp), "--seed", str(seed), "-D", f"spp={spp}"]
+    cmd += ["--backend", backend, "--quiet"]
     t0 = time.perf_counter()
     p = subprocess.run(cmd, capture_output=True, text=True)
     dt = time.perf_counter() - t0
@@ -151,6 +152,11 @@ def main():
         "(one image's MSE swings by +-30%% between seeds on scenes whose error sits in a few pixels)",
     )
     ap.add_argument("--dynadog", default=os.path.join(ROOT, "target", "release", "dynadog"))
+    ap.add_argument(
+        "--backend",
+        default="obvhs",
+        help="dynadog's ray-tracing backend: obvhs, or embree (build with --features embree)",
+    )
     ap.add_argument("--variants", nargs="+", default=["scalar_rgb"], help="Mitsuba variants, e.g. scalar_rgb llvm_ad_rgb")
     ap.add_argument("--warmup", action="store_true", help="render once untimed before timing Mitsuba (JIT variants)")
     ap.add_argument("--json", help="also write the results to this file")
@@ -190,7 +196,7 @@ def main():
             return float(np.mean(times)), float(np.mean(mses)), None
 
         if have_dynadog:
-            t, m, err = measure(lambda out, sd: run_dynadog(exe, path, args.spp, sd, out), "dynadog")
+            t, m, err = measure(lambda out, sd: run_dynadog(exe, path, args.spp, sd, out, args.backend), "dynadog")
             if err:
                 row["dynadog_error"] = err
                 line += f" {'error':>9s} {'':>9s}"

@@ -3,6 +3,7 @@
 //! the time of each stage of a sample, measured one sample at a time.
 //!
 //!     cargo bench --bench dataset [-- COUNT]      (default 32 samples)
+//!     DYNADOG_BACKEND=embree cargo bench --features embree --bench dataset
 //!
 //! Not a criterion bench: a sample takes about a second, and what matters is the whole
 //! pipeline's rate over many samples, which a plain timed run measures directly.
@@ -17,6 +18,9 @@ use std::time::Instant;
 fn main() {
     let count: u64 = std::env::args().skip(1).find_map(|a| a.parse().ok()).unwrap_or(32);
     let cfg = DatasetConfig { count, ..DatasetConfig::default() };
+    let backend: dynadog::accel::Backend =
+        std::env::var("DYNADOG_BACKEND").map(|b| b.parse().expect("DYNADOG_BACKEND")).unwrap_or_default();
+    println!("backend: {}", backend.name());
     let out = std::env::temp_dir().join(format!("dynadog-bench-dataset-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
 
@@ -28,7 +32,7 @@ fn main() {
         shard: Shard::ALL,
         threads: None,
         progress: false,
-        backend: Default::default(),
+        backend,
     };
     let s = generate(&opts).expect("generate");
     let wall = t0.elapsed().as_secs_f64();
@@ -48,7 +52,7 @@ fn main() {
     println!("  30,000 images (the paper's set) would take {:.1} h", 30_000.0 / rate / 60.0);
 
     // Stage by stage, one sample at a time (each stage still uses every core where it can).
-    let g = generator(&cfg).expect("generator");
+    let g = dynadog::dataset::sample::Generator { backend, ..generator(&cfg).expect("generator") };
     let dir = out.join("stages");
     prepare(&dir).expect("prepare");
     let (mut sum, mut write) = (StageTimes::default(), 0.0);

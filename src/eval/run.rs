@@ -6,7 +6,7 @@
 //! `allow_unmatched` is set, and then they are listed in the report. Files of other types in
 //! the prediction folder are listed too.
 
-use super::ground_truth::{Border, GroundTruth, GtOptions, files_by_stem};
+use super::ground_truth::{GroundTruth, GtOptions, files_by_stem};
 use super::heatmap::{EXTENSIONS, read_heatmap};
 use super::metrics::{Confusion, Scores};
 use super::threshold::{Binarize, Threshold, binarize};
@@ -222,16 +222,11 @@ impl EvalReport {
 
     /// Everything as JSON.
     pub fn to_json(&self) -> Value {
-        let border = match self.opts.gt_opts.border {
-            Border::Pet => "pet",
-            Border::Background => "background",
-            Border::Ignore => "ignore",
-        };
         json!({
             "predictions": self.opts.pred.display().to_string(),
             "ground_truth": self.opts.gt.display().to_string(),
             "binarize": self.opts.binarize,
-            "trimap_border": border,
+            "trimap_border": self.opts.gt_opts.border,
             "images": self.images.len(),
             "mean": self.mean,
             "pooled": self.pooled,
