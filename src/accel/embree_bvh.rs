@@ -184,31 +184,11 @@ impl Accel for EmbreeAccel {
 mod tests {
     use super::*;
     use crate::accel::ObvhsAccel;
-    use crate::bsdf::Absorber;
     use glam::Vec3;
-    use std::sync::Arc;
-
-    fn quad_mesh(z: f32) -> Mesh {
-        Mesh {
-            id: None,
-            positions: vec![
-                Vec3::new(-1.0, -1.0, z),
-                Vec3::new(1.0, -1.0, z),
-                Vec3::new(1.0, 1.0, z),
-                Vec3::new(-1.0, 1.0, z),
-            ],
-            normals: vec![],
-            uvs: vec![],
-            triangles: vec![[0, 1, 2], [0, 2, 3]],
-            bsdf: Arc::new(Absorber),
-            emitter: None,
-            analytic: None,
-        }
-    }
 
     #[test]
     fn hits_agree_with_obvhs() {
-        let meshes = vec![quad_mesh(2.0), quad_mesh(5.0)];
+        let meshes = vec![crate::accel::testing::quad_mesh(2.0), crate::accel::testing::quad_mesh(5.0)];
         let e = EmbreeAccel::new(&meshes).unwrap();
         let o = ObvhsAccel::new(&meshes);
         // Not on the quads' diagonal: a ray exactly through the shared edge is where the two

@@ -108,3 +108,30 @@ pub fn build_with(meshes: &[Mesh], backend: Backend) -> Result<Box<dyn Accel>> {
         Backend::Embree => Err("embree".parse::<Backend>().unwrap_err()),
     }
 }
+
+#[cfg(test)]
+pub(crate) mod testing {
+    use crate::bsdf::Absorber;
+    use crate::shape::Mesh;
+    use glam::Vec3;
+    use std::sync::Arc;
+
+    /// The square [-1, 1]^2 at height `z`, as two triangles sharing the diagonal.
+    pub fn quad_mesh(z: f32) -> Mesh {
+        Mesh {
+            id: None,
+            positions: vec![
+                Vec3::new(-1.0, -1.0, z),
+                Vec3::new(1.0, -1.0, z),
+                Vec3::new(1.0, 1.0, z),
+                Vec3::new(-1.0, 1.0, z),
+            ],
+            normals: vec![],
+            uvs: vec![],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+            bsdf: Arc::new(Absorber),
+            emitter: None,
+            analytic: None,
+        }
+    }
+}

@@ -89,31 +89,11 @@ impl Accel for ObvhsAccel {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bsdf::Absorber;
     use glam::Vec3;
-    use std::sync::Arc;
-
-    fn quad_mesh(z: f32) -> Mesh {
-        Mesh {
-            id: None,
-            positions: vec![
-                Vec3::new(-1.0, -1.0, z),
-                Vec3::new(1.0, -1.0, z),
-                Vec3::new(1.0, 1.0, z),
-                Vec3::new(-1.0, 1.0, z),
-            ],
-            normals: vec![],
-            uvs: vec![],
-            triangles: vec![[0, 1, 2], [0, 2, 3]],
-            bsdf: Arc::new(Absorber),
-            emitter: None,
-            analytic: None,
-        }
-    }
 
     #[test]
     fn barycentrics_reconstruct_the_hit_point() {
-        let meshes = vec![quad_mesh(2.0), quad_mesh(5.0)];
+        let meshes = vec![crate::accel::testing::quad_mesh(2.0), crate::accel::testing::quad_mesh(5.0)];
         let accel = ObvhsAccel::new(&meshes);
         for (x, y) in [(0.3, 0.2), (-0.7, 0.5), (0.1, -0.9)] {
             let seg = RaySegment { origin: Vec3::new(x, y, 0.0), dir: Vec3::Z, t_min: 0.0, t_max: f32::INFINITY };
