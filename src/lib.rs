@@ -34,5 +34,6 @@ pub mod sampler;
 pub mod scene;
 pub mod shape;
 pub mod texture;
+pub mod threads;
 
 pub use error::{Error, Result};

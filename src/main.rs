@@ -261,17 +261,12 @@ fn check_output_dir(path: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Runs `f` on a pool of `threads` workers (all cores when None).
+/// Runs `f` on `--threads` workers (all cores when absent); 0 is refused.
 fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> Result<T> + Send) -> Result<T> {
-    match threads {
-        None => f(),
-        Some(0) => Err(Error::msg("--threads must be at least 1")),
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| Error::msg(format!("cannot start {n} threads: {e}")))?
-            .install(f),
+    if threads == Some(0) {
+        return Err(Error::msg("--threads must be at least 1"));
     }
+    dynadog::threads::with_threads(threads, f)?
 }
 
 fn run(cli: Cli) -> Result<()> {

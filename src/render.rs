@@ -80,19 +80,7 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
     let tracer = PathTracer::new(scene, accel, masked).with_catcher(catcher);
     let (w, h) = (scene.film.width, scene.film.height);
     let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
-    let bar = if opts.progress {
-        let b = indicatif::ProgressBar::new((tx * ty) as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} rendering [{bar:40}] {percent}% {elapsed_precise} (eta {eta})",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = crate::progress::bar((tx * ty) as u64, "rendering tiles", opts.progress);
     let filter = &scene.film.filter;
     let margin = (filter.radius() - 0.5).ceil().max(0.0) as i64;
     let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
@@ -154,14 +142,7 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
             start = end;
         }
     };
-    match opts.threads {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()
-            .map_err(|e| Error::msg(format!("cannot start {n} threads: {e}")))?
-            .install(|| run(&mut sums)),
-        None => run(&mut sums),
-    }
+    crate::threads::with_threads(opts.threads, || run(&mut sums))?;
     bar.finish_and_clear();
     let mut img = FilmImage::from_sums(w, h, &sums);
     if catcher.is_some() {

@@ -245,14 +245,7 @@ pub fn generate(opts: &GenerateOptions) -> Result<GenerateSummary> {
         }
         Ok(GenerateSummary { owned: owned.len() as u64, made: todo.len() as u64, kept, seconds })
     };
-    match opts.threads {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()
-            .map_err(|e| Error::msg(format!("cannot start {n} threads: {e}")))?
-            .install(run),
-        None => run(),
-    }
+    crate::threads::with_threads(opts.threads, run)?
 }
 
 /// The manifest a run appends to: `manifest.jsonl` for a whole dataset, one per shard

@@ -177,7 +177,7 @@ pub fn contact_sheet(model: &DogModel, opts: &SheetOptions) -> Result<(u32, u32,
     let (w, h) = (cols * tw, rows.len() as u32 * th);
     let mut sheet = vec![255u8; (w * h * 3) as usize];
     let total: usize = rows.iter().map(Vec::len).sum();
-    let bar = if opts.progress { indicatif::ProgressBar::new(total as u64) } else { indicatif::ProgressBar::hidden() };
+    let bar = crate::progress::bar(total as u64, "rendering the sheet", opts.progress);
     for (r, row) in rows.iter().enumerate() {
         for (c, spec) in row.iter().enumerate() {
             let mut tile = render_tile(model, spec, opts)?;

@@ -3,7 +3,7 @@
 //! (from the EXR's `Z` where `mask.Y` >= 0.5) and the composite's colour statistics, inside and
 //! outside the mask.
 
-use super::image_stats::{ColourHist, ImageSetStats, image_set_of_one, open_rgb};
+use super::image_stats::{ColourHist, ImageSetStats, image_set_of_one, open_rgb, per_image};
 use crate::dataset::manifest::{finished_ids, read_labels};
 use crate::error::{Error, Result};
 use crate::placement::prior::BoxPrior;
@@ -30,6 +30,8 @@ pub type VisCounts = [u64; 3];
 /// One sample's figures.
 #[derive(Clone, Debug)]
 struct Sample {
+    width: u32,
+    height: u32,
     breed: String,
     coat: String,
     clip: String,
@@ -78,6 +80,8 @@ pub struct DatasetStats {
     pub background_colour: ColourHist,
     /// The placement prior the dataset was drawn from.
     pub prior: Option<BoxPrior>,
+    /// The dataset's settings (its dataset.toml), when it has them.
+    pub config: Option<crate::dataset::config::DatasetConfig>,
     /// Ids of the samples read, sorted.
     pub ids: Vec<u64>,
 }
@@ -134,7 +138,10 @@ fn read_sample(dir: &Path, id: u64) -> Result<Sample> {
             background.add(p.0);
         }
     }
-    let colour = image_set_of_one(&img, img.height());
+    // Every pixel is either the dog's or the background's.
+    let mut all = dog.clone();
+    all.merge(&background);
+    let colour = ImageSetStats { all, per_image: vec![per_image(&img, img.height())] };
     // Depth of the dog's pixels.
     let exr = crate::output::exr::read_exr(&file("aovs")?)?;
     let mut depth = vec![0u64; DEPTH_BINS];
@@ -146,6 +153,8 @@ fn read_sample(dir: &Path, id: u64) -> Result<Sample> {
         }
     }
     Ok(Sample {
+        width: img.width(),
+        height: img.height(),
         breed,
         coat: text(&l["dog"]["coat"]),
         clip: text(&l["pose"]["clip"]),
@@ -176,14 +185,11 @@ pub fn collect(dir: &Path, progress: bool) -> Result<DatasetStats> {
         return Err(Error::file(dir, "no samples (labels/*.json) in this folder: not a dynadog dataset?"));
     }
     let cfg_path = dir.join("dataset.toml");
-    let prior = if cfg_path.is_file() {
-        let cfg = crate::dataset::config::DatasetConfig::read(&cfg_path)?;
-        Some(match &cfg.placement.prior {
-            Some(p) => BoxPrior::read(p)?,
-            None => BoxPrior::bundled(),
-        })
-    } else {
-        None
+    let config = if cfg_path.is_file() { Some(crate::dataset::config::DatasetConfig::read(&cfg_path)?) } else { None };
+    let prior = match config.as_ref().map(|c| &c.placement.prior) {
+        Some(Some(p)) => Some(BoxPrior::read(p)?),
+        Some(None) => Some(BoxPrior::bundled()),
+        None => None,
     };
     let bar = crate::progress::bar(ids.len() as u64, "reading samples", progress);
     let samples: Vec<Sample> = ids
@@ -195,13 +201,12 @@ pub fn collect(dir: &Path, progress: bool) -> Result<DatasetStats> {
         })
         .collect::<Result<_>>()?;
     bar.finish_and_clear();
-    let first = crate::dataset::files::labels_path(dir, ids[0]);
-    let first = read_labels(&first)?;
     let mut st = DatasetStats {
         count: samples.len(),
-        size: (first["width"].as_u64().unwrap_or(0) as u32, first["height"].as_u64().unwrap_or(0) as u32),
+        size: (samples[0].width, samples[0].height),
         pixel_depths: vec![0; DEPTH_BINS],
         prior,
+        config,
         ids,
         ..Default::default()
     };

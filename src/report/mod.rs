@@ -64,13 +64,11 @@ pub fn write_report(opts: &ReportOptions) -> Result<ReportSummary> {
         }
         None => None,
     };
-    let cfg_path = opts.dataset.join("dataset.toml");
-    let conv = if cfg_path.is_file() {
-        Convention::from_name(&crate::dataset::config::DatasetConfig::read(&cfg_path)?.labels.coco_keypoints)
-    } else {
-        None
-    }
-    .unwrap_or(Convention::StanfordExtra);
+    let conv = st
+        .config
+        .as_ref()
+        .and_then(|c| Convention::from_name(&c.labels.coco_keypoints))
+        .unwrap_or(Convention::StanfordExtra);
     // The gallery: samples spread evenly over the ids.
     let n = st.ids.len();
     let take = opts.gallery.min(n);
