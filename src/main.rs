@@ -16,11 +16,121 @@ struct Cli {
     command: Command,
 }
 
+/// Settings for glTF scenes, which leave the image, the lighting and the pose open.
+#[derive(clap::Args, Debug, Default)]
+struct GltfArgs {
+    /// glTF: animation time in seconds (the first animation unless --animation names one).
+    #[arg(long, allow_negative_numbers = true)]
+    time: Option<f32>,
+    /// glTF: animation by name or index (at --time, default 0).
+    #[arg(long)]
+    animation: Option<String>,
+    /// glTF: which camera, by index among the scene's cameras (default: the first; without
+    /// one, the scene is framed from +Z).
+    #[arg(long)]
+    camera: Option<usize>,
+    /// glTF: a camera at ox,oy,oz looking at tx,ty,tz (+Y up) instead.
+    #[arg(long, value_name = "OX,OY,OZ:TX,TY,TZ", allow_hyphen_values = true)]
+    lookat: Option<String>,
+    /// glTF: environment light, a radiance (R or R,G,B) or an equirectangular image (+Y up).
+    /// Default: none when the file has lights, else uniform radiance 1.
+    #[arg(long)]
+    env: Option<String>,
+    /// glTF: image size WxH, or a width (height from the camera's aspect ratio, else 4:3).
+    #[arg(long, default_value = "640")]
+    size: String,
+    /// glTF: longest path in bounces (-1: unbounded, Russian roulette from 5).
+    #[arg(long, default_value_t = -1, allow_negative_numbers = true)]
+    max_depth: i32,
+}
+
+impl GltfArgs {
+    /// True when any glTF-only option was given (they are errors for XML scenes).
+    fn any_given(&self) -> bool {
+        self.time.is_some()
+            || self.animation.is_some()
+            || self.camera.is_some()
+            || self.lookat.is_some()
+            || self.env.is_some()
+            || self.size != "640"
+            || self.max_depth != -1
+    }
+
+    fn options(&self, spp: Option<u32>, seed: Option<u64>) -> Result<dynadog::scene::gltf::GltfOptions> {
+        use dynadog::scene::gltf::{Environment, GltfOptions};
+        let floats = |s: &str, n: usize, what: &str| -> Result<Vec<f32>> {
+            let v: Vec<f32> = s
+                .split(',')
+                .map(|x| x.trim().parse::<f32>())
+                .collect::<std::result::Result<_, _>>()
+                .map_err(|_| Error::msg(format!("{what}: expected {n} comma-separated numbers, got \"{s}\"")))?;
+            if v.len() != n || v.iter().any(|x| !x.is_finite()) {
+                return Err(Error::msg(format!("{what}: expected {n} finite comma-separated numbers, got \"{s}\"")));
+            }
+            Ok(v)
+        };
+        let lookat = match &self.lookat {
+            Some(s) => {
+                let (o, t) = s
+                    .split_once(':')
+                    .ok_or_else(|| Error::msg(format!("--lookat expects OX,OY,OZ:TX,TY,TZ, got \"{s}\"")))?;
+                let (o, t) = (floats(o, 3, "--lookat")?, floats(t, 3, "--lookat")?);
+                Some((glam::Vec3::from_slice(&o), glam::Vec3::from_slice(&t)))
+            }
+            None => None,
+        };
+        let environment = match &self.env {
+            None => None,
+            Some(s) => {
+                let looks_numeric = s.split(',').all(|x| x.trim().parse::<f32>().is_ok());
+                if looks_numeric {
+                    let v = floats(s, if s.contains(',') { 3 } else { 1 }, "--env")?;
+                    let c = if v.len() == 1 { glam::Vec3::splat(v[0]) } else { glam::Vec3::from_slice(&v) };
+                    if c.min_element() < 0.0 {
+                        return Err(Error::msg("--env: radiance must be non-negative"));
+                    }
+                    Some(Environment::Constant(c))
+                } else {
+                    Some(Environment::Map(PathBuf::from(s)))
+                }
+            }
+        };
+        let (width, height) = match self.size.split_once('x') {
+            Some((w, h)) => (w.parse::<u32>().ok(), Some(h.parse::<u32>().ok())),
+            None => (self.size.parse::<u32>().ok(), None),
+        };
+        let bad = || Error::msg(format!("--size expects WxH or W, got \"{}\"", self.size));
+        let width = width.ok_or_else(bad)?;
+        let height = match height {
+            Some(h) => Some(h.ok_or_else(bad)?),
+            None => None,
+        };
+        if let Some(t) = self.time
+            && !t.is_finite()
+        {
+            return Err(Error::msg("--time must be a finite number of seconds"));
+        }
+        Ok(GltfOptions {
+            time: self.time,
+            animation: self.animation.clone(),
+            camera: self.camera,
+            lookat,
+            environment,
+            width,
+            height,
+            spp: spp.unwrap_or(64),
+            seed: seed.unwrap_or(0),
+            max_depth: self.max_depth,
+        })
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
-    /// Render a Mitsuba 3 XML scene to an EXR of beauty and AOV channels.
+    /// Render a Mitsuba 3 XML scene or a glTF 2.0 file (.gltf, .glb) to an EXR of beauty and
+    /// AOV channels.
     Render {
-        /// The scene file.
+        /// The scene file: Mitsuba 3 XML, or glTF (.gltf, .glb).
         scene: PathBuf,
         /// Output EXR (channels R G B A Z mask.Y normal.* albedo.*, 32-bit float).
         #[arg(short, long)]
@@ -46,7 +156,8 @@ enum Command {
         /// Scene parameter: fills `$name` in the file, like Mitsuba's -D.
         #[arg(short = 'D', value_name = "NAME=VALUE")]
         define: Vec<String>,
-        /// Shape ids whose coverage goes into mask.Y (default: all shapes).
+        /// Shape ids whose coverage goes into mask.Y (default: all shapes). For glTF: node
+        /// names, each covering its node and everything below it.
         #[arg(long, value_delimiter = ',')]
         mask: Option<Vec<String>>,
         /// Ray-tracing backend: obvhs, or embree in a build with the `embree` feature.
@@ -55,6 +166,8 @@ enum Command {
         /// No progress bar.
         #[arg(short, long)]
         quiet: bool,
+        #[command(flatten)]
+        gltf: GltfArgs,
     },
     /// Generate a dataset: dogs drawn from the model, placed like dogs in photos, path traced,
     /// composited onto backgrounds, with every label. Resumes where a killed run stopped.
@@ -416,7 +529,21 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::Render { scene, output, png, exposure, tonemap, spp, seed, threads, define, mask, backend, quiet } => {
+        Command::Render {
+            scene,
+            output,
+            png,
+            exposure,
+            tonemap,
+            spp,
+            seed,
+            threads,
+            define,
+            mask,
+            backend,
+            quiet,
+            gltf,
+        } => {
             let backend: dynadog::accel::Backend = backend.parse()?;
             let tonemap: Tonemap = tonemap.parse()?;
             if !exposure.is_finite() {
@@ -436,7 +563,28 @@ fn run(cli: Cli) -> Result<()> {
                 check_output_dir(p)?;
             }
             let t0 = Instant::now();
-            let scene = dynadog::scene::load_file(&scene, &LoadOptions { params })?;
+            let is_gltf = dynadog::scene::gltf::is_gltf(&scene);
+            let (scene, mask) = if is_gltf {
+                if !params.is_empty() {
+                    return Err(Error::msg("-D fills parameters of XML scenes; a glTF file has none"));
+                }
+                let g = dynadog::scene::gltf::load(&scene, &gltf.options(spp, seed)?)?;
+                if !quiet {
+                    for w in &g.warnings {
+                        eprintln!("warning: {}: {w}", scene.display());
+                    }
+                }
+                let mask = mask.map(|names| g.mask_ids(&names)).transpose()?;
+                (g.scene, mask)
+            } else {
+                if gltf.any_given() {
+                    return Err(Error::msg(
+                        "--time, --animation, --camera, --lookat, --env, --size and --max-depth are for glTF scenes; \
+                         an XML scene sets these itself",
+                    ));
+                }
+                (dynadog::scene::load_file(&scene, &LoadOptions { params })?, mask)
+            };
             let t_load = t0.elapsed();
             let opts = RenderOptions { spp, seed, threads, mask, progress: !quiet, catcher: None, backend };
             let t1 = Instant::now();

@@ -78,6 +78,7 @@ pub mod conductor;
 pub mod dielectric;
 pub mod diffuse;
 pub mod fresnel;
+pub mod metal_rough;
 pub mod microfacet;
 pub mod plastic;
 pub mod roughconductor;

@@ -1,5 +1,5 @@
 //! Emitters: area lights on shapes, the environment (`constant`, `envmap`), and the delta
-//! lights (`directional`, `point`).
+//! lights (`directional`, `point`, and glTF's spot).
 //!
 //! Every emitter answers the two questions next-event estimation with MIS asks: draw a
 //! direction towards it from a point ([`Emitter::sample`]), and the solid-angle density with
@@ -11,6 +11,7 @@ pub mod constant;
 pub mod directional;
 pub mod envmap;
 pub mod point;
+pub mod spot;
 
 use crate::error::Result;
 use crate::math::Rgb;
@@ -25,6 +26,7 @@ pub use constant::ConstantLight;
 pub use directional::DirectionalLight;
 pub use envmap::EnvMap;
 pub use point::PointLight;
+pub use spot::SpotLight;
 
 /// Any emitter.
 #[derive(Debug)]
@@ -39,6 +41,8 @@ pub enum Emitter {
     Directional(DirectionalLight),
     /// An isotropic point light.
     Point(PointLight),
+    /// A point light limited to a cone (glTF's spot).
+    Spot(SpotLight),
 }
 
 /// A direction drawn towards an emitter from a reference point.
@@ -74,6 +78,7 @@ impl Emitter {
             Emitter::Envmap(e) => e.sample(u),
             Emitter::Directional(d) => Some(d.sample()),
             Emitter::Point(l) => l.sample(p),
+            Emitter::Spot(l) => l.sample(p),
         }
     }
 

@@ -116,6 +116,11 @@ impl SceneBuilder {
         self.emitters.push(Emitter::Directional(DirectionalLight { irradiance, direction }));
     }
 
+    /// Adds a light that belongs to no shape (point, spot).
+    pub fn push_emitter(&mut self, emitter: Emitter) {
+        self.emitters.push(emitter);
+    }
+
     /// Adds `mesh` as a one-sided area light of uniform `radiance` (emitting on the side its
     /// triangles face); returns its mesh index.
     pub fn area_light(&mut self, mut mesh: Mesh, radiance: Rgb) -> Result<usize> {

@@ -2,6 +2,7 @@
 //! that the renderer consumes.
 
 pub mod builder;
+pub mod gltf;
 pub mod loader;
 pub mod node;
 pub mod props;

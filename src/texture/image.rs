@@ -49,18 +49,33 @@ pub fn open_image(path: &Path) -> Result<image::DynamicImage> {
 
 /// Reads an image file as linear-or-sRGB float RGB; the error names the file.
 pub fn load_rgb(path: &Path) -> Result<RgbImage> {
-    let img = open_image(path)?;
+    to_rgb(open_image(path)?).map_err(|m| Error::file(path, m))
+}
+
+/// Decodes an image held in memory (a glTF buffer view or data URI); errors name `file` and
+/// say which image (`what`).
+pub fn decode_rgb(bytes: &[u8], file: &Path, what: &str) -> Result<RgbImage> {
+    let img = image::ImageReader::new(std::io::Cursor::new(bytes))
+        .with_guessed_format()
+        .map_err(|e| Error::file(file, format!("{what}: cannot read image: {e}")))?
+        .decode()
+        .map_err(|e| Error::file(file, format!("{what}: cannot decode image: {e}")))?;
+    to_rgb(img).map_err(|m| Error::file(file, format!("{what}: {m}")))
+}
+
+/// Float RGB of a decoded image; integer formats are marked sRGB-encoded.
+fn to_rgb(img: image::DynamicImage) -> std::result::Result<RgbImage, String> {
     let srgb = !matches!(img.color(), image::ColorType::Rgb32F | image::ColorType::Rgba32F);
     let (width, height) = (img.width() as usize, img.height() as usize);
     if width == 0 || height == 0 {
-        return Err(Error::file(path, "image has no pixels"));
+        return Err("image has no pixels".into());
     }
     let rgb = img.into_rgb32f();
     let mut pixels = Vec::with_capacity(width * height);
     for p in rgb.pixels() {
         let c = Rgb::new(p.0[0], p.0[1], p.0[2]);
         if !c.is_finite() {
-            return Err(Error::file(path, "image contains NaN or infinite values"));
+            return Err("image contains NaN or infinite values".into());
         }
         pixels.push(c);
     }

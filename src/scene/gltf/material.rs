@@ -1,0 +1,231 @@
+//! glTF materials onto the renderer's BSDFs: metallic-roughness ([`MetalRough`]) with base
+//! colour (sRGB-decoded texture times factor), metallic and roughness (linear texture times
+//! factors), KHR_materials_specular's weight, doubleSided ([`TwoSided`]) and a uniform emission
+//! (emissiveFactor times KHR_materials_emissive_strength) for area lights.
+
+use super::document::Document;
+use crate::bsdf::Bsdf;
+use crate::bsdf::metal_rough::MetalRough;
+use crate::bsdf::twosided::TwoSided;
+use crate::error::Result;
+use crate::math::Rgb;
+use crate::texture::bitmap::{Bitmap, FilterType, UvTransform, WrapMode};
+use crate::texture::image::{RgbImage, decode_rgb};
+use crate::texture::{Constant, Texture};
+use glam::{Mat4, Vec2};
+use std::collections::HashMap;
+use std::sync::Arc;
+
+/// A material ready for the renderer.
+#[derive(Clone, Debug)]
+pub struct Material {
+    /// The surface's BSDF.
+    pub bsdf: Arc<dyn Bsdf>,
+    /// Uniform emitted radiance (zero: not an emitter).
+    pub emission: Rgb,
+    /// Things the renderer does not reproduce, for a warning.
+    pub ignored: Vec<&'static str>,
+}
+
+/// A texture multiplied by a constant colour.
+#[derive(Debug)]
+struct Scaled {
+    texture: Arc<dyn Texture>,
+    factor: Rgb,
+}
+
+impl Texture for Scaled {
+    fn eval(&self, uv: Vec2) -> Rgb {
+        self.texture.eval(uv) * self.factor
+    }
+    fn mean(&self) -> Rgb {
+        self.texture.mean() * self.factor
+    }
+}
+
+/// Builds materials, decoding each image once.
+pub struct MaterialCache<'d> {
+    doc: &'d Document,
+    images: HashMap<(usize, bool), Arc<RgbImage>>,
+    built: HashMap<Option<usize>, Material>,
+}
+
+impl<'d> MaterialCache<'d> {
+    /// An empty cache over `doc`.
+    pub fn new(doc: &'d Document) -> Self {
+        Self { doc, images: HashMap::new(), built: HashMap::new() }
+    }
+
+    /// Material `index` (`None`: the specification's default material, white, metallic 1,
+    /// roughness 1).
+    pub fn get(&mut self, index: Option<usize>) -> Result<Material> {
+        if let Some(m) = self.built.get(&index) {
+            return Ok(m.clone());
+        }
+        let m = match index {
+            Some(i) => {
+                let mat = self
+                    .doc
+                    .doc
+                    .materials()
+                    .nth(i)
+                    .ok_or_else(|| self.doc.error(format!("material {i} does not exist")))?;
+                self.build(&mat)?
+            }
+            None => Material {
+                bsdf: Arc::new(MetalRough {
+                    base_colour: Arc::new(Constant(Rgb::ONE)),
+                    metal_rough: None,
+                    metallic: 1.0,
+                    roughness: 1.0,
+                    specular: 1.0,
+                }),
+                emission: Rgb::ZERO,
+                ignored: Vec::new(),
+            },
+        };
+        self.built.insert(index, m.clone());
+        Ok(m)
+    }
+
+    fn build(&mut self, mat: &gltf::Material) -> Result<Material> {
+        let what = format!("material {}", mat.index().unwrap_or(0));
+        let pbr = mat.pbr_metallic_roughness();
+        let bc = pbr.base_color_factor();
+        let base_factor = Rgb::new(bc[0], bc[1], bc[2]);
+        let mut ignored = Vec::new();
+        let base_colour: Arc<dyn Texture> = match pbr.base_color_texture() {
+            Some(info) => {
+                let t = self.texture(&info, true, &what, &mut ignored)?;
+                Arc::new(Scaled { texture: t, factor: base_factor })
+            }
+            None => Arc::new(Constant(base_factor)),
+        };
+        let metal_rough: Option<Arc<dyn Texture>> = match pbr.metallic_roughness_texture() {
+            Some(info) => {
+                let t = self.texture(&info, false, &what, &mut ignored)?;
+                Some(Arc::new(Scaled {
+                    texture: t,
+                    factor: Rgb::new(1.0, pbr.roughness_factor(), pbr.metallic_factor()),
+                }))
+            }
+            None => None,
+        };
+        let specular = mat.specular().map_or(1.0, |s| {
+            if s.specular_texture().is_some() || s.specular_color_texture().is_some() {
+                ignored.push("specular textures");
+            }
+            s.specular_factor()
+        });
+        let numbers =
+            [base_factor.x, base_factor.y, base_factor.z, pbr.metallic_factor(), pbr.roughness_factor(), specular];
+        if numbers.iter().any(|v| !v.is_finite() || *v < 0.0) {
+            return Err(self.doc.error(format!("{what}: factors must be finite and non-negative")));
+        }
+        let front: Arc<dyn Bsdf> = Arc::new(MetalRough {
+            base_colour,
+            metal_rough,
+            metallic: pbr.metallic_factor(),
+            roughness: pbr.roughness_factor(),
+            specular,
+        });
+        let bsdf: Arc<dyn Bsdf> =
+            if mat.double_sided() { Arc::new(TwoSided::new(front.clone(), front)) } else { front };
+        let e = mat.emissive_factor();
+        let strength = mat.emissive_strength().unwrap_or(1.0);
+        let emission = Rgb::new(e[0], e[1], e[2]) * strength;
+        if !emission.is_finite() || emission.min_element() < 0.0 {
+            return Err(self.doc.error(format!("{what}: emission must be finite and non-negative")));
+        }
+        if mat.emissive_texture().is_some() {
+            ignored.push("emissive textures (the emissive factor is used)");
+        }
+        if mat.normal_texture().is_some() {
+            ignored.push("normal maps");
+        }
+        if mat.occlusion_texture().is_some() {
+            // Ambient occlusion is what a path tracer computes; the baked map is not needed.
+        }
+        if mat.alpha_mode() != gltf::material::AlphaMode::Opaque {
+            ignored.push("alpha modes MASK and BLEND (rendered opaque)");
+        }
+        Ok(Material { bsdf, emission, ignored })
+    }
+
+    /// A texture reference as a bilinear bitmap with the sampler's wrap modes and
+    /// KHR_texture_transform; sRGB-decoded for colours.
+    fn texture(
+        &mut self,
+        info: &gltf::texture::Info,
+        srgb: bool,
+        what: &str,
+        ignored: &mut Vec<&'static str>,
+    ) -> Result<Arc<dyn Texture>> {
+        let tex = info.texture();
+        if info.tex_coord() != 0 {
+            ignored.push("texture coordinate sets other than 0");
+        }
+        let source = tex.source();
+        let key = (source.index(), srgb);
+        let image = match self.images.get(&key) {
+            Some(i) => i.clone(),
+            None => {
+                let bytes = self.doc.image_bytes(&source)?;
+                let mut img = decode_rgb(&bytes, &self.doc.file, &format!("{what}: image {}", source.index()))?;
+                if srgb {
+                    img.linearize();
+                } else {
+                    // Data channels (metallic, roughness) are stored linearly: take the
+                    // numbers as they are.
+                    img.srgb = false;
+                }
+                let img = Arc::new(img);
+                self.images.insert(key, img.clone());
+                img
+            }
+        };
+        let sampler = tex.sampler();
+        let wrap = |w: gltf::texture::WrappingMode| match w {
+            gltf::texture::WrappingMode::ClampToEdge => WrapMode::Clamp,
+            gltf::texture::WrappingMode::MirroredRepeat => WrapMode::Mirror,
+            gltf::texture::WrappingMode::Repeat => WrapMode::Repeat,
+        };
+        let (ws, wt) = (wrap(sampler.wrap_s()), wrap(sampler.wrap_t()));
+        if ws != wt {
+            ignored.push("different wrap modes in s and t (s is used)");
+        }
+        let filter = match sampler.mag_filter() {
+            Some(gltf::texture::MagFilter::Nearest) => FilterType::Nearest,
+            _ => FilterType::Bilinear,
+        };
+        let to_uv = match info.texture_transform() {
+            Some(t) => {
+                // uv' = T * R * S * uv, with the extension's rotation (counter-clockwise in
+                // the image, which has v down).
+                let (o, r, s) = (t.offset(), t.rotation(), t.scale());
+                let (sin, cos) = r.sin_cos();
+                let m = Mat4::from_cols_array(&[
+                    cos * s[0],
+                    -sin * s[0],
+                    0.0,
+                    0.0,
+                    sin * s[1],
+                    cos * s[1],
+                    0.0,
+                    0.0,
+                    0.0,
+                    0.0,
+                    1.0,
+                    0.0,
+                    o[0],
+                    o[1],
+                    0.0,
+                    1.0,
+                ]);
+                UvTransform::from_mat4(m)
+            }
+            None => UvTransform::IDENTITY,
+        };
+        Ok(Arc::new(Bitmap::new(image, filter, ws, to_uv)))
+    }
+}

@@ -1,0 +1,420 @@
+//! glTF 2.0 scenes (`.gltf`, `.glb`): meshes with their node hierarchy, skins and morph
+//! targets posed at one time of an animation, metallic-roughness materials, cameras and
+//! KHR_lights_punctual, turned into the same [`Scene`] the XML reader produces.
+//!
+//! What glTF does not say (image size, samples, an environment) comes from [`GltfOptions`].
+//! Conventions: +Y up, metres, cameras look down -Z; light intensities are taken as
+//! radiometric (W/sr for point and spot, W/m^2 for directional: no 683 lm/W conversion), so a
+//! light of intensity 1 is as bright as a Mitsuba `point` of intensity 1.
+
+pub mod accessor;
+pub mod animation;
+pub mod document;
+pub mod geometry;
+pub mod material;
+pub mod nodes;
+
+use super::Scene;
+use super::builder::SceneBuilder;
+use crate::camera::Perspective;
+use crate::emitter::{Emitter, EnvMap, PointLight, SpotLight};
+use crate::error::{Error, Result};
+use crate::math::Rgb;
+use crate::shape::Mesh;
+use animation::AnimatedPose;
+use document::Document;
+use glam::{Mat3, Mat4, Vec3};
+use std::path::{Path, PathBuf};
+
+/// The environment to light a glTF scene with.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Environment {
+    /// Uniform radiance.
+    Constant(Rgb),
+    /// An equirectangular image (Mitsuba's envmap orientation: +Y up).
+    Map(PathBuf),
+}
+
+/// What a glTF file leaves open.
+#[derive(Clone, Debug)]
+pub struct GltfOptions {
+    /// Animation time in seconds; with `animation` `None`, the first animation is used.
+    pub time: Option<f32>,
+    /// Animation by name or index.
+    pub animation: Option<String>,
+    /// Camera by index (among the nodes' cameras, in node order). Default: the first.
+    pub camera: Option<usize>,
+    /// A camera at `.0` looking at `.1` instead of the file's (+Y up).
+    pub lookat: Option<(Vec3, Vec3)>,
+    /// The environment. Default: none when the file has lights, else a uniform radiance 1.
+    pub environment: Option<Environment>,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height (default: from the camera's aspect ratio, else 3/4 of the width).
+    pub height: Option<u32>,
+    /// Samples per pixel.
+    pub spp: u32,
+    /// Seed.
+    pub seed: u64,
+    /// Longest path (-1: unbounded).
+    pub max_depth: i32,
+}
+
+impl Default for GltfOptions {
+    fn default() -> Self {
+        Self {
+            time: None,
+            animation: None,
+            camera: None,
+            lookat: None,
+            environment: None,
+            width: 640,
+            height: None,
+            spp: 64,
+            seed: 0,
+            max_depth: -1,
+        }
+    }
+}
+
+/// A loaded glTF scene, with what a caller needs to name its parts.
+#[derive(Debug)]
+pub struct GltfScene {
+    /// The scene to render. Each mesh's id is its node's name (or `#index`).
+    pub scene: Scene,
+    /// Node names (or `#index`) of the meshes, and every node's parent, for `--mask` by
+    /// subtree ([`GltfScene::mask_ids`]).
+    nodes: Vec<String>,
+    parent: Vec<Option<usize>>,
+    mesh_nodes: Vec<usize>,
+    /// Features the file uses that the renderer does not reproduce.
+    pub warnings: Vec<String>,
+    file: PathBuf,
+}
+
+/// The id by which meshes of node `n` are known.
+fn node_id(node: &gltf::Node) -> String {
+    node.name().map_or_else(|| format!("#{}", node.index()), str::to_string)
+}
+
+impl GltfScene {
+    /// The mesh ids covered by the named nodes and everything below them (names as in the
+    /// file, or `#index`); an unknown name is an error that lists the known ones.
+    pub fn mask_ids(&self, names: &[String]) -> Result<Vec<String>> {
+        let mut ids = Vec::new();
+        for name in names {
+            let roots: Vec<usize> = (0..self.nodes.len()).filter(|&i| &self.nodes[i] == name).collect();
+            if roots.is_empty() {
+                let mut known: Vec<&str> =
+                    self.nodes.iter().map(String::as_str).filter(|n| !n.starts_with('#')).collect();
+                known.dedup();
+                known.truncate(20);
+                return Err(Error::file(
+                    &self.file,
+                    format!("--mask: no node is called \"{name}\" (named nodes: {})", known.join(", ")),
+                ));
+            }
+            for (m, &node) in self.mesh_nodes.iter().enumerate() {
+                if roots.iter().any(|&r| nodes::is_under(node, r, &self.parent)) {
+                    let id = self.scene.meshes[m].id.clone().unwrap_or_default();
+                    if !ids.contains(&id) {
+                        ids.push(id);
+                    }
+                }
+            }
+        }
+        Ok(ids)
+    }
+}
+
+/// Reads `file` and builds the scene as `opts` asks.
+pub fn load(file: &Path, opts: &GltfOptions) -> Result<GltfScene> {
+    let doc = Document::open(file)?;
+    build(&doc, opts)
+}
+
+/// The pose `opts` asks for: the chosen animation sampled at the chosen time, or no animation.
+pub fn animated_pose(doc: &Document, animation: Option<&str>, time: Option<f32>) -> Result<AnimatedPose> {
+    if animation.is_none() && time.is_none() {
+        return Ok(AnimatedPose::default());
+    }
+    let t = time.unwrap_or(0.0);
+    if !t.is_finite() {
+        return Err(doc.error("--time must be a finite number of seconds"));
+    }
+    let anim = match animation {
+        Some(key) => animation::find(&doc.doc, key, &doc.file)?,
+        None => match doc.doc.animations().next() {
+            Some(a) => a,
+            None => return Ok(AnimatedPose::default()),
+        },
+    };
+    animation::sample(&anim, t, &doc.buffers, &doc.file)
+}
+
+/// Joint matrices (joint world matrix times inverse bind matrix) of every skin.
+pub fn skin_matrices(doc: &Document, world: &[Mat4]) -> Result<Vec<Vec<Mat4>>> {
+    let mut out = Vec::new();
+    for skin in doc.doc.skins() {
+        let joints: Vec<usize> = skin.joints().map(|j| j.index()).collect();
+        let ibm = match skin.inverse_bind_matrices() {
+            Some(a) => {
+                let v = accessor::read_f32(
+                    &a,
+                    &doc.buffers,
+                    &doc.file,
+                    &format!("inverseBindMatrices of skin {}", skin.index()),
+                )?;
+                if v.len() != 16 * joints.len() {
+                    return Err(doc.error(format!(
+                        "skin {}: {} inverse bind matrices for {} joints",
+                        skin.index(),
+                        v.len() / 16,
+                        joints.len()
+                    )));
+                }
+                v.chunks_exact(16).map(Mat4::from_cols_slice).collect()
+            }
+            None => vec![Mat4::IDENTITY; joints.len()],
+        };
+        out.push(joints.iter().zip(&ibm).map(|(&j, b)| world[j] * *b).collect());
+    }
+    Ok(out)
+}
+
+fn build(doc: &Document, opts: &GltfOptions) -> Result<GltfScene> {
+    if opts.width == 0 || opts.width > 16384 || opts.height.is_some_and(|h| h == 0 || h > 16384) {
+        return Err(Error::msg("the image size must be 1 to 16384 pixels a side"));
+    }
+    let pose = animated_pose(doc, opts.animation.as_deref(), opts.time)?;
+    let (world, parent) = nodes::world_matrices(doc, &pose)?;
+    let drawn = nodes::drawn_nodes(doc, &parent);
+    let skins = skin_matrices(doc, &world)?;
+    let mut materials = material::MaterialCache::new(doc);
+    let mut warnings: Vec<String> = Vec::new();
+    let mut warn = |w: String| {
+        if !warnings.contains(&w) {
+            warnings.push(w);
+        }
+    };
+
+    // Geometry first: the default camera frames it.
+    struct Built {
+        mesh: Mesh,
+        emission: Rgb,
+        node: usize,
+    }
+    let mut built = Vec::new();
+    for &ni in &drawn {
+        let node = doc.doc.nodes().nth(ni).expect("drawn nodes exist");
+        let Some(mesh) = node.mesh() else { continue };
+        let weights: Vec<f32> = match pose.weights.get(&ni) {
+            Some(w) => w.clone(),
+            None => node.weights().or_else(|| mesh.weights()).map(<[f32]>::to_vec).unwrap_or_default(),
+        };
+        let joints = node.skin().map(|s| &skins[s.index()]);
+        for p in mesh.primitives() {
+            let Some(prim) = geometry::read_primitive(doc, &mesh, &p)? else {
+                warn(format!("mesh {}: points and lines are not rendered", mesh.index()));
+                continue;
+            };
+            if prim.triangles.is_empty() {
+                continue;
+            }
+            if let Some(j) = joints {
+                if prim.skin.is_empty() {
+                    return Err(
+                        doc.error(format!("node {ni}: skinned, but mesh {} has no JOINTS_0/WEIGHTS_0", mesh.index()))
+                    );
+                }
+                if let Some((v, _)) =
+                    prim.skin.iter().enumerate().find(|(_, (jv, _))| jv.iter().any(|&x| x as usize >= j.len()))
+                {
+                    return Err(doc.error(format!(
+                        "mesh {} primitive {}: vertex {v} names joint {:?}, the skin has {} joints",
+                        mesh.index(),
+                        p.index(),
+                        prim.skin[v].0,
+                        j.len()
+                    )));
+                }
+            }
+            let posed = geometry::pose(&prim, &weights, joints.map(Vec::as_slice), world[ni]);
+            if let Some(v) = posed.positions.iter().position(|p| !p.is_finite()) {
+                return Err(doc.error(format!(
+                    "mesh {} primitive {}: vertex {v} is not finite once posed",
+                    mesh.index(),
+                    p.index()
+                )));
+            }
+            let m = materials.get(prim.material)?;
+            for what in &m.ignored {
+                warn(format!("material {}: {what} not rendered", prim.material.map_or(-1, |i| i as i64)));
+            }
+            built.push(Built {
+                mesh: Mesh {
+                    id: Some(node_id(&node)),
+                    positions: posed.positions,
+                    normals: posed.normals,
+                    uvs: prim.uvs,
+                    triangles: posed.triangles,
+                    bsdf: m.bsdf.clone(),
+                    emitter: None,
+                    analytic: None,
+                },
+                emission: m.emission,
+                node: ni,
+            });
+        }
+    }
+
+    // The camera.
+    let cameras: Vec<(usize, gltf::Camera)> =
+        drawn.iter().filter_map(|&ni| doc.doc.nodes().nth(ni).and_then(|n| n.camera().map(|c| (ni, c)))).collect();
+    let chosen = match opts.camera {
+        Some(i) => Some(cameras.get(i).ok_or_else(|| {
+            doc.error(format!(
+                "--camera {i}: the scene has {} camera{}",
+                cameras.len(),
+                if cameras.len() == 1 { "" } else { "s" }
+            ))
+        })?),
+        None => cameras.first(),
+    };
+    let mut yfov = 40f32.to_radians();
+    let mut aspect = None;
+    let mut clip = (0.01f32, 1.0e4f32);
+    if let Some((_, cam)) = chosen {
+        match cam.projection() {
+            gltf::camera::Projection::Perspective(p) => {
+                yfov = p.yfov();
+                aspect = p.aspect_ratio();
+                clip = (p.znear(), p.zfar().unwrap_or(1.0e4));
+            }
+            gltf::camera::Projection::Orthographic(_) => {
+                return Err(doc.error(format!("camera {}: orthographic cameras are not supported", cam.index())));
+            }
+        }
+        if !(yfov > 0.0 && yfov < std::f32::consts::PI) || aspect.is_some_and(|a| !(a > 0.0 && a.is_finite())) {
+            return Err(doc.error(format!("camera {}: yfov must be in (0, pi) and aspectRatio positive", cam.index())));
+        }
+        if !(clip.0 > 0.0 && clip.1 > clip.0) {
+            return Err(doc.error(format!("camera {}: need 0 < znear < zfar", cam.index())));
+        }
+    }
+    let width = opts.width;
+    let height =
+        opts.height.unwrap_or_else(|| ((width as f32 / aspect.unwrap_or(4.0 / 3.0)).round() as u32).clamp(1, 16384));
+    let (origin, target, up) = match (opts.lookat, chosen) {
+        (Some((o, t)), _) => {
+            let dir = (t - o).normalize_or_zero();
+            (o, t, if dir.cross(Vec3::Y).length() < 1e-4 { Vec3::Z } else { Vec3::Y })
+        }
+        (None, Some((ni, _))) => {
+            let m = world[*ni];
+            let o = m.transform_point3(Vec3::ZERO);
+            let fwd = m.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+            let up = m.transform_vector3(Vec3::Y).normalize_or_zero();
+            (o, o + fwd, up)
+        }
+        (None, None) => {
+            // Frame everything from the front (+Z, glTF's front of an asset).
+            let all: Vec<Vec3> = built.iter().flat_map(|b| b.mesh.positions.iter().copied()).collect();
+            if all.is_empty() {
+                return Err(doc.error("the scene has no triangles to frame (give --lookat)"));
+            }
+            let (lo, hi) = crate::math::bounds(&all);
+            let c = (lo + hi) * 0.5;
+            let r = ((hi - lo).length() * 0.5).max(1e-3);
+            let d = r / (yfov * 0.5).sin();
+            clip = (d * 1e-3, d * 10.0 + r);
+            (c + Vec3::new(0.0, 0.0, d), c, Vec3::Y)
+        }
+    };
+    let to_world = crate::scene::xml::look_at(origin.as_dvec3(), target.as_dvec3(), up.as_dvec3())
+        .filter(|m| m.is_finite() && (target - origin).length() > 0.0)
+        .ok_or_else(|| doc.error("the camera's position, direction and up do not give a view"))?
+        .as_mat4();
+    let camera = Perspective::new(to_world, yfov.to_degrees(), "y", width, height, clip.0, clip.1);
+
+    let mut b = SceneBuilder::new(width, height).sampler(opts.spp, opts.seed).max_depth(opts.max_depth);
+    b.set_camera(camera);
+    let mut mesh_nodes = Vec::new();
+    for m in built {
+        mesh_nodes.push(m.node);
+        if m.emission.max_element() > 0.0 {
+            b.area_light(m.mesh, m.emission)?;
+        } else {
+            b.add_mesh(m.mesh);
+        }
+    }
+
+    // Lights.
+    let mut lights = 0;
+    for &ni in &drawn {
+        let node = doc.doc.nodes().nth(ni).expect("drawn nodes exist");
+        let Some(light) = node.light() else { continue };
+        lights += 1;
+        let c = light.color();
+        let value = Rgb::new(c[0], c[1], c[2]) * light.intensity();
+        if !value.is_finite() || value.min_element() < 0.0 {
+            return Err(
+                doc.error(format!("light {}: colour and intensity must be finite and non-negative", light.index()))
+            );
+        }
+        let m = world[ni];
+        let position = m.transform_point3(Vec3::ZERO);
+        let direction = m.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+        if light.range().is_some() {
+            warn(format!("light {}: range is ignored (inverse-square falloff)", light.index()));
+        }
+        use gltf::khr_lights_punctual::Kind;
+        match light.kind() {
+            Kind::Directional => {
+                if direction == Vec3::ZERO {
+                    return Err(doc.error(format!("light {}: its node has no direction", light.index())));
+                }
+                b.directional_light(direction, value);
+            }
+            Kind::Point => b.push_emitter(Emitter::Point(PointLight { intensity: value, position })),
+            Kind::Spot { inner_cone_angle, outer_cone_angle } => {
+                if !(0.0 <= inner_cone_angle
+                    && inner_cone_angle < outer_cone_angle
+                    && outer_cone_angle <= std::f32::consts::FRAC_PI_2)
+                {
+                    return Err(doc
+                        .error(format!("light {}: need 0 <= innerConeAngle < outerConeAngle <= pi/2", light.index())));
+                }
+                b.push_emitter(Emitter::Spot(SpotLight {
+                    intensity: value,
+                    position,
+                    direction,
+                    cos_inner: inner_cone_angle.cos(),
+                    cos_outer: outer_cone_angle.cos(),
+                }));
+            }
+        }
+    }
+    match &opts.environment {
+        Some(Environment::Constant(c)) => b.constant_light(*c),
+        Some(Environment::Map(path)) => {
+            let mut img = crate::texture::image::load_rgb(path)?;
+            if img.width < 2 || img.height < 3 {
+                return Err(Error::file(path, "an environment map must be at least 2x3 pixels"));
+            }
+            img.linearize();
+            b.envmap_light(EnvMap::from_pixels(&img.pixels, img.width, img.height, 1.0, Mat3::IDENTITY));
+        }
+        None if lights == 0 => b.constant_light(Rgb::ONE),
+        None => {}
+    }
+    let nodes_ids: Vec<String> = doc.doc.nodes().map(|n| node_id(&n)).collect();
+    Ok(GltfScene { scene: b.build()?, nodes: nodes_ids, parent, mesh_nodes, warnings, file: doc.file.clone() })
+}
+
+/// True when `path` names a glTF file (by extension).
+pub fn is_gltf(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf") || e.eq_ignore_ascii_case("glb"))
+}
