@@ -229,14 +229,20 @@ impl SkinnedMesh {
         });
         let mut root = json!({
             "asset": {"version": "2.0", "generator": concat!("dynadog ", env!("CARGO_PKG_VERSION"))},
+            "extensionsUsed": ["KHR_materials_specular"],
             "scene": 0,
             "scenes": [{"name": self.name, "nodes": roots, "extras": self.extras}],
             "nodes": nodes,
             "skins": [{"name": "skeleton", "joints": (0..nj).collect::<Vec<_>>(), "skeleton": 0,
                        "inverseBindMatrices": inverse_bind}],
         });
-        let mut material =
-            json!({"name": "coat", "pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 0.85}});
+        // The renderer shades fur as Lambertian; specularFactor 0 says so (without it glTF's
+        // dielectric has a 4% specular layer), so the file renders as the dataset does.
+        let mut material = json!({
+            "name": "coat",
+            "pbrMetallicRoughness": {"metallicFactor": 0.0, "roughnessFactor": 1.0},
+            "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}}
+        });
         if let Some(png) = &self.base_colour_png {
             let view = bin.view(png, None);
             root["images"] = json!([{"bufferView": view, "mimeType": "image/png"}]);

@@ -20,6 +20,16 @@ impl std::fmt::Debug for Document {
     }
 }
 
+/// Extensions a file may require: the renderer reads them (the material ones it cannot
+/// fully reproduce are named in warnings).
+const REQUIRED_OK: &[&str] = &[
+    "KHR_mesh_quantization",
+    "KHR_lights_punctual",
+    "KHR_materials_specular",
+    "KHR_materials_emissive_strength",
+    "KHR_texture_transform",
+];
+
 /// The GLB header's magic number, "glTF".
 const GLB_MAGIC: &[u8; 4] = b"glTF";
 
@@ -53,11 +63,23 @@ impl Document {
         }
         // The crate is not written to be fed hostile files; a panic inside it is still a bad
         // file, not a crash.
-        let parsed = std::panic::catch_unwind(|| gltf::Gltf::from_slice(&data))
+        let parsed = std::panic::catch_unwind(|| gltf::Gltf::from_slice_without_validation(&data))
             .map_err(|_| Error::file(file, "malformed glTF (the parser gave up)"))?
             .map_err(|e| Error::file(file, format!("not a valid glTF 2.0 file: {e}")))?;
-        let base = file.parent().unwrap_or_else(|| Path::new("."));
         let gltf::Gltf { document, blob } = parsed;
+        // The crate's validation refuses required extensions it has no feature for, among
+        // them KHR_mesh_quantization, which is only about accessor types (read here): check
+        // the required list against what this reader supports, then validate the rest.
+        let mut root = document.into_json();
+        for ext in std::mem::take(&mut root.extensions_required) {
+            if !REQUIRED_OK.contains(&ext.as_str()) {
+                return Err(Error::file(file, format!("requires the extension {ext}, which dynadog does not support")));
+            }
+        }
+        let document = std::panic::catch_unwind(|| gltf::Document::from_json(root))
+            .map_err(|_| Error::file(file, "malformed glTF (validation gave up)"))?
+            .map_err(|e| Error::file(file, format!("not a valid glTF 2.0 file: {e}")))?;
+        let base = file.parent().unwrap_or_else(|| Path::new("."));
         let buffers = std::panic::catch_unwind(|| gltf::import_buffers(&document, Some(base), blob))
             .map_err(|_| Error::file(file, "malformed glTF buffers"))?
             .map_err(|e| Error::file(file, format!("cannot load buffers: {e}")))?;

@@ -1,0 +1,366 @@
+//! glTF scenes through the library and the command line: small files written by the test
+//! itself (JSON with base64 buffers) that exercise quantized and sparse accessors, morph
+//! targets under a cubic-spline weights animation, skins, strips, cameras, lights and
+//! materials, checked against hand-computed values; and bad input (truncated GLB, accessors
+//! past their buffer, joints out of range, zero weights, NaN matrices, missing textures,
+//! unknown nodes and animations): one line naming the file and the object, exit code 2, no
+//! output file, never a panic.
+
+mod common;
+
+use base64::Engine;
+use dynadog::emitter::Emitter;
+use dynadog::scene::gltf::{Environment, GltfOptions, load};
+use glam::Vec3;
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+
+/// A little-endian binary buffer with views appended 4-byte aligned.
+#[derive(Default)]
+struct Bin {
+    bytes: Vec<u8>,
+    views: Vec<Value>,
+}
+
+impl Bin {
+    fn view(&mut self, data: &[u8]) -> usize {
+        while !self.bytes.len().is_multiple_of(4) {
+            self.bytes.push(0);
+        }
+        self.views.push(json!({"buffer": 0, "byteOffset": self.bytes.len(), "byteLength": data.len()}));
+        self.bytes.extend_from_slice(data);
+        self.views.len() - 1
+    }
+    fn f32s(&mut self, v: &[f32]) -> usize {
+        self.view(&v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<_>>())
+    }
+}
+
+fn f32_bytes(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+/// Writes `root` with `bin` as its one base64 buffer to `dir/name.gltf`.
+fn write_gltf(dir: &Path, name: &str, mut root: Value, bin: Bin) -> PathBuf {
+    let uri = format!(
+        "data:application/octet-stream;base64,{}",
+        base64::engine::general_purpose::STANDARD.encode(&bin.bytes)
+    );
+    root["asset"] = json!({"version": "2.0"});
+    root["buffers"] = json!([{"byteLength": bin.bytes.len(), "uri": uri}]);
+    root["bufferViews"] = Value::Array(bin.views);
+    let path = dir.join(format!("{name}.gltf"));
+    std::fs::write(&path, serde_json::to_string_pretty(&root).unwrap()).unwrap();
+    path
+}
+
+/// One triangle in the z = 0 plane: positions as normalized u16 (KHR_mesh_quantization) with
+/// a sparse accessor moving vertex 2, a morph target moving vertex 1 along +z, animated by
+/// a CUBICSPLINE weights channel; a translated parent node.
+fn quantized_morph_scene(dir: &Path) -> PathBuf {
+    let mut bin = Bin::default();
+    // (0,0,0), (1,0,0) and (0,1,0) as u16 / 65535 (padded to 8 bytes per element).
+    let mut pos = Vec::new();
+    for p in [[0u16, 0, 0], [65535, 0, 0], [0, 65535, 0]] {
+        for c in p {
+            pos.extend(c.to_le_bytes());
+        }
+        pos.extend([0, 0]);
+    }
+    let pos_view = bin.view(&pos);
+    bin.views[pos_view]["byteStride"] = json!(8);
+    // Sparse: vertex 2 becomes (0, 0.5, 0) (u16 32768 / 65535).
+    let idx_view = bin.view(&[2u8]);
+    let val_view = bin.view(&[0, 0, 0, 128, 0, 0]);
+    let indices_view = bin.view(&[0u8, 1, 2]);
+    let target_view = bin.f32s(&[0.0, 0.0, 0.0, 0.0, 0.0, 2.0, 0.0, 0.0, 0.0]);
+    let times_view = bin.f32s(&[0.0, 2.0]);
+    // Keys [in, value, out]: t = 0 value 0 out-tangent 1; t = 2 value 1 in-tangent 0.
+    let weights_view = bin.f32s(&[9.0, 0.0, 1.0, 0.0, 1.0, 9.0]);
+    let root = json!({
+        "extensionsUsed": ["KHR_mesh_quantization"],
+        "extensionsRequired": ["KHR_mesh_quantization"],
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [
+            {"name": "parent", "translation": [0.0, 0.0, -3.0], "children": [1]},
+            {"name": "tri", "mesh": 0}
+        ],
+        "meshes": [{"primitives": [{
+            "attributes": {"POSITION": 0},
+            "indices": 1,
+            "targets": [{"POSITION": 2}]
+        }], "weights": [0.0]}],
+        "accessors": [
+            {"bufferView": pos_view, "componentType": 5123, "normalized": true, "count": 3, "type": "VEC3",
+             "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0],
+             "sparse": {"count": 1, "indices": {"bufferView": idx_view, "componentType": 5121},
+                        "values": {"bufferView": val_view}}},
+            {"bufferView": indices_view, "componentType": 5121, "count": 3, "type": "SCALAR"},
+            {"bufferView": target_view, "componentType": 5126, "count": 3, "type": "VEC3",
+             "min": [0.0, 0.0, 0.0], "max": [0.0, 0.0, 2.0]},
+            {"bufferView": times_view, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0.0], "max": [2.0]},
+            {"bufferView": weights_view, "componentType": 5126, "count": 6, "type": "SCALAR"}
+        ],
+        "animations": [{"name": "bend", "samplers": [{"input": 3, "output": 4, "interpolation": "CUBICSPLINE"}],
+                        "channels": [{"sampler": 0, "target": {"node": 1, "path": "weights"}}]}],
+        "materials": [],
+    });
+    write_gltf(dir, "quantized_morph", root, bin)
+}
+
+fn posed_positions(path: &Path, time: Option<f32>) -> Vec<Vec3> {
+    let opts = GltfOptions { time, lookat: Some((Vec3::new(0.0, 0.0, 5.0), Vec3::ZERO)), ..Default::default() };
+    let s = load(path, &opts).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(s.scene.meshes.len(), 1);
+    s.scene.meshes[0].positions.clone()
+}
+
+fn close(a: Vec3, b: Vec3) -> bool {
+    (a - b).abs().max_element() < 1e-5
+}
+
+#[test]
+fn quantized_sparse_positions_and_cubic_spline_morph_weights() {
+    let dir = common::scratch("gltf", "quantized");
+    let path = quantized_morph_scene(&dir);
+    // No animation: mesh weight 0; the sparse value replaces vertex 2; the parent moves z.
+    let p = posed_positions(&path, None);
+    assert!(close(p[0], Vec3::new(0.0, 0.0, -3.0)), "{p:?}");
+    assert!(close(p[1], Vec3::new(1.0, 0.0, -3.0)), "{p:?}");
+    assert!(close(p[2], Vec3::new(0.0, 32768.0 / 65535.0, -3.0)), "{p:?}");
+    // t = 1 s: the cubic spline gives weight 0.75 (hand-computed in the animation unit test),
+    // so vertex 1 moves 0.75 * 2 along z.
+    let p = posed_positions(&path, Some(1.0));
+    assert!(close(p[1], Vec3::new(1.0, 0.0, -3.0 + 1.5)), "{p:?}");
+    // t = 0.5 s: weight 0.4375.
+    let p = posed_positions(&path, Some(0.5));
+    assert!(close(p[1], Vec3::new(1.0, 0.0, -3.0 + 0.875)), "{p:?}");
+}
+
+/// A two-joint skinned strip of two quads bending at its middle joint (rotation about z by
+/// 90 degrees), a camera, a spot and a point light, a red double-sided material, an emissive
+/// one.
+fn skinned_scene(dir: &Path, edit: impl FnOnce(&mut Value, &mut Bin)) -> PathBuf {
+    let mut bin = Bin::default();
+    // Vertices along x at 0, 1, 2 (two rows, y = 0.2 and y = 0), as a triangle strip.
+    let pos: Vec<f32> = vec![0.0, 0.2, 0.0, 0.0, 0.0, 0.0, 1.0, 0.2, 0.0, 1.0, 0.0, 0.0, 2.0, 0.2, 0.0, 2.0, 0.0, 0.0];
+    let pos_view = bin.f32s(&pos);
+    let joints: Vec<u8> = (0..6).flat_map(|v| if v < 4 { [0, 0, 0, 0] } else { [1, 0, 0, 0] }).collect();
+    let joints_view = bin.view(&joints);
+    let weights_view = bin.f32s(&(0..6).flat_map(|_| [1.0f32, 0.0, 0.0, 0.0]).collect::<Vec<_>>());
+    // Inverse bind matrices: joint 0 at the origin, joint 1 at x = 1.
+    let mut ibm = glam::Mat4::IDENTITY.to_cols_array().to_vec();
+    ibm.extend(glam::Mat4::from_translation(Vec3::new(-1.0, 0.0, 0.0)).to_cols_array());
+    let ibm_view = bin.f32s(&ibm);
+    let emit_view = bin.f32s(&[5.0, 5.0, 0.0, 5.0, 5.5, 0.0, 5.5, 5.0, 0.0]);
+    let mut root = json!({
+        "extensionsUsed": ["KHR_lights_punctual"],
+        "scene": 0,
+        "scenes": [{"nodes": [0, 2, 3, 4, 5, 6]}],
+        "nodes": [
+            {"name": "arm_root", "children": [1]},
+            {"name": "elbow", "translation": [1.0, 0.0, 0.0], "rotation": [0.0, 0.0, 0.70710678, 0.70710678]},
+            {"name": "arm", "mesh": 0, "skin": 0, "translation": [100.0, 0.0, 0.0]},
+            {"name": "cam", "camera": 0, "translation": [1.0, 0.5, 4.0]},
+            {"name": "spot", "translation": [0.0, 3.0, 0.0], "rotation": [-0.70710678, 0.0, 0.0, 0.70710678],
+             "extensions": {"KHR_lights_punctual": {"light": 0}}},
+            {"name": "bulb", "translation": [1.0, 1.0, 2.0], "extensions": {"KHR_lights_punctual": {"light": 1}}},
+            {"name": "glow", "mesh": 1}
+        ],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "aspectRatio": 2.0, "znear": 0.05}}],
+        "extensions": {"KHR_lights_punctual": {"lights": [
+            {"type": "spot", "color": [1.0, 0.5, 0.25], "intensity": 4.0,
+             "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.6}},
+            {"type": "point", "intensity": 2.0}
+        ]}},
+        "skins": [{"joints": [0, 1], "inverseBindMatrices": 3}],
+        "meshes": [
+            {"primitives": [{"attributes": {"POSITION": 0, "JOINTS_0": 1, "WEIGHTS_0": 2}, "mode": 5, "material": 0}]},
+            {"primitives": [{"attributes": {"POSITION": 4}, "material": 1}]}
+        ],
+        "materials": [
+            {"name": "red", "doubleSided": true,
+             "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.1, 0.1, 1.0], "metallicFactor": 0.0}},
+            {"name": "lamp", "emissiveFactor": [2.0, 2.0, 2.0]}
+        ],
+        "accessors": [
+            {"bufferView": pos_view, "componentType": 5126, "count": 6, "type": "VEC3",
+             "min": [0.0, 0.0, 0.0], "max": [2.0, 0.2, 0.0]},
+            {"bufferView": joints_view, "componentType": 5121, "count": 6, "type": "VEC4"},
+            {"bufferView": weights_view, "componentType": 5126, "count": 6, "type": "VEC4"},
+            {"bufferView": ibm_view, "componentType": 5126, "count": 2, "type": "MAT4"},
+            {"bufferView": emit_view, "componentType": 5126, "count": 3, "type": "VEC3",
+             "min": [5.0, 5.0, 0.0], "max": [5.5, 5.5, 0.0]}
+        ]
+    });
+    edit(&mut root, &mut bin);
+    write_gltf(dir, "skinned", root, bin)
+}
+
+#[test]
+fn skins_strips_cameras_lights_and_materials() {
+    let dir = common::scratch("gltf", "skinned");
+    let path = skinned_scene(&dir, |_, _| {});
+    let s = load(&path, &GltfOptions { width: 200, ..Default::default() }).unwrap_or_else(|e| panic!("{e}"));
+    let scene = &s.scene;
+    // The skinned mesh ignores its node's translation (100 in x): the first quad stays put,
+    // the last two vertices turn 90 degrees about z around the elbow at x = 1.
+    let arm = &scene.meshes[0];
+    assert_eq!(arm.id.as_deref(), Some("arm"));
+    assert!(close(arm.positions[1], Vec3::ZERO) && close(arm.positions[2], Vec3::new(1.0, 0.2, 0.0)));
+    assert!(close(arm.positions[4], Vec3::new(0.8, 1.0, 0.0)), "{:?}", arm.positions);
+    assert!(close(arm.positions[5], Vec3::new(1.0, 1.0, 0.0)), "{:?}", arm.positions);
+    // A strip of 6 vertices is 4 triangles, every other one re-wound so that all keep the
+    // first one's orientation; the unbent first quad faces +z (counter-clockwise). (The bent
+    // quad folds, as rigid weights at a 90 degree bend do.)
+    assert_eq!(arm.triangles, vec![[0, 1, 2], [2, 1, 3], [2, 3, 4], [4, 3, 5]]);
+    for t in &arm.triangles[..2] {
+        let [a, b, c] = t.map(|i| arm.positions[i as usize]);
+        let n = (b - a).cross(c - a);
+        assert!(n.z > 0.0 || n.length() < 1e-6, "triangle {t:?} faces {n}");
+    }
+    // No normals in the file: flat shading.
+    assert!(arm.normals.is_empty());
+    // The camera: aspect 2 gives 200 x 100, its position is the node's.
+    assert_eq!((scene.film.width, scene.film.height), (200, 100));
+    assert!(close(scene.camera.origin(), Vec3::new(1.0, 0.5, 4.0)));
+    assert!((scene.camera.tan_half_y - 0.4f32.tan()).abs() < 1e-6);
+    // Lights: the spot points down (-z turned by -90 degrees about x), the emissive triangle
+    // is an area light, and with lights present there is no default environment.
+    let spot = scene.emitters.iter().find_map(|e| if let Emitter::Spot(s) = e { Some(s) } else { None }).unwrap();
+    assert!(close(spot.direction, Vec3::NEG_Y) && close(spot.intensity, Vec3::new(4.0, 2.0, 1.0)));
+    assert!((spot.cos_outer - 0.6f32.cos()).abs() < 1e-6);
+    assert!(
+        scene.emitters.iter().any(|e| matches!(e, Emitter::Point(p) if close(p.position, Vec3::new(1.0, 1.0, 2.0))))
+    );
+    assert!(scene.emitters.iter().any(|e| matches!(e, Emitter::Area(a) if close(a.radiance, Vec3::splat(2.0)))));
+    assert!(scene.environment.is_none());
+    // Double-sided red: the same reflectance from both sides.
+    let bsdf = &arm.bsdf;
+    let (up, down) = (Vec3::new(0.0, 0.0, 1.0), Vec3::new(0.0, 0.0, -1.0));
+    let front = bsdf.eval(glam::Vec2::ZERO, up, Vec3::new(0.3, 0.0, 0.95).normalize());
+    let back = bsdf.eval(glam::Vec2::ZERO, down, Vec3::new(0.3, 0.0, -0.95).normalize());
+    assert!(front.x > 0.1 && (front - back).abs().max_element() < 1e-6, "{front} {back}");
+    // --mask by subtree: "arm_root" holds no mesh; "arm" does.
+    assert_eq!(s.mask_ids(&["arm".into()]).unwrap(), vec!["arm".to_string()]);
+    assert!(s.mask_ids(&["arm_root".into()]).unwrap().is_empty());
+    assert!(s.mask_ids(&["nope".into()]).unwrap_err().to_string().contains("no node is called \"nope\""));
+    // An environment on request; the default one when the file has no lights.
+    let lit =
+        load(&path, &GltfOptions { environment: Some(Environment::Constant(Vec3::splat(0.5))), ..Default::default() })
+            .unwrap();
+    assert!(lit.scene.environment.is_some());
+}
+
+#[test]
+fn the_command_line_renders_a_gltf_with_a_node_mask() {
+    let dir = common::scratch("gltf", "cli");
+    let path = skinned_scene(&dir, |_, _| {});
+    let out = dir.join("arm.exr");
+    let st = common::exe()
+        .args(["render", path.to_str().unwrap(), "-o", out.to_str().unwrap(), "--spp", "4", "--size", "64x32"])
+        .args(["--mask", "arm", "--env", "0.2", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(st.status.success(), "{}", String::from_utf8_lossy(&st.stderr));
+    let img = dynadog::output::exr::read_exr(&out).unwrap();
+    assert_eq!((img.width, img.height), (64, 32));
+    let mask = img.channel("mask.Y").unwrap();
+    let alpha = img.channel("A").unwrap();
+    // Some pixels are the arm; the emissive triangle (not under "arm") is seen but not masked.
+    assert!(mask.iter().any(|&m| m > 0.5));
+    assert!(mask.iter().zip(alpha).all(|(&m, &a)| m <= a + 1e-6));
+    assert!(img.planes.iter().flatten().all(|v| v.is_finite()));
+}
+
+/// Runs `dynadog render` on `path`; it must fail with exit code 2, one line naming the file
+/// and containing `what`, and leave no output.
+fn cli_refuses(path: &Path, extra: &[&str], what: &str) {
+    let out = path.with_extension("out.exr");
+    let r = common::exe()
+        .args(["render", path.to_str().unwrap(), "-o", out.to_str().unwrap(), "--spp", "1", "--quiet"])
+        .args(extra)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{}: {err}", path.display());
+    assert_eq!(err.trim().lines().count(), 1, "not one line: {err}");
+    assert!(err.contains(&path.display().to_string()), "does not name the file: {err}");
+    assert!(err.contains(what), "expected \"{what}\" in: {err}");
+    assert!(!err.contains("panick"), "{err}");
+    assert!(!out.exists(), "an output was written");
+}
+
+#[test]
+fn bad_gltf_input_is_one_line_naming_the_file_and_the_object() {
+    let dir = common::scratch("gltf", "bad");
+    // A truncated GLB (the project's own dog, cut in half).
+    let glb =
+        std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/gltf/reference/dachshund_trot.glb")).unwrap();
+    let cut = dir.join("truncated.glb");
+    std::fs::write(&cut, &glb[..glb.len() / 2]).unwrap();
+    cli_refuses(&cut, &[], "truncated GLB");
+    // Not even a header.
+    let tiny = dir.join("tiny.glb");
+    std::fs::write(&tiny, b"glTF\x02\x00").unwrap();
+    cli_refuses(&tiny, &[], "truncated GLB");
+    // JSON that is not glTF.
+    let junk = dir.join("junk.gltf");
+    std::fs::write(&junk, "{\"asset\": 3").unwrap();
+    cli_refuses(&junk, &[], "not a valid glTF");
+
+    // An accessor that runs past its buffer view.
+    let p = skinned_scene(&dir, |r, _| r["accessors"][0]["count"] = json!(60));
+    std::fs::rename(&p, dir.join("long_accessor.gltf")).unwrap();
+    cli_refuses(&dir.join("long_accessor.gltf"), &[], "accessor 0 (POSITION of mesh 0 primitive 0)");
+    // Joint 7 in a skin of two.
+    let p = skinned_scene(&dir, |r, b| {
+        let v = b.view(&[7u8, 0, 0, 0].repeat(6));
+        r["accessors"][1]["bufferView"] = json!(v);
+    });
+    std::fs::rename(&p, dir.join("joint_range.gltf")).unwrap();
+    cli_refuses(&dir.join("joint_range.gltf"), &[], "the skin has 2 joints");
+    // All-zero weights.
+    let p = skinned_scene(&dir, |r, b| {
+        let v = b.f32s(&[0.0; 24]);
+        r["accessors"][2]["bufferView"] = json!(v);
+    });
+    std::fs::rename(&p, dir.join("zero_weights.gltf")).unwrap();
+    cli_refuses(&dir.join("zero_weights.gltf"), &[], "vertex 0 has skin weights [0.0, 0.0, 0.0, 0.0]");
+    // NaN in an inverse bind matrix (JSON has no NaN; binary data can).
+    let p = skinned_scene(&dir, |r, b| {
+        let mut m = glam::Mat4::IDENTITY.to_cols_array().to_vec();
+        m[5] = f32::NAN;
+        m.extend(glam::Mat4::IDENTITY.to_cols_array());
+        let v = b.view(&f32_bytes(&m));
+        r["accessors"][3]["bufferView"] = json!(v);
+    });
+    std::fs::rename(&p, dir.join("nan_matrix.gltf")).unwrap();
+    cli_refuses(&dir.join("nan_matrix.gltf"), &[], "inverseBindMatrices of skin 0");
+    // A texture whose image file is missing.
+    let p = skinned_scene(&dir, |r, _| {
+        r["images"] = json!([{"uri": "no%20such.png"}]);
+        r["textures"] = json!([{"source": 0}]);
+        r["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
+    });
+    std::fs::rename(&p, dir.join("missing_texture.gltf")).unwrap();
+    cli_refuses(&dir.join("missing_texture.gltf"), &[], "image 0: cannot read");
+    // A corrupt embedded image.
+    let p = skinned_scene(&dir, |r, _| {
+        r["images"] = json!([{"uri": "data:image/png;base64,aGVsbG8="}]);
+        r["textures"] = json!([{"source": 0}]);
+        r["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
+    });
+    std::fs::rename(&p, dir.join("corrupt_texture.gltf")).unwrap();
+    cli_refuses(&dir.join("corrupt_texture.gltf"), &[], "material 0: image 0");
+    // Unknown names and indices on the command line.
+    let ok = skinned_scene(&dir, |_, _| {});
+    cli_refuses(&ok, &["--mask", "tail"], "no node is called \"tail\"");
+    cli_refuses(&ok, &["--animation", "gallop"], "the file has no animations");
+    cli_refuses(&ok, &["--camera", "3"], "--camera 3: the scene has 1 camera");
+    let q = quantized_morph_scene(&dir);
+    cli_refuses(&q, &["--animation", "gallop"], "no such animation (it has: bend)");
+    // A missing file.
+    cli_refuses(&dir.join("absent.glb"), &[], "cannot read");
+}
