@@ -142,6 +142,7 @@ fn quantized_sparse_positions_and_cubic_spline_morph_weights() {
 /// 90 degrees), a camera, a spot and a point light, a red double-sided material, an emissive
 /// one.
 fn skinned_scene(dir: &Path, edit: impl FnOnce(&mut Value, &mut Bin)) -> PathBuf {
+    const H: f32 = std::f32::consts::FRAC_1_SQRT_2;
     let mut bin = Bin::default();
     // Vertices along x at 0, 1, 2 (two rows, y = 0.2 and y = 0), as a triangle strip.
     let pos: Vec<f32> = vec![0.0, 0.2, 0.0, 0.0, 0.0, 0.0, 1.0, 0.2, 0.0, 1.0, 0.0, 0.0, 2.0, 0.2, 0.0, 2.0, 0.0, 0.0];
@@ -160,10 +161,10 @@ fn skinned_scene(dir: &Path, edit: impl FnOnce(&mut Value, &mut Bin)) -> PathBuf
         "scenes": [{"nodes": [0, 2, 3, 4, 5, 6]}],
         "nodes": [
             {"name": "arm_root", "children": [1]},
-            {"name": "elbow", "translation": [1.0, 0.0, 0.0], "rotation": [0.0, 0.0, 0.70710678, 0.70710678]},
+            {"name": "elbow", "translation": [1.0, 0.0, 0.0], "rotation": [0.0, 0.0, H, H]},
             {"name": "arm", "mesh": 0, "skin": 0, "translation": [100.0, 0.0, 0.0]},
             {"name": "cam", "camera": 0, "translation": [1.0, 0.5, 4.0]},
-            {"name": "spot", "translation": [0.0, 3.0, 0.0], "rotation": [-0.70710678, 0.0, 0.0, 0.70710678],
+            {"name": "spot", "translation": [0.0, 3.0, 0.0], "rotation": [-H, 0.0, 0.0, H],
              "extensions": {"KHR_lights_punctual": {"light": 0}}},
             {"name": "bulb", "translation": [1.0, 1.0, 2.0], "extensions": {"KHR_lights_punctual": {"light": 1}}},
             {"name": "glow", "mesh": 1}
