@@ -4,7 +4,7 @@
 
 use dynadog::dataset::config::DatasetConfig;
 use dynadog::dataset::draw::draw_sample;
-use dynadog::dataset::frame::build_frame;
+use dynadog::dataset::frame::{build_frame, parametric_dog};
 use dynadog::dataset::run::generator;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -261,7 +261,8 @@ fn placement_follows_the_prior() {
     for id in 0..n {
         let d = draw_sample(&cfg, &g.model, &durations, g.prior.records.len(), g.backgrounds.files.len(), id).unwrap();
         let clip = &g.clips.iter().find(|(n, _)| *n == d.clip).unwrap().1;
-        let f = build_frame(&cfg, &g.model, clip, &g.prior, &g.envmaps, &d).unwrap();
+        let posed = parametric_dog(&g.model, clip, &d).unwrap();
+        let f = build_frame(&cfg, posed, &g.prior, &g.envmaps, &d).unwrap();
         let p = &f.placement;
         let b = projected_box(&f.scene.camera, &f.dog.positions).unwrap();
         sizes.push(box_size(&b) as f64);

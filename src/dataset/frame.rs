@@ -4,11 +4,13 @@
 
 use super::config::DatasetConfig;
 use super::draw::SampleDraw;
+use super::subject::Subject;
 use crate::camera::Perspective;
 use crate::emitter::envmap::EnvMap;
 use crate::error::Result;
 use crate::math::Rgb;
-use crate::model::dog::{DogModel, PosedDog, vertex_normals};
+use crate::model::dog::{DogModel, vertex_normals};
+use crate::model::landmarks::LANDMARK_NAMES;
 use crate::model::sample::lowest;
 use crate::placement::centre::{Rect, centre_distribution, placement_shift};
 use crate::placement::distance::{distance_for_size, projected_box};
@@ -46,35 +48,98 @@ pub struct Placement {
 
 /// A sample ready to render.
 pub struct Frame {
-    /// The scene: the dog (mesh 0), maybe an area light, and the environment.
+    /// The scene: the dog (its meshes first), maybe a ground and an area light, and the
+    /// environment.
     pub scene: Scene,
-    /// The posed dog in world space.
-    pub dog: PosedDog,
+    /// The posed dog in world space, as the labels see it.
+    pub dog: Subject,
     /// Placement.
     pub placement: Placement,
     /// World position of the camera.
     pub camera_origin: Vec3,
 }
 
-/// Builds the frame of a drawn sample.
-pub fn build_frame(
-    cfg: &DatasetConfig,
-    model: &DogModel,
-    clip: &Clip,
-    prior: &BoxPrior,
-    envmaps: &[Arc<RgbImage>],
-    d: &SampleDraw,
-) -> Result<Frame> {
+/// A posed dog in world space: the meshes to render (ids [`DOG_ID`]) and what the labels
+/// need.
+pub struct PosedSubject {
+    /// The dog's meshes.
+    pub meshes: Vec<Mesh>,
+    /// The same dog for the labels (positions, joints, landmarks, parts, skin).
+    pub subject: Subject,
+}
+
+impl PosedSubject {
+    /// Moves the dog up or down so that it stands on y = 0.
+    pub fn stand_on_ground(&mut self) {
+        let lift = Vec3::new(0.0, -lowest(&self.subject.positions), 0.0);
+        let s = &mut self.subject;
+        for p in s.positions.iter_mut().chain(s.joints.iter_mut().flatten()).chain(s.landmarks.iter_mut().flatten()) {
+            *p += lift;
+        }
+        for m in &mut self.meshes {
+            for p in &mut m.positions {
+                *p += lift;
+            }
+        }
+    }
+}
+
+/// The parametric dog of draw `d`, posed by `clip` (retargeted to its hip height) and turned
+/// by theta_root.
+pub fn parametric_dog(model: &DogModel, clip: &Clip, d: &SampleDraw) -> Result<PosedSubject> {
     let shape = &d.dog.shape;
     let (_, rest_joints) = model.rest(shape);
     let hip = Skeleton::new(rest_joints)?.hip_height();
     let pose = clip.sample_retargeted(d.time, Wrap::Loop, hip);
     let mut dog = model.posed(shape, &pose, d.root.transform(Vec3::ZERO))?;
-    // Stand the dog on y = 0.
+    // Stand the dog on y = 0 before the normals are made from the positions.
     let lift = Vec3::new(0.0, -lowest(&dog.positions), 0.0);
     for p in dog.positions.iter_mut().chain(dog.joints.iter_mut()).chain(dog.landmarks.iter_mut()) {
         *p += lift;
     }
+    // The mesh, split along the atlas seams so every vertex has one UV.
+    let split = model.seam_split();
+    let positions: Vec<Vec3> = split.source.iter().map(|&v| dog.positions[v as usize]).collect();
+    let normals = vertex_normals(&positions, &split.triangles);
+    let texture = model.texture.synthesize(&d.dog.texture);
+    let size = model.texture.size;
+    let mesh = Mesh {
+        id: Some(DOG_ID.into()),
+        positions,
+        normals,
+        uvs: split.uvs.clone(),
+        triangles: split.triangles.clone(),
+        bsdf: Arc::new(crate::bsdf::diffuse::Diffuse::new(srgb_texture(size, size, &texture))),
+        emitter: None,
+        analytic: None,
+    };
+    let mut landmarks = [None; LANDMARK_NAMES.len()];
+    for (def, p) in model.landmarks.iter().zip(&dog.landmarks) {
+        if let Some(i) = LANDMARK_NAMES.iter().position(|&n| n == def.name) {
+            landmarks[i] = Some(*p);
+        }
+    }
+    let subject = Subject {
+        positions: dog.positions.clone(),
+        joints: dog.joints.map(Some),
+        landmarks,
+        dog_meshes: 1,
+        triangles: vec![split.triangles.clone()],
+        parts: vec![model.parts.iter().map(|&p| p as u8).collect()],
+        skin: vec![split.source.iter().map(|&v| model.skin_pairs[v as usize]).collect()],
+    };
+    Ok(PosedSubject { meshes: vec![mesh], subject })
+}
+
+/// Builds the frame of a drawn sample around its posed dog.
+pub fn build_frame(
+    cfg: &DatasetConfig,
+    posed: PosedSubject,
+    prior: &BoxPrior,
+    envmaps: &[Arc<RgbImage>],
+    d: &SampleDraw,
+) -> Result<Frame> {
+    let PosedSubject { meshes, subject: dog } = posed;
     let (lo, hi) = crate::math::bounds(&dog.positions);
     let centre = (lo + hi) / 2.0;
     let elev = d.elevation.to_radians();
@@ -105,26 +170,12 @@ pub fn build_frame(
     let shift = placement_shift(centred_box, drawn_centre);
     camera.shift = shift;
 
-    // The dog's mesh, split along the atlas seams so every vertex has one UV.
-    let split = model.seam_split();
-    let positions: Vec<Vec3> = split.source.iter().map(|&v| dog.positions[v as usize]).collect();
-    let normals = vertex_normals(&positions, &split.triangles);
-    let texture = model.texture.synthesize(&d.dog.texture);
-    let size = model.texture.size;
-    let mesh = Mesh {
-        id: Some(DOG_ID.into()),
-        positions,
-        normals,
-        uvs: split.uvs.clone(),
-        triangles: split.triangles.clone(),
-        bsdf: Arc::new(crate::bsdf::diffuse::Diffuse::new(srgb_texture(size, size, &texture))),
-        emitter: None,
-        analytic: None,
-    };
     let origin = camera_origin(distance);
     let mut b = SceneBuilder::new(w, h).sampler(cfg.spp, d.render_seed).max_depth(cfg.max_depth).hide_emitters(true);
     b.set_camera(camera);
-    b.add_mesh(mesh);
+    for mesh in meshes {
+        b.add_mesh(mesh);
+    }
     if cfg.ground.shadow_catcher {
         // Far wider than the view at the dog, so its edge never shows in the shadow channel.
         let size = 400.0 * (hi - lo).length().max(0.1) + 4.0 * distance;
@@ -189,6 +240,3 @@ fn panel(c: Vec3, n: Vec3, side: f32) -> Mesh {
         analytic: None,
     }
 }
-
-/// Mesh 0 of a frame's scene is the dog.
-pub const DOG_MESH: u32 = 0;

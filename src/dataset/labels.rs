@@ -7,10 +7,9 @@
 //! visible when the first surface on its ray is dog skin driven by that joint or a neighbour
 //! in the skeleton (its parent or a child): what a person labelling the photo would click.
 
-use super::frame::DOG_MESH;
+use super::subject::Subject;
 use crate::accel::{Accel, RaySegment};
 use crate::camera::Perspective;
-use crate::model::dog::DogModel;
 use crate::model::skeleton::{JOINT_COUNT, JOINT_NAMES, parent};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -21,7 +20,7 @@ pub const BACKGROUND_PART: u8 = 0;
 
 /// Per pixel (row-major), the part of the dog seen through the pixel centre plus 1, or
 /// [`BACKGROUND_PART`].
-pub fn part_ids(cam: &Perspective, accel: &dyn Accel, model: &DogModel, width: u32, height: u32) -> Vec<u8> {
+pub fn part_ids(cam: &Perspective, accel: &dyn Accel, dog: &Subject, width: u32, height: u32) -> Vec<u8> {
     let rows: Vec<Vec<u8>> = (0..height)
         .into_par_iter()
         .map(|y| {
@@ -31,7 +30,9 @@ pub fn part_ids(cam: &Perspective, accel: &dyn Accel, model: &DogModel, width: u
                     let r = cam.ray(s);
                     let seg = RaySegment { origin: r.origin, dir: r.dir, t_min: r.t_min, t_max: r.t_max };
                     match accel.intersect(&seg) {
-                        Some(h) if h.mesh == DOG_MESH => model.parts[h.triangle as usize] as u8 + 1,
+                        Some(h) if h.mesh < dog.dog_meshes => {
+                            dog.parts[h.mesh as usize].get(h.triangle as usize).map_or(BACKGROUND_PART, |&p| p + 1)
+                        }
                         _ => BACKGROUND_PART,
                     }
                 })
@@ -70,7 +71,7 @@ pub enum PointKind {
 pub struct Visibility<'a> {
     cam: &'a Perspective,
     accel: &'a dyn Accel,
-    model: &'a DogModel,
+    dog: &'a Subject,
     width: u32,
     height: u32,
     /// Tolerance for surface points, metres.
@@ -84,12 +85,12 @@ impl<'a> Visibility<'a> {
     pub fn new(
         cam: &'a Perspective,
         accel: &'a dyn Accel,
-        model: &'a DogModel,
+        dog: &'a Subject,
         width: u32,
         height: u32,
         dog_size: f32,
     ) -> Self {
-        Self { cam, accel, model, width, height, tolerance: 0.01 * dog_size, world_to_cam: cam.world_to_opencv() }
+        Self { cam, accel, dog, width, height, tolerance: 0.01 * dog_size, world_to_cam: cam.world_to_opencv() }
     }
 
     /// Labels point `p` called `name`.
@@ -120,24 +121,22 @@ impl<'a> Visibility<'a> {
         }
         let seg = RaySegment { origin: o, dir: to / dist, t_min: 0.0, t_max: dist * 1.5 + 1.0 };
         let Some(hit) = self.accel.intersect(&seg) else { return false };
-        if hit.mesh != DOG_MESH {
+        if hit.mesh >= self.dog.dog_meshes {
             return false;
         }
         match kind {
             PointKind::Surface => hit.t >= dist - self.tolerance,
             PointKind::Joint(j) => {
                 let near = |k: usize| k == j || parent(k) == Some(j) || parent(j) == Some(k);
-                self.model.faces[hit.triangle as usize]
-                    .iter()
-                    .any(|&v| self.model.skin_pairs[v as usize].iter().any(|&(k, w)| w >= 0.25 && near(k as usize)))
+                self.dog.triangle_driven_by(hit.mesh, hit.triangle, 0.25, near)
             }
         }
     }
 }
 
-/// The 43 joints, labelled.
-pub fn joint_labels(vis: &Visibility, joints: &[Vec3; JOINT_COUNT]) -> Vec<Keypoint> {
-    (0..JOINT_COUNT).map(|j| vis.label(JOINT_NAMES[j], joints[j], PointKind::Joint(j))).collect()
+/// The 43 joints (those the dog has), labelled.
+pub fn joint_labels(vis: &Visibility, joints: &[Option<Vec3>; JOINT_COUNT]) -> Vec<Keypoint> {
+    (0..JOINT_COUNT).filter_map(|j| Some(vis.label(JOINT_NAMES[j], joints[j]?, PointKind::Joint(j)))).collect()
 }
 
 /// The box `[x, y, w, h]` in pixels of the projected points, clipped to the frame.

@@ -15,3 +15,4 @@ pub mod run;
 pub mod sample;
 pub mod shard;
 pub mod sheet;
+pub mod subject;

@@ -3,14 +3,14 @@
 
 use super::config::DatasetConfig;
 use super::draw::{SampleDraw, draw_sample};
-use super::frame::{DOG_ID, Frame, GROUND_ID, build_frame};
+use super::frame::{DOG_ID, Frame, GROUND_ID, build_frame, parametric_dog};
 use super::labels::{Keypoint, PointKind, Visibility, joint_labels, part_ids, pixel_box};
 use crate::composite::background::{Background, BackgroundSet, load_background};
 use crate::composite::over::composite_srgb8;
 use crate::error::{Error, Result};
 use crate::film::FilmImage;
 use crate::model::dog::DogModel;
-use crate::model::keypoints::{Convention, Source, keypoints as model_keypoints};
+use crate::model::keypoints::{Convention, Source, resolve as resolve_keypoints};
 use crate::model::skeleton::joint_index;
 use crate::placement::prior::BoxPrior;
 use crate::pose::clip::Clip;
@@ -101,7 +101,8 @@ impl Generator {
         let d = draw_sample(cfg, model, &durations, self.prior.records.len(), self.backgrounds.files.len(), id)?;
         lap(&mut times.draw);
         let clip = &self.clips.iter().find(|(n, _)| *n == d.clip).map(|(_, c)| c).ok_or_else(|| Error::msg("clip"))?;
-        let frame = build_frame(cfg, model, clip, &self.prior, &self.envmaps, &d)?;
+        let posed = parametric_dog(model, clip, &d)?;
+        let frame = build_frame(cfg, posed, &self.prior, &self.envmaps, &d)?;
         lap(&mut times.frame);
         let Frame { scene, dog, placement, camera_origin, .. } = &frame;
         let accel = crate::accel::build_with(&scene.meshes, self.backend)?;
@@ -115,19 +116,19 @@ impl Generator {
         lap(&mut times.render);
         let (w, h) = (cfg.width, cfg.height);
         let cam = &scene.camera;
-        let parts = part_ids(cam, accel.as_ref(), model, w, h);
+        let parts = part_ids(cam, accel.as_ref(), dog, w, h);
         aovs.names.push("part".into());
         aovs.planes.push(parts.iter().map(|&p| p as f32).collect());
 
         // Labels.
         let (lo, hi) = crate::math::bounds(&dog.positions);
-        let vis = Visibility::new(cam, accel.as_ref(), model, w, h, (hi - lo).length());
+        let vis = Visibility::new(cam, accel.as_ref(), dog, w, h, (hi - lo).length());
         let joints = joint_labels(&vis, &dog.joints);
         let mut keypoints = serde_json::Map::new();
         for conv in Convention::ALL {
             // Positions from the model's own resolution of the slots; the slot's source says
             // which visibility test applies.
-            let kps: Vec<Keypoint> = model_keypoints(model, dog, conv)
+            let kps: Vec<Keypoint> = resolve_keypoints(conv, |l| dog.landmark(l), |j| dog.joints[j])
                 .into_iter()
                 .zip(conv.slots())
                 .filter_map(|((name, p), (_, src))| {

@@ -203,13 +203,27 @@ impl Convention {
 /// The 3D keypoints of a posed dog in a convention, in slot order; `None` for a slot whose
 /// landmark the model lacks.
 pub fn keypoints(model: &DogModel, dog: &PosedDog, convention: Convention) -> Vec<(&'static str, Option<Vec3>)> {
+    resolve(
+        convention,
+        |l| model.landmarks.iter().position(|d| d.name == l).map(|i| dog.landmarks[i]),
+        |j| Some(dog.joints[j]),
+    )
+}
+
+/// The 3D keypoints of any dog in a convention, in slot order, from its landmarks by name and
+/// its joints by index (`None` where the dog lacks one).
+pub fn resolve(
+    convention: Convention,
+    landmark: impl Fn(&str) -> Option<Vec3>,
+    joint: impl Fn(usize) -> Option<Vec3>,
+) -> Vec<(&'static str, Option<Vec3>)> {
     convention
         .slots()
         .iter()
         .map(|&(name, src)| {
             let p = match src {
-                Landmark(l) => model.landmarks.iter().position(|d| d.name == l).map(|i| dog.landmarks[i]),
-                Joint(j) => joint_index(j).map(|i| dog.joints[i]),
+                Landmark(l) => landmark(l),
+                Joint(j) => joint_index(j).and_then(&joint),
             };
             (name, p)
         })
