@@ -205,6 +205,13 @@ enum Command {
         /// File of background images to leave out (one path per line, SUN397 style).
         #[arg(long)]
         exclude: Option<PathBuf>,
+        /// A skinned, animated glTF dog of your own instead of the parametric model.
+        #[arg(long)]
+        dog: Option<PathBuf>,
+        /// The --dog's joint map (TOML): its nodes for dynadog's joints, vertices for the
+        /// landmarks, joints or materials for the parts (README: "A dog of your own").
+        #[arg(long)]
+        joint_map: Option<PathBuf>,
         /// Make only shard I of N (ids with id % N == I). Default: from SLURM_ARRAY_TASK_ID /
         /// SLURM_ARRAY_TASK_COUNT or JOB_COMPLETION_INDEX / DYNADOG_SHARD_COUNT, else all.
         #[arg(long, value_name = "I/N")]
@@ -464,6 +471,8 @@ fn run(cli: Cli) -> Result<()> {
             backgrounds,
             classes,
             exclude,
+            dog,
+            joint_map,
             shard,
             threads,
             backend,
@@ -492,6 +501,12 @@ fn run(cli: Cli) -> Result<()> {
             }
             if exclude.is_some() {
                 cfg.background.exclude = exclude;
+            }
+            if dog.is_some() {
+                cfg.dog.file = dog;
+            }
+            if joint_map.is_some() {
+                cfg.dog.joint_map = joint_map;
             }
             cfg.validate()?;
             let shard = match shard {

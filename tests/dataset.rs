@@ -137,7 +137,6 @@ fn read_gray(p: &Path) -> (u32, u32, Vec<u8>) {
 
 #[test]
 fn labels_agree_with_the_pixels_and_coco_round_trips() {
-    use dynadog::dataset::coco::Rle;
     let dir = scratch("labels");
     let cfg = small_config(&dir);
     let out = dir.join("out");
@@ -149,13 +148,22 @@ fn labels_agree_with_the_pixels_and_coco_round_trips() {
     assert_eq!(coco["annotations"].as_array().unwrap().len(), n as usize);
     let manifest = std::fs::read_to_string(out.join("manifest.jsonl")).unwrap();
     assert_eq!(manifest.lines().count(), n as usize);
+    check_labels_against_pixels(&out, n, (160, 90), &coco);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every label of the `n` samples in `out` agrees with the pixels: mask = EXR alpha, parts
+/// only on the mask and equal to the EXR's part plane, visible keypoints on the mask and in
+/// the box, outside ones outside the frame, the COCO annotation decodes to the mask.
+fn check_labels_against_pixels(out: &Path, n: u64, size: (u32, u32), coco: &serde_json::Value) {
+    use dynadog::dataset::coco::Rle;
     let (mut visible, mut checked) = (0, 0);
     for id in 0..n {
         let stem = format!("{id:06}");
         let labels: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(out.join(format!("labels/{stem}.json"))).unwrap()).unwrap();
         let (w, h, mask) = read_gray(&out.join(format!("masks/{stem}.png")));
-        assert_eq!((w, h), (160, 90));
+        assert_eq!((w, h), size);
         // The mask is the dog's alpha from the EXR within 1/255.
         let exr = dynadog::output::exr::read_exr(&out.join(format!("aovs/{stem}.exr"))).unwrap();
         let alpha = exr.channel("A").unwrap();
@@ -187,13 +195,11 @@ fn labels_agree_with_the_pixels_and_coco_round_trips() {
             checked += 1;
             if k["visibility"] == 2 {
                 visible += 1;
-                // A visible keypoint lies on the mask and in the box.
+                // A visible keypoint lies on the silhouette (the EXR's coverage: the 8-bit mask
+                // rounds a thin tail tip covering under 1/510 of its pixel to 0) and in the box.
                 let (px, py) = (x.floor() as usize, y.floor() as usize);
-                assert!(
-                    mask[py * w as usize + px] > 0,
-                    "sample {id}: visible {} at ({x}, {y}) off the mask",
-                    k["name"]
-                );
+                let coverage = exr.channel("mask.Y").unwrap()[py * w as usize + px];
+                assert!(coverage > 0.0, "sample {id}: visible {} at ({x}, {y}) off the silhouette", k["name"]);
                 assert!(
                     x >= bbox[0] - 1e-3
                         && x <= bbox[0] + bbox[2] + 1e-3
@@ -218,7 +224,6 @@ fn labels_agree_with_the_pixels_and_coco_round_trips() {
         assert_eq!(ann["area"].as_u64().unwrap(), rle.area());
     }
     assert!(visible > checked / 5, "only {visible} of {checked} keypoints visible");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The standard normal CDF (Abramowitz and Stegun 7.1.26 for erf, error below 1.5e-7).
@@ -329,6 +334,28 @@ fn bad_input_is_a_one_line_error_and_a_corrupt_background_is_skipped() {
     std::fs::write(&bad_cfg, "width = 2000000000\nheight = 2000000000\n").unwrap();
     expect_error(&["--quiet", "--out", o, "--config", bad_cfg.to_str().unwrap()], "width x height");
     expect_error(&with(&base, &["--shard", "3/2"]), "--shard");
+    // A user's dog: a missing or truncated file, a map naming what the dog lacks.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let glb = root.join("tests/gltf/reference/dachshund_trot.glb");
+    let g = glb.to_str().unwrap();
+    expect_error(&with(&base, &["--dog", dir.join("absent.glb").to_str().unwrap()]), "absent.glb: cannot read");
+    let cut = dir.join("cut.glb");
+    std::fs::write(&cut, &std::fs::read(&glb).unwrap()[..5000]).unwrap();
+    expect_error(&with(&base, &["--dog", cut.to_str().unwrap()]), "cut.glb: truncated GLB");
+    expect_error(&with(&base, &["--joint-map", "map.toml"]), "--joint-map needs --dog");
+    let map = dir.join("map.toml");
+    for (text, needle) in [
+        ("[joints]\ntial = \"tail1\"\n", "map.toml: [joints] \"tial\" is not one of dynadog's 43 joints"),
+        ("[joints]\nhead = \"skull\"\n", "[joints] head = \"skull\""),
+        ("[landmarks]\nnose = 999999\n", "map.toml: [landmarks] nose: vertex 999999 is out of range"),
+        ("[parts.map]\nhead = [\"no_bone\"]\n", "has no node \"no_bone\""),
+        ("animations = [\"gallop\"]\n", "no such animation (it has: trot)"),
+        ("scale = 0\n", "scale must be a positive number"),
+        ("[joints\n", "map.toml:1:"),
+    ] {
+        std::fs::write(&map, text).unwrap();
+        expect_error(&with(&base, &["--dog", g, "--joint-map", map.to_str().unwrap()]), needle);
+    }
     std::fs::write(&bad_cfg, "[lights]\nenvmaps = [\"missing-sky.exr\"]\n").unwrap();
     expect_error(&["--quiet", "--out", o, "--config", bad_cfg.to_str().unwrap()], "missing-sky.exr");
     // An environment map lights the dog instead of the constant ambient, and is recorded.
@@ -379,5 +406,111 @@ fn bad_input_is_a_one_line_error_and_a_corrupt_background_is_skipped() {
             serde_json::from_str(&std::fs::read_to_string(out2.join(format!("labels/{id:06}.json"))).unwrap()).unwrap();
         assert_ne!(l["background"]["file"], "broken.jpg");
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A user's skinned glTF dog (`--dog`, `--joint-map`): the project's own exported dachshund
+/// with the bundled map for `model sample` exports. The same files for any thread count,
+/// labels that agree with the pixels as for the model, every joint and keypoint slot, and
+/// parts by joint that agree with the parts the exporter recorded per triangle.
+#[test]
+fn a_users_gltf_dog_is_generated_and_labelled_like_the_model() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let glb = root.join("tests/gltf/reference/dachshund_trot.glb");
+    let map = root.join("assets/joint_maps/dynadog_export.toml");
+    let dir = scratch("user_dog");
+    let cfg = dir.join("small.toml");
+    std::fs::write(&cfg, "seed = 5\nwidth = 160\nheight = 90\nspp = 4\nmax_depth = 3\n").unwrap();
+    let dog = ["--dog", glb.to_str().unwrap(), "--joint-map", map.to_str().unwrap()];
+    let (a, b) = (dir.join("a"), dir.join("b"));
+    let n = 6;
+    generate(&a, &cfg, n, &[&dog[..], &["--threads", "1"]].concat());
+    generate(&b, &cfg, n, &[&dog[..], &["--threads", "2"]].concat());
+    assert_same_files(&a, &b);
+    let coco: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(a.join("coco.json")).unwrap()).unwrap();
+    check_labels_against_pixels(&a, n, (160, 90), &coco);
+    for id in 0..n {
+        let labels: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(a.join(format!("labels/{id:06}.json"))).unwrap()).unwrap();
+        assert_eq!(labels["dog"]["file"].as_str(), Some(glb.to_str().unwrap()));
+        assert_eq!(labels["pose"]["clip"], "trot");
+        assert_eq!(labels["joints"].as_array().unwrap().len(), 43);
+        for (conv, k) in [("stanford_extra", 24), ("animal_pose", 20), ("ap10k", 17)] {
+            assert_eq!(labels["keypoints"][conv].as_array().unwrap().len(), k, "{conv}");
+        }
+    }
+
+    // Parts by joint, recomputed here from the file by a second path (the gltf crate's own
+    // readers and the map's TOML): each triangle takes the part of the joint with the largest
+    // weight summed over its corners (ties: the first such joint met, corner by corner),
+    // joints without a part of their own inheriting their nearest listed ancestor's.
+    use dynadog::dataset::user_dog::UserDog;
+    let user = UserDog::load(&glb, Some(&map)).unwrap();
+    let posed = user.pose("trot", 0.5, glam::Affine3A::IDENTITY).unwrap();
+    let ours = &posed.subject.parts[0];
+    let (document, buffers, _) = gltf::import(&glb).unwrap();
+    let prim = document.meshes().next().unwrap().primitives().next().unwrap();
+    let reader = prim.reader(|b| Some(&buffers[b.index()].0));
+    let joints: Vec<[u16; 4]> = reader.read_joints(0).unwrap().into_u16().collect();
+    let weights: Vec<[f32; 4]> = reader.read_weights(0).unwrap().into_f32().collect();
+    let indices: Vec<u32> = reader.read_indices().unwrap().into_u32().collect();
+    let skin_nodes: Vec<usize> = document.skins().next().unwrap().joints().map(|j| j.index()).collect();
+    let table: toml::Table = std::fs::read_to_string(&map).unwrap().parse().unwrap();
+    let part_names = dynadog::model::parts::PART_NAMES;
+    let mut own = std::collections::HashMap::new();
+    for (part, nodes) in table["parts"]["map"].as_table().unwrap() {
+        for n in nodes.as_array().unwrap() {
+            own.insert(n.as_str().unwrap().to_string(), part_names.iter().position(|p| p == part).unwrap() as u8);
+        }
+    }
+    let mut parent = vec![None; document.nodes().len()];
+    for n in document.nodes() {
+        for c in n.children() {
+            parent[c.index()] = Some(n.index());
+        }
+    }
+    let names: Vec<String> = document.nodes().map(|n| n.name().unwrap_or("").to_string()).collect();
+    let torso = part_names.iter().position(|&p| p == "torso").unwrap() as u8;
+    let part_of = |mut n: usize| loop {
+        if let Some(&p) = own.get(&names[n]) {
+            break p;
+        }
+        match parent[n] {
+            Some(p) => n = p,
+            None => break torso,
+        }
+    };
+    let expected: Vec<u8> = indices
+        .chunks(3)
+        .map(|t| {
+            let mut sums: Vec<(usize, f32)> = Vec::new();
+            for &v in t {
+                let (j, w) = (joints[v as usize], weights[v as usize]);
+                let total: f32 = w.iter().sum();
+                for k in 0..4 {
+                    let node = skin_nodes[j[k] as usize];
+                    match sums.iter_mut().find(|(n, _)| *n == node) {
+                        Some(e) => e.1 += w[k] / total,
+                        None => sums.push((node, w[k] / total)),
+                    }
+                }
+            }
+            let best = sums.iter().fold((0, f32::MIN), |a, &(n, w)| if w > a.1 { (n, w) } else { a });
+            part_of(best.0)
+        })
+        .collect();
+    assert_eq!(ours, &expected, "parts by joint differ from the recomputation");
+    // How close a per-joint map comes to the exporter's geometric parts (scene extras).
+    let bytes = std::fs::read(&glb).unwrap();
+    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let doc: serde_json::Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
+    let truth: Vec<u64> =
+        doc["scenes"][0]["extras"]["face_parts"].as_array().unwrap().iter().map(|v| v.as_u64().unwrap()).collect();
+    let agree = ours.iter().zip(&truth).filter(|&(&o, &t)| o as u64 == t).count();
+    println!(
+        "parts by joint equal the exporter's geometric parts on {agree} of {} triangles ({:.1}%)",
+        truth.len(),
+        100.0 * agree as f64 / truth.len() as f64
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

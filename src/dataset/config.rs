@@ -44,6 +44,20 @@ pub struct DatasetConfig {
     pub labels: LabelConfig,
     /// The ground under the dog.
     pub ground: GroundConfig,
+    /// A user's own dog instead of the parametric model.
+    pub dog: DogConfig,
+}
+
+/// A user's skinned glTF dog (`--dog`, `--joint-map`): when `file` is set, it replaces the
+/// parametric model, its animations replace the clips, and `[shape]`, `[texture]` and
+/// `[pose]` do not apply.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DogConfig {
+    /// The dog: a skinned, animated .glb or .gltf.
+    pub file: Option<PathBuf>,
+    /// Its joint map (see [`super::joint_map`]).
+    pub joint_map: Option<PathBuf>,
 }
 
 /// The ground: a plane under the dog that catches its shadow (differential rendering: the
@@ -179,6 +193,7 @@ impl Default for DatasetConfig {
             placement: PlacementConfig::default(),
             labels: LabelConfig::default(),
             ground: GroundConfig::default(),
+            dog: DogConfig::default(),
         }
     }
 }

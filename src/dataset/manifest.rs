@@ -89,25 +89,23 @@ pub fn finalize(out: &Path, cfg: &DatasetConfig) -> Result<()> {
         // `bbox` is the exact box of the projected mesh (it also covers parts thinner than
         // half a pixel, which the thresholded mask drops).
         let bbox = rle.bbox().unwrap_or([0.0; 4]);
-        let keypoints = labels["keypoints"][conv.name()]
-            .as_array()
-            .map(|kps| {
-                kps.iter()
-                    .map(|k| {
-                        let v = k["visibility"].as_u64().unwrap_or(0) as f32;
-                        if v == 0.0 {
-                            [0.0; 3]
-                        } else {
-                            [
-                                k["pixel"][0].as_f64().unwrap_or(0.0) as f32,
-                                k["pixel"][1].as_f64().unwrap_or(0.0) as f32,
-                                v,
-                            ]
-                        }
-                    })
-                    .collect()
+        // By name in the convention's slot order: a slot the dog lacks (a user's dog whose
+        // map gives no such landmark) is not labelled, (0, 0, 0) as COCO writes it.
+        let listed = labels["keypoints"][conv.name()].as_array().cloned().unwrap_or_default();
+        let keypoints = conv
+            .slots()
+            .iter()
+            .map(|(name, _)| {
+                let k = listed.iter().find(|k| k["name"].as_str() == Some(name));
+                let v = k.and_then(|k| k["visibility"].as_u64()).unwrap_or(0) as f32;
+                match k {
+                    Some(k) if v > 0.0 => {
+                        [k["pixel"][0].as_f64().unwrap_or(0.0) as f32, k["pixel"][1].as_f64().unwrap_or(0.0) as f32, v]
+                    }
+                    _ => [0.0; 3],
+                }
             })
-            .unwrap_or_default();
+            .collect();
         images.push(CocoImage { id, file_name: file, width: w, height: h });
         // COCOeval reads annotation id 0 as "unmatched": annotations count from 1.
         instances.push(CocoInstance { id: id + 1, image_id: id, bbox, keypoints, segmentation: rle });

@@ -143,9 +143,15 @@ pub fn generator(cfg: &DatasetConfig) -> Result<Generator> {
             Ok(std::sync::Arc::new(img))
         })
         .collect::<Result<Vec<_>>>()?;
+    let user_dog = match &cfg.dog.file {
+        Some(f) => Some(super::user_dog::UserDog::load(f, cfg.dog.joint_map.as_deref())?),
+        None if cfg.dog.joint_map.is_some() => return Err(Error::msg("--joint-map needs --dog")),
+        None => None,
+    };
     Ok(Generator {
         cfg: cfg.clone(),
         model,
+        user_dog,
         clips,
         prior,
         backgrounds,

@@ -27,6 +27,8 @@ pub struct Generator {
     pub cfg: DatasetConfig,
     /// The dog model.
     pub model: DogModel,
+    /// A user's own dog, replacing the model's when set.
+    pub user_dog: Option<super::user_dog::UserDog>,
     /// The clips to draw from, by name.
     pub clips: Vec<(String, Clip)>,
     /// The placement prior.
@@ -97,11 +99,19 @@ impl Generator {
         };
         let cfg = &self.cfg;
         let model = &self.model;
-        let durations: Vec<(String, f32)> = self.clips.iter().map(|(n, c)| (n.clone(), c.duration())).collect();
+        let durations: Vec<(String, f32)> = match &self.user_dog {
+            Some(u) => u.animations.clone(),
+            None => self.clips.iter().map(|(n, c)| (n.clone(), c.duration())).collect(),
+        };
         let d = draw_sample(cfg, model, &durations, self.prior.records.len(), self.backgrounds.files.len(), id)?;
         lap(&mut times.draw);
-        let clip = &self.clips.iter().find(|(n, _)| *n == d.clip).map(|(_, c)| c).ok_or_else(|| Error::msg("clip"))?;
-        let posed = parametric_dog(model, clip, &d)?;
+        let posed = match &self.user_dog {
+            Some(u) => u.pose(&d.clip, d.time, d.root.transform(glam::Vec3::ZERO))?,
+            None => {
+                let clip = self.clips.iter().find(|(n, _)| *n == d.clip).map(|(_, c)| c);
+                parametric_dog(model, clip.ok_or_else(|| Error::msg("clip"))?, &d)?
+            }
+        };
         let frame = build_frame(cfg, posed, &self.prior, &self.envmaps, &d)?;
         lap(&mut times.frame);
         let Frame { scene, dog, placement, camera_origin, .. } = &frame;
@@ -170,11 +180,17 @@ impl Generator {
             },
             "width": w,
             "height": h,
-            "dog": {
-                "breed": d.dog.breed,
-                "coat": d.dog.coat,
-                "beta_shape": d.dog.shape,
-                "beta_tex": d.dog.texture,
+            "dog": match &self.user_dog {
+                Some(u) => json!({
+                    "file": u.file().to_string_lossy(),
+                    "joint_map": u.map_file().map(|p| p.to_string_lossy().into_owned()),
+                }),
+                None => json!({
+                    "breed": d.dog.breed,
+                    "coat": d.dog.coat,
+                    "beta_shape": d.dog.shape,
+                    "beta_tex": d.dog.texture,
+                }),
             },
             "pose": {
                 "clip": d.clip,

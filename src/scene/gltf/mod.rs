@@ -182,29 +182,45 @@ pub fn skin_matrices(doc: &Document, world: &[Mat4]) -> Result<Vec<Vec<Mat4>>> {
     Ok(out)
 }
 
-fn build(doc: &Document, opts: &GltfOptions) -> Result<GltfScene> {
-    if opts.width == 0 || opts.width > 16384 || opts.height.is_some_and(|h| h == 0 || h > 16384) {
-        return Err(Error::msg("the image size must be 1 to 16384 pixels a side"));
-    }
-    let pose = animated_pose(doc, opts.animation.as_deref(), opts.time)?;
-    let (world, parent) = nodes::world_matrices(doc, &pose)?;
+/// A primitive posed in world space, with its material.
+pub struct PosedPrimitive {
+    /// The node it hangs from.
+    pub node: usize,
+    /// The mesh (id: the node's name or `#index`).
+    pub mesh: Mesh,
+    /// Uniform emitted radiance of its material.
+    pub emission: Rgb,
+    /// Per vertex: four joint numbers into `skin_joints` and their weights (empty unless
+    /// skinned).
+    pub skin: Vec<([u32; 4], glam::Vec4)>,
+    /// Node indices of the skin's joints (empty unless skinned).
+    pub skin_joints: Vec<usize>,
+    /// Its material's index.
+    pub material: Option<usize>,
+}
+
+/// The scene's nodes at one pose: world matrices, parents and the nodes drawn.
+pub struct PosedNodes {
+    /// World matrix of every node.
+    pub world: Vec<Mat4>,
+    /// Parent of every node.
+    pub parent: Vec<Option<usize>>,
+    /// Nodes of the scene, in index order.
+    pub drawn: Vec<usize>,
+}
+
+/// Poses the nodes and every triangle primitive of the drawn nodes; `material` builds (or
+/// looks up) a material, `warn` hears of what is not rendered.
+pub fn posed_primitives(
+    doc: &Document,
+    pose: &AnimatedPose,
+    material: &mut dyn FnMut(Option<usize>) -> Result<material::Material>,
+    warn: &mut dyn FnMut(String),
+) -> Result<(Vec<PosedPrimitive>, PosedNodes)> {
+    let (world, parent) = nodes::world_matrices(doc, pose)?;
     let drawn = nodes::drawn_nodes(doc, &parent);
     let skins = skin_matrices(doc, &world)?;
-    let mut materials = material::MaterialCache::new(doc);
-    let mut warnings: Vec<String> = Vec::new();
-    let mut warn = |w: String| {
-        if !warnings.contains(&w) {
-            warnings.push(w);
-        }
-    };
-
-    // Geometry first: the default camera frames it.
-    struct Built {
-        mesh: Mesh,
-        emission: Rgb,
-        node: usize,
-    }
-    let mut built = Vec::new();
+    let mut out = Vec::new();
     for &ni in &drawn {
         let node = doc.doc.nodes().nth(ni).expect("drawn nodes exist");
         let Some(mesh) = node.mesh() else { continue };
@@ -247,11 +263,16 @@ fn build(doc: &Document, opts: &GltfOptions) -> Result<GltfScene> {
                     p.index()
                 )));
             }
-            let m = materials.get(prim.material)?;
+            let m = material(prim.material)?;
             for what in &m.ignored {
                 warn(format!("material {}: {what} not rendered", prim.material.map_or(-1, |i| i as i64)));
             }
-            built.push(Built {
+            let skin_joints = match (node.skin(), joints) {
+                (Some(s), Some(_)) => s.joints().map(|j| j.index()).collect(),
+                _ => Vec::new(),
+            };
+            out.push(PosedPrimitive {
+                node: ni,
                 mesh: Mesh {
                     id: Some(node_id(&node)),
                     positions: posed.positions,
@@ -263,10 +284,30 @@ fn build(doc: &Document, opts: &GltfOptions) -> Result<GltfScene> {
                     analytic: None,
                 },
                 emission: m.emission,
-                node: ni,
+                skin: if joints.is_some() { prim.skin } else { Vec::new() },
+                skin_joints,
+                material: prim.material,
             });
         }
     }
+    Ok((out, PosedNodes { world, parent, drawn }))
+}
+
+fn build(doc: &Document, opts: &GltfOptions) -> Result<GltfScene> {
+    if opts.width == 0 || opts.width > 16384 || opts.height.is_some_and(|h| h == 0 || h > 16384) {
+        return Err(Error::msg("the image size must be 1 to 16384 pixels a side"));
+    }
+    let pose = animated_pose(doc, opts.animation.as_deref(), opts.time)?;
+    let mut materials = material::MaterialCache::new(doc);
+    let mut warnings: Vec<String> = Vec::new();
+    let mut warn = |w: String| {
+        if !warnings.contains(&w) {
+            warnings.push(w);
+        }
+    };
+    // Geometry first: the default camera frames it.
+    let (built, PosedNodes { world, parent, drawn }) =
+        posed_primitives(doc, &pose, &mut |i| materials.get(i), &mut warn)?;
 
     // The camera.
     let cameras: Vec<(usize, gltf::Camera)> =
