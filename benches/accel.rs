@@ -47,6 +47,8 @@ fn bumpy_sphere(n: usize) -> Mesh {
         bsdf: Arc::new(Absorber),
         emitter: None,
         analytic: None,
+        normal_map: None,
+        alpha: None,
     }
 }
 

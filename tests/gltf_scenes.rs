@@ -365,3 +365,179 @@ fn bad_gltf_input_is_one_line_naming_the_file_and_the_object() {
     // A missing file.
     cli_refuses(&dir.join("absent.glb"), &[], "cannot read");
 }
+
+/// A Lambertian quad facing +z (base colour 0.5, KHR_materials_specular factor 0) under a
+/// directional light of irradiance 2 arriving from 30 degrees towards +x, with a normal map
+/// whose every texel tilts the normal 30 degrees towards +u (= +x here: MikkTSpace's tangent).
+/// Closed form: L = 0.5 / pi * 2 * cos(angle between the mapped normal and the light), with
+/// the mapped normal decoded from the 8-bit texel; without the map, cos 30.
+fn normal_mapped_quad(dir: &Path, with_map: bool) -> PathBuf {
+    let mut bin = Bin::default();
+    let pos = bin.f32s(&[-1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0]);
+    let nrm = bin.f32s(&[0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0]);
+    let uv = bin.f32s(&[0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+    let idx = bin.view(&[0u8, 1, 2, 0, 2, 3]);
+    let (s15, c15) = (15f32.to_radians().sin(), 15f32.to_radians().cos());
+    let mut root = json!({
+        "extensionsUsed": ["KHR_lights_punctual", "KHR_materials_specular"],
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1]}],
+        "nodes": [
+            {"name": "quad", "mesh": 0},
+            {"name": "sun", "rotation": [0.0, s15, 0.0, c15], "extensions": {"KHR_lights_punctual": {"light": 0}}}
+        ],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "directional", "intensity": 2.0}]}},
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}, "indices": 3, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorFactor": [0.5, 0.5, 0.5, 1.0], "metallicFactor": 0.0},
+                       "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}}}],
+        "accessors": [
+            {"bufferView": pos, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1.0, -1.0, 0.0], "max": [1.0, 1.0, 0.0]},
+            {"bufferView": nrm, "componentType": 5126, "count": 4, "type": "VEC3"},
+            {"bufferView": uv, "componentType": 5126, "count": 4, "type": "VEC2"},
+            {"bufferView": idx, "componentType": 5121, "count": 6, "type": "SCALAR"}
+        ]
+    });
+    if with_map {
+        let img = image::RgbImage::from_pixel(2, 2, image::Rgb(NORMAL_TEXEL));
+        let mut png = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut png, image::ImageFormat::Png).unwrap();
+        let uri =
+            format!("data:image/png;base64,{}", base64::engine::general_purpose::STANDARD.encode(png.into_inner()));
+        root["images"] = json!([{"uri": uri}]);
+        root["textures"] = json!([{"source": 0}]);
+        root["materials"][0]["normalTexture"] = json!({"index": 0});
+    }
+    write_gltf(dir, if with_map { "normal_mapped" } else { "plain" }, root, bin)
+}
+
+/// sin 30 and cos 30 encoded as 8-bit (2 c - 1 = value).
+const NORMAL_TEXEL: [u8; 3] = [191, 128, 238];
+
+#[test]
+fn a_normal_map_tilts_the_shading_normal_as_the_closed_form_says() {
+    let dir = common::scratch("gltf", "normal_map");
+    let opts = GltfOptions {
+        lookat: Some((Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO)),
+        width: 32,
+        height: Some(32),
+        spp: 4,
+        ..Default::default()
+    };
+    let centre = |path: &Path| {
+        let s = load(path, &opts).unwrap_or_else(|e| panic!("{e}"));
+        let img = dynadog::render::render(&s.scene, &Default::default()).unwrap();
+        let r = img.channel("R").unwrap();
+        let v: Vec<f32> = (12..20).flat_map(|y| (12..20).map(move |x| r[y * 32 + x])).collect();
+        (
+            v.iter().sum::<f32>() / v.len() as f32,
+            v.iter().cloned().fold(0.0f32, f32::max) - v.iter().cloned().fold(1e9f32, f32::min),
+        )
+    };
+    let light = Vec3::new(30f32.to_radians().sin(), 0.0, 30f32.to_radians().cos());
+    let m = Vec3::from_array(NORMAL_TEXEL.map(|c| 2.0 * c as f32 / 255.0 - 1.0)).normalize();
+    let expected_mapped = 0.5 / std::f32::consts::PI * 2.0 * m.dot(light);
+    let expected_plain = 0.5 / std::f32::consts::PI * 2.0 * light.z;
+    let (mapped, spread_m) = centre(&normal_mapped_quad(&dir, true));
+    let (plain, spread_p) = centre(&normal_mapped_quad(&dir, false));
+    println!("normal-mapped {mapped:.5} (closed form {expected_mapped:.5}), plain {plain:.5} ({expected_plain:.5})");
+    // Direct light only, on a uniform quad: noise-free up to float rounding.
+    assert!(spread_m < 1e-5 && spread_p < 1e-5, "not uniform: {spread_m} {spread_p}");
+    assert!((mapped - expected_mapped).abs() < 1e-4 * expected_mapped, "{mapped} vs {expected_mapped}");
+    assert!((plain - expected_plain).abs() < 1e-4 * expected_plain, "{plain} vs {expected_plain}");
+}
+
+/// A front quad (z = 0, base colour 0.5) whose left half is cut out by alphaMode MASK (a 2x1
+/// RGBA texture, nearest filtering: alpha 0 left, 1 right), before a larger back quad
+/// (z = -1, base colour 0.25), both Lambertian, under a directional light of irradiance 2
+/// from 30 degrees towards +x. Through the hole the camera sees the back quad; the shadow of
+/// the solid half falls on it 0.577 to the left; the cut-out half casts none.
+fn cutout_scene(dir: &Path, mode: &str) -> PathBuf {
+    let mut bin = Bin::default();
+    let quad = |z: f32, h: f32| vec![-h, -h, z, h, -h, z, h, h, z, -h, h, z];
+    let front = bin.f32s(&quad(0.0, 1.0));
+    let back = bin.f32s(&quad(-1.0, 2.0));
+    let nrm = bin.f32s(&[0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0]);
+    let uv = bin.f32s(&[0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+    let idx = bin.view(&[0u8, 1, 2, 0, 2, 3]);
+    let img = image::RgbaImage::from_raw(2, 1, vec![128, 128, 128, 0, 128, 128, 128, 255]).unwrap();
+    let mut png = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut png, image::ImageFormat::Png).unwrap();
+    let uri = format!("data:image/png;base64,{}", base64::engine::general_purpose::STANDARD.encode(png.into_inner()));
+    let (s15, c15) = (15f32.to_radians().sin(), 15f32.to_radians().cos());
+    let lambert = json!({"KHR_materials_specular": {"specularFactor": 0.0}});
+    let root = json!({
+        "extensionsUsed": ["KHR_lights_punctual", "KHR_materials_specular"],
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1, 2]}],
+        "nodes": [
+            {"name": "front", "mesh": 0},
+            {"name": "back", "mesh": 1},
+            {"name": "sun", "rotation": [0.0, s15, 0.0, c15], "extensions": {"KHR_lights_punctual": {"light": 0}}}
+        ],
+        "extensions": {"KHR_lights_punctual": {"lights": [{"type": "directional", "intensity": 2.0}]}},
+        "meshes": [
+            {"primitives": [{"attributes": {"POSITION": 0, "NORMAL": 2, "TEXCOORD_0": 3}, "indices": 4, "material": 0}]},
+            {"primitives": [{"attributes": {"POSITION": 1, "NORMAL": 2, "TEXCOORD_0": 3}, "indices": 4, "material": 1}]}
+        ],
+        "images": [{"uri": uri}],
+        "samplers": [{"magFilter": 9728, "minFilter": 9728}],
+        "textures": [{"source": 0, "sampler": 0}],
+        "materials": [
+            {"alphaMode": mode, "extensions": lambert,
+             "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "baseColorTexture": {"index": 0}, "metallicFactor": 0.0}},
+            {"extensions": lambert, "pbrMetallicRoughness": {"baseColorFactor": [0.25, 0.25, 0.25, 1.0], "metallicFactor": 0.0}}
+        ],
+        "accessors": [
+            {"bufferView": front, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1.0, -1.0, 0.0], "max": [1.0, 1.0, 0.0]},
+            {"bufferView": back, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-2.0, -2.0, -1.0], "max": [2.0, 2.0, -1.0]},
+            {"bufferView": nrm, "componentType": 5126, "count": 4, "type": "VEC3"},
+            {"bufferView": uv, "componentType": 5126, "count": 4, "type": "VEC2"},
+            {"bufferView": idx, "componentType": 5121, "count": 6, "type": "SCALAR"}
+        ]
+    });
+    write_gltf(dir, &format!("cutout_{mode}"), root, bin)
+}
+
+#[test]
+fn alpha_mask_lets_camera_and_shadow_rays_through() {
+    let dir = common::scratch("gltf", "cutout");
+    let opts = GltfOptions {
+        lookat: Some((Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO)),
+        width: 64,
+        height: Some(64),
+        spp: 4,
+        ..Default::default()
+    };
+    let render = |path: &Path| {
+        let s = load(path, &opts).unwrap_or_else(|e| panic!("{e}"));
+        dynadog::render::render(&s.scene, &Default::default()).unwrap()
+    };
+    // Mean red over pixels x0..x1 of rows 30..34.
+    let mean = |img: &dynadog::film::FilmImage, x0: usize, x1: usize| {
+        let r = img.channel("R").unwrap();
+        let v: Vec<f32> = (30..34).flat_map(|y| (x0..x1).map(move |x| r[y * 64 + x])).collect();
+        v.iter().sum::<f32>() / v.len() as f32
+    };
+    let cos30 = 30f32.to_radians().cos();
+    let lit_back = 0.25 / std::f32::consts::PI * 2.0 * cos30;
+    // 8-bit sRGB 128 decoded, the front's colour.
+    let grey = dynadog::math::spectrum::srgb_to_linear(128.0 / 255.0);
+    let lit_front = grey / std::f32::consts::PI * 2.0 * cos30;
+    let mask = render(&cutout_scene(&dir, "MASK"));
+    let opaque = render(&cutout_scene(&dir, "OPAQUE"));
+    // Pixel 9..12 looks through the front at x = -0.75 onto the back at x = -1: lit, since its
+    // shadow ray crosses the front at x = -0.42, in the hole. Pixel 24..26 sees the back at
+    // x = -0.33, in the shadow of the solid half. Pixels 44..52 see the solid half.
+    let (hole_lit, hole_shadow, solid) = (mean(&mask, 9, 12), mean(&mask, 24, 26), mean(&mask, 44, 52));
+    println!(
+        "MASK: through the hole {hole_lit:.5} (closed form {lit_back:.5}), in the shadow {hole_shadow:.5}, solid half {solid:.5} ({lit_front:.5})"
+    );
+    assert!((hole_lit - lit_back).abs() < 1e-4 * lit_back, "{hole_lit} vs {lit_back}");
+    assert!(hole_shadow.abs() < 1e-6, "{hole_shadow}");
+    assert!((solid - lit_front).abs() < 1e-4 * lit_front, "{solid} vs {lit_front}");
+    // Opaque: the same pixels see the front quad, lit.
+    for (x0, x1) in [(9, 12), (24, 26)] {
+        let v = mean(&opaque, x0, x1);
+        assert!((v - lit_front).abs() < 1e-4 * lit_front, "opaque {v} vs {lit_front}");
+    }
+}

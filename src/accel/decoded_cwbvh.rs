@@ -104,11 +104,13 @@ impl RayBoxes {
     /// The constants for `ray` (whose `inv_direction` is finite, as obvhs makes it).
     #[inline(always)]
     pub fn new(ray: &Ray) -> Self {
-        let d = ray.direction;
         Self {
             origin: [ray.origin.x, ray.origin.y, ray.origin.z],
             inv_dir: [ray.inv_direction.x, ray.inv_direction.y, ray.inv_direction.z],
-            negative: [d.x < 0.0, d.y < 0.0, d.z < 0.0],
+            // From the inverse, not the direction: obvhs inverts -0.0 to -1/epsilon, and a
+            // slab test that took -0.0 for positive would swap that axis' near and far planes
+            // and miss every box (a shadow ray along (0.5, -0.0, 0.87) went through a quad).
+            negative: [ray.inv_direction.x < 0.0, ray.inv_direction.y < 0.0, ray.inv_direction.z < 0.0],
             t_min: ray.tmin,
         }
     }

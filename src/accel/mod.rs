@@ -3,6 +3,7 @@
 //! leave spheres and disks to the same exact tests ([`analytic`]).
 
 pub mod analytic;
+pub mod cutout;
 pub mod decoded_cwbvh;
 #[cfg(feature = "embree")]
 pub mod embree_bvh;
@@ -52,7 +53,7 @@ pub trait Accel: Send + Sync {
 
 /// Builds the default backend over `meshes`.
 pub fn build(meshes: &[Mesh]) -> Box<dyn Accel> {
-    Box::new(ObvhsAccel::new(meshes))
+    cutout::wrap(Box::new(ObvhsAccel::new(meshes)), meshes)
 }
 
 /// Which acceleration structure traces the rays.
@@ -103,7 +104,7 @@ pub fn build_with(meshes: &[Mesh], backend: Backend) -> Result<Box<dyn Accel>> {
     match backend {
         Backend::Obvhs => Ok(build(meshes)),
         #[cfg(feature = "embree")]
-        Backend::Embree => Ok(Box::new(embree_bvh::EmbreeAccel::new(meshes)?)),
+        Backend::Embree => Ok(cutout::wrap(Box::new(embree_bvh::EmbreeAccel::new(meshes)?), meshes)),
         #[cfg(not(feature = "embree"))]
         Backend::Embree => Err("embree".parse::<Backend>().unwrap_err()),
     }
@@ -132,6 +133,8 @@ pub(crate) mod testing {
             bsdf: Arc::new(Absorber),
             emitter: None,
             analytic: None,
+            normal_map: None,
+            alpha: None,
         }
     }
 }

@@ -108,4 +108,26 @@ mod tests {
             assert!(!accel.occluded(&short) && accel.intersect(&short).is_none());
         }
     }
+
+    #[test]
+    fn directions_with_negative_zero_components_hit() {
+        // -0.0 compares equal to 0.0 but inverts to a negative number: every sign of zero in
+        // every axis the ray does not travel along must hit the same quad.
+        let meshes = vec![crate::accel::testing::quad_mesh(2.0)];
+        let accel = ObvhsAccel::new(&meshes);
+        for dir in [
+            Vec3::new(0.3, -0.0, 0.9),
+            Vec3::new(-0.0, 0.3, 0.9),
+            Vec3::new(-0.0, -0.0, 1.0),
+            Vec3::new(0.0, -0.0, 1.0),
+            Vec3::new(-0.3, 0.0, 0.9),
+        ] {
+            // Off the quad's diagonal (a ray exactly on the edge two triangles share can miss
+            // in obvhs' triangle test, which is not watertight).
+            let origin = Vec3::new(0.2, -0.4, 0.0);
+            let seg = RaySegment { origin, dir: dir.normalize(), t_min: 0.0, t_max: f32::INFINITY };
+            assert!(accel.intersect(&seg).is_some(), "missed along {dir:?}");
+            assert!(accel.occluded(&seg), "not occluded along {dir:?}");
+        }
+    }
 }

@@ -112,6 +112,8 @@ pub fn parametric_dog(model: &DogModel, clip: &Clip, d: &SampleDraw) -> Result<P
         bsdf: Arc::new(crate::bsdf::diffuse::Diffuse::new(srgb_texture(size, size, &texture))),
         emitter: None,
         analytic: None,
+        normal_map: None,
+        alpha: None,
     };
     let mut landmarks = [None; LANDMARK_NAMES.len()];
     for (def, p) in model.landmarks.iter().zip(&dog.landmarks) {
@@ -238,5 +240,7 @@ fn panel(c: Vec3, n: Vec3, side: f32) -> Mesh {
         bsdf: diffuse(Rgb::ZERO),
         emitter: None,
         analytic: None,
+        normal_map: None,
+        alpha: None,
     }
 }

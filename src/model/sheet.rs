@@ -64,6 +64,8 @@ fn render_tile(model: &DogModel, spec: &TileSpec, opts: &SheetOptions) -> Result
         bsdf: Arc::new(crate::bsdf::diffuse::Diffuse::new(srgb_texture(size, size, &tex))),
         emitter: None,
         analytic: None,
+        normal_map: None,
+        alpha: None,
     };
     let (lo, hi) = crate::math::bounds(&positions);
     let centre = (lo + hi) / 2.0;

@@ -182,6 +182,8 @@ pub fn ground(centre: Vec2, height: f32, size: f32, bsdf: Arc<Diffuse>) -> Mesh 
         bsdf,
         emitter: None,
         analytic: None,
+        normal_map: None,
+        alpha: None,
     }
 }
 
@@ -235,6 +237,8 @@ mod tests {
             bsdf: diffuse(Rgb::splat(0.5)),
             emitter: None,
             analytic: None,
+            normal_map: None,
+            alpha: None,
         };
         // Seen from low on the side, under the disk, the centre pixel looks at the ground's
         // centre; a far corner pixel at open ground.

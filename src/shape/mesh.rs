@@ -1,5 +1,7 @@
 //! The triangle mesh every shape is turned into, and the surface data at a hit point.
 
+use super::alpha::AlphaMask;
+use super::normal_map::NormalMap;
 use crate::bsdf::Bsdf;
 use glam::{Mat4, Vec2, Vec3};
 use std::f32::consts::PI;
@@ -47,6 +49,11 @@ pub struct Mesh {
     pub emitter: Option<usize>,
     /// Exact shape, for spheres and disks.
     pub analytic: Option<Analytic>,
+    /// A tangent-space normal map (glTF's normalTexture), applied where the mesh has normals
+    /// and uvs.
+    pub normal_map: Option<Arc<NormalMap>>,
+    /// Alpha testing (glTF's MASK and BLEND): where it says so, rays pass through.
+    pub alpha: Option<Arc<AlphaMask>>,
 }
 
 /// Geometry of a surface point.
@@ -118,6 +125,17 @@ impl Mesh {
                     Vec2::new(b1, b2)
                 } else {
                     self.uvs[i0] * b0 + self.uvs[i1] * b1 + self.uvs[i2] * b2
+                };
+                let ns = match &self.normal_map {
+                    Some(map)
+                        if !self.normals.is_empty()
+                            && !self.uvs.is_empty()
+                            && map.tangents.len() > i2.max(i1).max(i0) =>
+                    {
+                        let t = map.tangents[i0] * b0 + map.tangents[i1] * b1 + map.tangents[i2] * b2;
+                        map.perturb(ns, t, uv)
+                    }
+                    _ => ns,
                 };
                 SurfacePoint { ng, ns, uv }
             }

@@ -1,7 +1,9 @@
 //! Shapes. Every shape becomes a triangle [`Mesh`] in world space; spheres and disks keep their
 //! analytic description so that shading normals and (u, v) are exact.
 
+pub mod alpha;
 pub mod mesh;
+pub mod normal_map;
 pub mod obj;
 pub mod ply;
 pub mod primitives;

@@ -167,6 +167,8 @@ pub fn from_node(node: &Arc<Node>, ctx: &mut LoadContext, defaults: &DefaultBsdf
         bsdf,
         emitter: None,
         analytic: geo.analytic,
+        normal_map: None,
+        alpha: None,
     };
     Ok(ShapeBuild { mesh, emitter: emitters.first().map(|e| (*e).clone()) })
 }

@@ -55,12 +55,28 @@ pub fn load_rgb(path: &Path) -> Result<RgbImage> {
 /// Decodes an image held in memory (a glTF buffer view or data URI); errors name `file` and
 /// say which image (`what`).
 pub fn decode_rgb(bytes: &[u8], file: &Path, what: &str) -> Result<RgbImage> {
-    let img = image::ImageReader::new(std::io::Cursor::new(bytes))
+    to_rgb(decode_memory(bytes, file, what)?).map_err(|m| Error::file(file, format!("{what}: {m}")))
+}
+
+/// Decodes an image held in memory, whatever its format.
+fn decode_memory(bytes: &[u8], file: &Path, what: &str) -> Result<image::DynamicImage> {
+    image::ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
         .map_err(|e| Error::file(file, format!("{what}: cannot read image: {e}")))?
         .decode()
-        .map_err(|e| Error::file(file, format!("{what}: cannot decode image: {e}")))?;
-    to_rgb(img).map_err(|m| Error::file(file, format!("{what}: {m}")))
+        .map_err(|e| Error::file(file, format!("{what}: cannot decode image: {e}")))
+}
+
+/// The alpha channel of an image held in memory, in all three channels (1 where the image
+/// has no alpha); linear.
+pub fn decode_alpha(bytes: &[u8], file: &Path, what: &str) -> Result<RgbImage> {
+    let img = decode_memory(bytes, file, what)?;
+    let (width, height) = (img.width() as usize, img.height() as usize);
+    if width == 0 || height == 0 {
+        return Err(Error::file(file, format!("{what}: image has no pixels")));
+    }
+    let pixels = img.into_rgba32f().pixels().map(|p| Rgb::splat(p.0[3].clamp(0.0, 1.0))).collect();
+    Ok(RgbImage { width, height, pixels, srgb: false })
 }
 
 /// Float RGB of a decoded image; integer formats are marked sRGB-encoded.

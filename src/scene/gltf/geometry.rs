@@ -15,6 +15,8 @@ pub struct Primitive {
     pub normals: Vec<Vec3>,
     /// Texture coordinates of set 0 (empty when absent).
     pub uvs: Vec<Vec2>,
+    /// Tangents (xyz) with bitangent sign (w); empty when absent.
+    pub tangents: Vec<Vec4>,
     /// Triangles (strips and fans unrolled), counter-clockwise.
     pub triangles: Vec<[u32; 3]>,
     /// Four joint numbers (into the skin's joint list) per vertex, with renormalised weights.
@@ -58,6 +60,14 @@ pub fn read_primitive(doc: &Document, mesh: &gltf::Mesh, p: &gltf::Primitive) ->
         Some(a) => {
             let v: Vec<Vec2> = read_f32(&a, b, f, &what("TEXCOORD_0"))?.chunks_exact(2).map(Vec2::from_slice).collect();
             check_len(v.len(), "TEXCOORD_0")?;
+            v
+        }
+        None => Vec::new(),
+    };
+    let tangents = match p.get(&gltf::Semantic::Tangents) {
+        Some(a) => {
+            let v: Vec<Vec4> = read_f32(&a, b, f, &what("TANGENT"))?.chunks_exact(4).map(Vec4::from_slice).collect();
+            check_len(v.len(), "TANGENT")?;
             v
         }
         None => Vec::new(),
@@ -121,7 +131,7 @@ pub fn read_primitive(doc: &Document, mesh: &gltf::Mesh, p: &gltf::Primitive) ->
         }
         targets.push((dp, dn));
     }
-    Ok(Some(Primitive { positions, normals, uvs, triangles, skin, targets, material: p.material().index() }))
+    Ok(Some(Primitive { positions, normals, uvs, tangents, triangles, skin, targets, material: p.material().index() }))
 }
 
 /// World-space positions and normals of a primitive.
@@ -130,6 +140,8 @@ pub struct Posed {
     pub positions: Vec<Vec3>,
     /// Unit normals (empty for flat shading).
     pub normals: Vec<Vec3>,
+    /// Unit tangents with bitangent sign (empty when the primitive has none).
+    pub tangents: Vec<Vec4>,
     /// Triangles, wound counter-clockwise in world space.
     pub triangles: Vec<[u32; 3]>,
 }
@@ -152,6 +164,14 @@ pub fn pose(prim: &Primitive, weights: &[f32], joint_matrices: Option<&[Mat4]>, 
         }
     }
     let mut triangles = prim.triangles.clone();
+    let mut tangents = prim.tangents.clone();
+    // Tangents are directions on the surface: carried by the linear part; the bitangent sign
+    // flips with a mirroring transform so that B = sign * N x T stays the carried bitangent.
+    let carry = |t: &mut Vec4, m: Mat4| {
+        let d = m.transform_vector3(t.truncate()).normalize_or_zero();
+        let sign = if Mat3::from_mat4(m).determinant() < 0.0 { -t.w } else { t.w };
+        *t = d.extend(sign);
+    };
     match joint_matrices {
         Some(joints) if !prim.skin.is_empty() => {
             for (v, &(j, w)) in prim.skin.iter().enumerate() {
@@ -163,6 +183,9 @@ pub fn pose(prim: &Primitive, weights: &[f32], joint_matrices: Option<&[Mat4]>, 
                 if let Some(n) = normals.get_mut(v) {
                     *n = normal_matrix(m) * *n;
                 }
+                if let Some(t) = tangents.get_mut(v) {
+                    carry(t, m);
+                }
             }
         }
         _ => {
@@ -172,6 +195,9 @@ pub fn pose(prim: &Primitive, weights: &[f32], joint_matrices: Option<&[Mat4]>, 
             let nm = normal_matrix(world);
             for n in &mut normals {
                 *n = nm * *n;
+            }
+            for t in &mut tangents {
+                carry(t, world);
             }
             // A mirroring transform turns the winding over (the specification's rule).
             if world.determinant() < 0.0 {
@@ -184,7 +210,7 @@ pub fn pose(prim: &Primitive, weights: &[f32], joint_matrices: Option<&[Mat4]>, 
     for n in &mut normals {
         *n = n.normalize_or_zero();
     }
-    Posed { positions, normals, triangles }
+    Posed { positions, normals, tangents, triangles }
 }
 
 /// The matrix that carries normals through `m`: the inverse transpose of its linear part.

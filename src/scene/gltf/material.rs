@@ -1,7 +1,8 @@
 //! glTF materials onto the renderer's BSDFs: metallic-roughness ([`MetalRough`]) with base
 //! colour (sRGB-decoded texture times factor), metallic and roughness (linear texture times
-//! factors), KHR_materials_specular's weight, doubleSided ([`TwoSided`]) and a uniform emission
-//! (emissiveFactor times KHR_materials_emissive_strength) for area lights.
+//! factors), KHR_materials_specular's weight, doubleSided ([`TwoSided`]), a uniform emission
+//! (emissiveFactor times KHR_materials_emissive_strength) for area lights, and the normal
+//! texture (applied by the mesh, [`crate::shape::normal_map`]).
 
 use super::document::Document;
 use crate::bsdf::Bsdf;
@@ -9,8 +10,9 @@ use crate::bsdf::metal_rough::MetalRough;
 use crate::bsdf::twosided::TwoSided;
 use crate::error::Result;
 use crate::math::Rgb;
+use crate::shape::alpha::{AlphaMask, AlphaMode};
 use crate::texture::bitmap::{Bitmap, FilterType, UvTransform, WrapMode};
-use crate::texture::image::{RgbImage, decode_rgb};
+use crate::texture::image::{RgbImage, decode_alpha, decode_rgb};
 use crate::texture::{Constant, Texture};
 use glam::{Mat4, Vec2};
 use std::collections::HashMap;
@@ -23,8 +25,23 @@ pub struct Material {
     pub bsdf: Arc<dyn Bsdf>,
     /// Uniform emitted radiance (zero: not an emitter).
     pub emission: Rgb,
+    /// Tangent-space normal map (linear texture) and its scale.
+    pub normal: Option<(Arc<dyn Texture>, f32)>,
+    /// Alpha testing (MASK, BLEND), `None` when opaque.
+    pub alpha: Option<Arc<AlphaMask>>,
     /// Things the renderer does not reproduce, for a warning.
     pub ignored: Vec<&'static str>,
+}
+
+/// Which numbers of an image a texture reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum Channels {
+    /// Colour, sRGB-decoded.
+    Colour,
+    /// Data stored linearly (metallic, roughness, normals).
+    Data,
+    /// The alpha channel (1 where the image has none), in every channel.
+    Alpha,
 }
 
 /// A texture multiplied by a constant colour.
@@ -46,7 +63,7 @@ impl Texture for Scaled {
 /// Builds materials, decoding each image once.
 pub struct MaterialCache<'d> {
     doc: &'d Document,
-    images: HashMap<(usize, bool), Arc<RgbImage>>,
+    images: HashMap<(usize, Channels), Arc<RgbImage>>,
     built: HashMap<Option<usize>, Material>,
 }
 
@@ -81,6 +98,8 @@ impl<'d> MaterialCache<'d> {
                     specular: 1.0,
                 }),
                 emission: Rgb::ZERO,
+                normal: None,
+                alpha: None,
                 ignored: Vec::new(),
             },
         };
@@ -96,14 +115,14 @@ impl<'d> MaterialCache<'d> {
         let mut ignored = Vec::new();
         let base_colour: Arc<dyn Texture> = match pbr.base_color_texture() {
             Some(info) => {
-                let t = self.texture(&info, true, &what, &mut ignored)?;
+                let t = self.texture_info(&info, Channels::Colour, &what, &mut ignored)?;
                 Arc::new(Scaled { texture: t, factor: base_factor })
             }
             None => Arc::new(Constant(base_factor)),
         };
         let metal_rough: Option<Arc<dyn Texture>> = match pbr.metallic_roughness_texture() {
             Some(info) => {
-                let t = self.texture(&info, false, &what, &mut ignored)?;
+                let t = self.texture_info(&info, Channels::Data, &what, &mut ignored)?;
                 Some(Arc::new(Scaled {
                     texture: t,
                     factor: Rgb::new(1.0, pbr.roughness_factor(), pbr.metallic_factor()),
@@ -140,43 +159,78 @@ impl<'d> MaterialCache<'d> {
         if mat.emissive_texture().is_some() {
             ignored.push("emissive textures (the emissive factor is used)");
         }
-        if mat.normal_texture().is_some() {
-            ignored.push("normal maps");
-        }
+        let normal = match mat.normal_texture() {
+            Some(nt) => {
+                let t = self.texture(nt.texture(), nt.tex_coord(), None, Channels::Data, &what, &mut ignored)?;
+                Some((t, nt.scale()))
+            }
+            None => None,
+        };
         if mat.occlusion_texture().is_some() {
             // Ambient occlusion is what a path tracer computes; the baked map is not needed.
         }
-        if mat.alpha_mode() != gltf::material::AlphaMode::Opaque {
-            ignored.push("alpha modes MASK and BLEND (rendered opaque)");
-        }
-        Ok(Material { bsdf, emission, ignored })
+        let mode = match mat.alpha_mode() {
+            gltf::material::AlphaMode::Opaque => None,
+            gltf::material::AlphaMode::Mask => Some(AlphaMode::Mask(mat.alpha_cutoff().unwrap_or(0.5))),
+            gltf::material::AlphaMode::Blend => Some(AlphaMode::Blend),
+        };
+        let alpha = match (mode, pbr.base_color_texture()) {
+            (None, _) => None,
+            (Some(mode), Some(info)) => {
+                let t = self.texture_info(&info, Channels::Alpha, &what, &mut ignored)?;
+                let alpha: Arc<dyn Texture> = Arc::new(Scaled { texture: t, factor: Rgb::splat(bc[3]) });
+                Some(Arc::new(AlphaMask { alpha, mode }))
+            }
+            // A uniform alpha: a mask either keeps or drops the whole surface.
+            (Some(mode), None) => {
+                let mask = AlphaMask { alpha: Arc::new(Constant(Rgb::splat(bc[3]))), mode };
+                (!mask.present(Vec2::ZERO, 1.0 - f32::EPSILON) || mode == AlphaMode::Blend && bc[3] < 1.0)
+                    .then(|| Arc::new(mask))
+            }
+        };
+        Ok(Material { bsdf, emission, normal, alpha, ignored })
     }
 
     /// A texture reference as a bilinear bitmap with the sampler's wrap modes and
     /// KHR_texture_transform; sRGB-decoded for colours.
-    fn texture(
+    fn texture_info(
         &mut self,
         info: &gltf::texture::Info,
-        srgb: bool,
+        channels: Channels,
         what: &str,
         ignored: &mut Vec<&'static str>,
     ) -> Result<Arc<dyn Texture>> {
-        let tex = info.texture();
-        if info.tex_coord() != 0 {
+        self.texture(info.texture(), info.tex_coord(), info.texture_transform(), channels, what, ignored)
+    }
+
+    /// [`Self::texture_info`] from its parts (normal textures are not `Info`s).
+    fn texture(
+        &mut self,
+        tex: gltf::Texture,
+        tex_coord: u32,
+        transform: Option<gltf::texture::TextureTransform>,
+        channels: Channels,
+        what: &str,
+        ignored: &mut Vec<&'static str>,
+    ) -> Result<Arc<dyn Texture>> {
+        if tex_coord != 0 {
             ignored.push("texture coordinate sets other than 0");
         }
         let source = tex.source();
-        let key = (source.index(), srgb);
+        let key = (source.index(), channels);
         let image = match self.images.get(&key) {
             Some(i) => i.clone(),
             None => {
                 let bytes = self.doc.image_bytes(&source)?;
-                let mut img = decode_rgb(&bytes, &self.doc.file, &format!("{what}: image {}", source.index()))?;
-                if srgb {
+                let name = format!("{what}: image {}", source.index());
+                let mut img = match channels {
+                    Channels::Alpha => decode_alpha(&bytes, &self.doc.file, &name)?,
+                    _ => decode_rgb(&bytes, &self.doc.file, &name)?,
+                };
+                if channels == Channels::Colour {
                     img.linearize();
                 } else {
-                    // Data channels (metallic, roughness) are stored linearly: take the
-                    // numbers as they are.
+                    // Data and alpha are stored linearly: take the numbers as they are.
                     img.srgb = false;
                 }
                 let img = Arc::new(img);
@@ -198,7 +252,7 @@ impl<'d> MaterialCache<'d> {
             Some(gltf::texture::MagFilter::Nearest) => FilterType::Nearest,
             _ => FilterType::Bilinear,
         };
-        let to_uv = match info.texture_transform() {
+        let to_uv = match transform {
             Some(t) => {
                 // uv' = T * R * S * uv, with the extension's rotation (counter-clockwise in
                 // the image, which has v down).

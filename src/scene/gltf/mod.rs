@@ -267,6 +267,37 @@ pub fn posed_primitives(
             for what in &m.ignored {
                 warn(format!("material {}: {what} not rendered", prim.material.map_or(-1, |i| i as i64)));
             }
+            // A normal map needs normals, uvs and tangents (the file's, else MikkTSpace's).
+            let normal_map = match &m.normal {
+                Some((texture, scale)) if !posed.normals.is_empty() && !prim.uvs.is_empty() => {
+                    let tangents = if posed.tangents.is_empty() {
+                        crate::shape::normal_map::mikktspace_tangents(
+                            &posed.positions,
+                            &posed.normals,
+                            &prim.uvs,
+                            &posed.triangles,
+                        )
+                    } else {
+                        Some(posed.tangents.clone())
+                    };
+                    match tangents {
+                        Some(tangents) => Some(std::sync::Arc::new(crate::shape::normal_map::NormalMap {
+                            texture: texture.clone(),
+                            scale: *scale,
+                            tangents,
+                        })),
+                        None => {
+                            warn(format!("mesh {}: no tangent frame for its normal map", mesh.index()));
+                            None
+                        }
+                    }
+                }
+                Some(_) => {
+                    warn(format!("mesh {}: a normal map needs vertex normals and uvs", mesh.index()));
+                    None
+                }
+                None => None,
+            };
             let skin_joints = match (node.skin(), joints) {
                 (Some(s), Some(_)) => s.joints().map(|j| j.index()).collect(),
                 _ => Vec::new(),
@@ -282,6 +313,8 @@ pub fn posed_primitives(
                     bsdf: m.bsdf.clone(),
                     emitter: None,
                     analytic: None,
+                    normal_map,
+                    alpha: m.alpha.clone(),
                 },
                 emission: m.emission,
                 skin: if joints.is_some() { prim.skin } else { Vec::new() },
