@@ -413,26 +413,31 @@ fn normal_mapped_quad(dir: &Path, with_map: bool) -> PathBuf {
 /// sin 30 and cos 30 encoded as 8-bit (2 c - 1 = value).
 const NORMAL_TEXEL: [u8; 3] = [191, 128, 238];
 
-#[test]
-fn a_normal_map_tilts_the_shading_normal_as_the_closed_form_says() {
-    let dir = common::scratch("gltf", "normal_map");
+/// Renders `path` at `side x side` pixels, 4 spp, from (0, 0, 3) looking at the origin.
+fn render_front_view(path: &Path, side: u32) -> dynadog::film::FilmImage {
     let opts = GltfOptions {
         lookat: Some((Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO)),
-        width: 32,
-        height: Some(32),
+        width: side,
+        height: Some(side),
         spp: 4,
         ..Default::default()
     };
-    let centre = |path: &Path| {
-        let s = load(path, &opts).unwrap_or_else(|e| panic!("{e}"));
-        let img = dynadog::render::render(&s.scene, &Default::default()).unwrap();
-        let r = img.channel("R").unwrap();
-        let v: Vec<f32> = (12..20).flat_map(|y| (12..20).map(move |x| r[y * 32 + x])).collect();
-        (
-            v.iter().sum::<f32>() / v.len() as f32,
-            v.iter().cloned().fold(0.0f32, f32::max) - v.iter().cloned().fold(1e9f32, f32::min),
-        )
-    };
+    let s = load(path, &opts).unwrap_or_else(|e| panic!("{e}"));
+    dynadog::render::render(&s.scene, &Default::default()).unwrap()
+}
+
+/// Mean and spread (max - min) of the red channel over columns `xs` and rows `ys`.
+fn red_stats(img: &dynadog::film::FilmImage, xs: std::ops::Range<usize>, ys: std::ops::Range<usize>) -> (f32, f32) {
+    let (r, w) = (img.channel("R").unwrap(), img.width as usize);
+    let v: Vec<f32> = ys.flat_map(|y| xs.clone().map(move |x| r[y * w + x])).collect();
+    let (lo, hi) = v.iter().fold((f32::MAX, f32::MIN), |(lo, hi), &x| (lo.min(x), hi.max(x)));
+    (v.iter().sum::<f32>() / v.len() as f32, hi - lo)
+}
+
+#[test]
+fn a_normal_map_tilts_the_shading_normal_as_the_closed_form_says() {
+    let dir = common::scratch("gltf", "normal_map");
+    let centre = |path: &Path| red_stats(&render_front_view(path, 32), 12..20, 12..20);
     let light = Vec3::new(30f32.to_radians().sin(), 0.0, 30f32.to_radians().cos());
     let m = Vec3::from_array(NORMAL_TEXEL.map(|c| 2.0 * c as f32 / 255.0 - 1.0)).normalize();
     let expected_mapped = 0.5 / std::f32::consts::PI * 2.0 * m.dot(light);
@@ -501,30 +506,15 @@ fn cutout_scene(dir: &Path, mode: &str) -> PathBuf {
 #[test]
 fn alpha_mask_lets_camera_and_shadow_rays_through() {
     let dir = common::scratch("gltf", "cutout");
-    let opts = GltfOptions {
-        lookat: Some((Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO)),
-        width: 64,
-        height: Some(64),
-        spp: 4,
-        ..Default::default()
-    };
-    let render = |path: &Path| {
-        let s = load(path, &opts).unwrap_or_else(|e| panic!("{e}"));
-        dynadog::render::render(&s.scene, &Default::default()).unwrap()
-    };
     // Mean red over pixels x0..x1 of rows 30..34.
-    let mean = |img: &dynadog::film::FilmImage, x0: usize, x1: usize| {
-        let r = img.channel("R").unwrap();
-        let v: Vec<f32> = (30..34).flat_map(|y| (x0..x1).map(move |x| r[y * 64 + x])).collect();
-        v.iter().sum::<f32>() / v.len() as f32
-    };
+    let mean = |img: &dynadog::film::FilmImage, x0: usize, x1: usize| red_stats(img, x0..x1, 30..34).0;
     let cos30 = 30f32.to_radians().cos();
     let lit_back = 0.25 / std::f32::consts::PI * 2.0 * cos30;
     // 8-bit sRGB 128 decoded, the front's colour.
     let grey = dynadog::math::spectrum::srgb_to_linear(128.0 / 255.0);
     let lit_front = grey / std::f32::consts::PI * 2.0 * cos30;
-    let mask = render(&cutout_scene(&dir, "MASK"));
-    let opaque = render(&cutout_scene(&dir, "OPAQUE"));
+    let mask = render_front_view(&cutout_scene(&dir, "MASK"), 64);
+    let opaque = render_front_view(&cutout_scene(&dir, "OPAQUE"), 64);
     // Pixel 9..12 looks through the front at x = -0.75 onto the back at x = -1: lit, since its
     // shadow ray crosses the front at x = -0.42, in the hole. Pixel 24..26 sees the back at
     // x = -0.33, in the shadow of the solid half. Pixels 44..52 see the solid half.

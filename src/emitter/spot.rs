@@ -5,7 +5,7 @@
 //!
 //! Not an XML plugin: built by the glTF reader.
 
-use super::EmitterSample;
+use super::{EmitterSample, PointLight};
 use crate::math::Rgb;
 use glam::Vec3;
 
@@ -35,18 +35,13 @@ impl SpotLight {
 
     /// The direction towards the light, with intensity x falloff / r^2.
     pub fn sample(&self, p: Vec3) -> Option<EmitterSample> {
-        let d = self.position - p;
-        let d2 = d.length_squared();
-        if d2 <= 0.0 {
-            return None;
-        }
-        let dist = d2.sqrt();
-        let wi = d / dist;
-        let f = self.falloff(-wi);
+        let mut e = PointLight { intensity: self.intensity, position: self.position }.sample(p)?;
+        let f = self.falloff(-e.wi);
         if f <= 0.0 {
             return None;
         }
-        Some(EmitterSample { wi, dist, value: self.intensity * (f / d2), pdf: 1.0, delta: true })
+        e.value *= f;
+        Some(e)
     }
 }
 
