@@ -9,15 +9,16 @@
 
 pub mod accessor;
 pub mod animation;
+pub mod camera;
 pub mod document;
 pub mod geometry;
+pub mod lights;
 pub mod material;
 pub mod nodes;
 
 use super::Scene;
 use super::builder::SceneBuilder;
-use crate::camera::Perspective;
-use crate::emitter::{Emitter, EnvMap, PointLight, SpotLight};
+use crate::emitter::EnvMap;
 use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::shape::Mesh;
@@ -80,11 +81,12 @@ impl Default for GltfOptions {
 /// A loaded glTF scene, with what a caller needs to name its parts.
 #[derive(Debug)]
 pub struct GltfScene {
-    /// The scene to render. Each mesh's id is its node's name (or `#index`).
+    /// The scene to render. Each mesh's id is its node's ([`node_ids`]).
     pub scene: Scene,
-    /// Node names (or `#index`) of the meshes, and every node's parent, for `--mask` by
-    /// subtree ([`GltfScene::mask_ids`]).
-    nodes: Vec<String>,
+    /// Every node's name (as in the file), id ([`node_ids`]) and parent, and the node of each
+    /// mesh, for `--mask` by subtree ([`GltfScene::mask_ids`]).
+    names: Vec<Option<String>>,
+    ids: Vec<String>,
     parent: Vec<Option<usize>>,
     mesh_nodes: Vec<usize>,
     /// Features the file uses that the renderer does not reproduce.
@@ -92,9 +94,19 @@ pub struct GltfScene {
     file: PathBuf,
 }
 
-/// The id by which meshes of node `n` are known.
-fn node_id(node: &gltf::Node) -> String {
-    node.name().map_or_else(|| format!("#{}", node.index()), str::to_string)
+/// The ids by which the meshes of each node are known: its name where no other node has it,
+/// else `name#index` (`#index` without a name), so that masks never mix up two nodes.
+pub fn node_ids(doc: &Document) -> Vec<String> {
+    let names: Vec<Option<&str>> = doc.doc.nodes().map(|n| n.name()).collect();
+    names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| match n {
+            Some(n) if !n.is_empty() && names.iter().filter(|m| **m == Some(n)).count() == 1 => n.to_string(),
+            Some(n) => format!("{n}#{i}"),
+            None => format!("#{i}"),
+        })
+        .collect()
 }
 
 impl GltfScene {
@@ -103,10 +115,12 @@ impl GltfScene {
     pub fn mask_ids(&self, names: &[String]) -> Result<Vec<String>> {
         let mut ids = Vec::new();
         for name in names {
-            let roots: Vec<usize> = (0..self.nodes.len()).filter(|&i| &self.nodes[i] == name).collect();
+            let roots: Vec<usize> = (0..self.ids.len())
+                .filter(|&i| self.names[i].as_deref() == Some(name.as_str()) || &self.ids[i] == name)
+                .collect();
             if roots.is_empty() {
-                let mut known: Vec<&str> =
-                    self.nodes.iter().map(String::as_str).filter(|n| !n.starts_with('#')).collect();
+                let mut known: Vec<&str> = self.names.iter().flatten().map(String::as_str).collect();
+                known.sort_unstable();
                 known.dedup();
                 known.truncate(20);
                 return Err(Error::file(
@@ -186,7 +200,7 @@ pub fn skin_matrices(doc: &Document, world: &[Mat4]) -> Result<Vec<Vec<Mat4>>> {
 pub struct PosedPrimitive {
     /// The node it hangs from.
     pub node: usize,
-    /// The mesh (id: the node's name or `#index`).
+    /// The mesh (id: the node's, [`node_ids`]).
     pub mesh: Mesh,
     /// Uniform emitted radiance of its material.
     pub emission: Rgb,
@@ -220,6 +234,7 @@ pub fn posed_primitives(
     let (world, parent) = nodes::world_matrices(doc, pose)?;
     let drawn = nodes::drawn_nodes(doc, &parent);
     let skins = skin_matrices(doc, &world)?;
+    let ids = node_ids(doc);
     let mut out = Vec::new();
     for &ni in &drawn {
         let node = doc.doc.nodes().nth(ni).expect("drawn nodes exist");
@@ -305,7 +320,7 @@ pub fn posed_primitives(
             out.push(PosedPrimitive {
                 node: ni,
                 mesh: Mesh {
-                    id: Some(node_id(&node)),
+                    id: Some(ids[ni].clone()),
                     positions: posed.positions,
                     normals: posed.normals,
                     uvs: prim.uvs,
@@ -339,78 +354,10 @@ fn build(doc: &Document, opts: &GltfOptions) -> Result<GltfScene> {
         }
     };
     // Geometry first: the default camera frames it.
-    let (built, PosedNodes { world, parent, drawn }) =
-        posed_primitives(doc, &pose, &mut |i| materials.get(i), &mut warn)?;
+    let (built, nodes) = posed_primitives(doc, &pose, &mut |i| materials.get(i), &mut warn)?;
 
-    // The camera.
-    let cameras: Vec<(usize, gltf::Camera)> =
-        drawn.iter().filter_map(|&ni| doc.doc.nodes().nth(ni).and_then(|n| n.camera().map(|c| (ni, c)))).collect();
-    let chosen = match opts.camera {
-        Some(i) => Some(cameras.get(i).ok_or_else(|| {
-            doc.error(format!(
-                "--camera {i}: the scene has {} camera{}",
-                cameras.len(),
-                if cameras.len() == 1 { "" } else { "s" }
-            ))
-        })?),
-        None => cameras.first(),
-    };
-    let mut yfov = 40f32.to_radians();
-    let mut aspect = None;
-    let mut clip = (0.01f32, 1.0e4f32);
-    if let Some((_, cam)) = chosen {
-        match cam.projection() {
-            gltf::camera::Projection::Perspective(p) => {
-                yfov = p.yfov();
-                aspect = p.aspect_ratio();
-                clip = (p.znear(), p.zfar().unwrap_or(1.0e4));
-            }
-            gltf::camera::Projection::Orthographic(_) => {
-                return Err(doc.error(format!("camera {}: orthographic cameras are not supported", cam.index())));
-            }
-        }
-        if !(yfov > 0.0 && yfov < std::f32::consts::PI) || aspect.is_some_and(|a| !(a > 0.0 && a.is_finite())) {
-            return Err(doc.error(format!("camera {}: yfov must be in (0, pi) and aspectRatio positive", cam.index())));
-        }
-        if !(clip.0 > 0.0 && clip.1 > clip.0) {
-            return Err(doc.error(format!("camera {}: need 0 < znear < zfar", cam.index())));
-        }
-    }
-    let width = opts.width;
-    let height =
-        opts.height.unwrap_or_else(|| ((width as f32 / aspect.unwrap_or(4.0 / 3.0)).round() as u32).clamp(1, 16384));
-    let (origin, target, up) = match (opts.lookat, chosen) {
-        (Some((o, t)), _) => {
-            let dir = (t - o).normalize_or_zero();
-            (o, t, if dir.cross(Vec3::Y).length() < 1e-4 { Vec3::Z } else { Vec3::Y })
-        }
-        (None, Some((ni, _))) => {
-            let m = world[*ni];
-            let o = m.transform_point3(Vec3::ZERO);
-            let fwd = m.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
-            let up = m.transform_vector3(Vec3::Y).normalize_or_zero();
-            (o, o + fwd, up)
-        }
-        (None, None) => {
-            // Frame everything from the front (+Z, glTF's front of an asset).
-            let all: Vec<Vec3> = built.iter().flat_map(|b| b.mesh.positions.iter().copied()).collect();
-            if all.is_empty() {
-                return Err(doc.error("the scene has no triangles to frame (give --lookat)"));
-            }
-            let (lo, hi) = crate::math::bounds(&all);
-            let c = (lo + hi) * 0.5;
-            let r = ((hi - lo).length() * 0.5).max(1e-3);
-            let d = r / (yfov * 0.5).sin();
-            clip = (d * 1e-3, d * 10.0 + r);
-            (c + Vec3::new(0.0, 0.0, d), c, Vec3::Y)
-        }
-    };
-    let to_world = crate::scene::xml::look_at(origin.as_dvec3(), target.as_dvec3(), up.as_dvec3())
-        .filter(|m| m.is_finite() && (target - origin).length() > 0.0)
-        .ok_or_else(|| doc.error("the camera's position, direction and up do not give a view"))?
-        .as_mat4();
-    let camera = Perspective::new(to_world, yfov.to_degrees(), "y", width, height, clip.0, clip.1);
-
+    let (camera, width, height) =
+        camera::choose(doc, opts, &nodes, &built.iter().map(|b| &b.mesh).collect::<Vec<_>>())?;
     let mut b = SceneBuilder::new(width, height).sampler(opts.spp, opts.seed).max_depth(opts.max_depth);
     b.set_camera(camera);
     let mut mesh_nodes = Vec::new();
@@ -423,52 +370,7 @@ fn build(doc: &Document, opts: &GltfOptions) -> Result<GltfScene> {
         }
     }
 
-    // Lights.
-    let mut lights = 0;
-    for &ni in &drawn {
-        let node = doc.doc.nodes().nth(ni).expect("drawn nodes exist");
-        let Some(light) = node.light() else { continue };
-        lights += 1;
-        let c = light.color();
-        let value = Rgb::new(c[0], c[1], c[2]) * light.intensity();
-        if !value.is_finite() || value.min_element() < 0.0 {
-            return Err(
-                doc.error(format!("light {}: colour and intensity must be finite and non-negative", light.index()))
-            );
-        }
-        let m = world[ni];
-        let position = m.transform_point3(Vec3::ZERO);
-        let direction = m.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
-        if light.range().is_some() {
-            warn(format!("light {}: range is ignored (inverse-square falloff)", light.index()));
-        }
-        use gltf::khr_lights_punctual::Kind;
-        match light.kind() {
-            Kind::Directional => {
-                if direction == Vec3::ZERO {
-                    return Err(doc.error(format!("light {}: its node has no direction", light.index())));
-                }
-                b.directional_light(direction, value);
-            }
-            Kind::Point => b.push_emitter(Emitter::Point(PointLight { intensity: value, position })),
-            Kind::Spot { inner_cone_angle, outer_cone_angle } => {
-                if !(0.0 <= inner_cone_angle
-                    && inner_cone_angle < outer_cone_angle
-                    && outer_cone_angle <= std::f32::consts::FRAC_PI_2)
-                {
-                    return Err(doc
-                        .error(format!("light {}: need 0 <= innerConeAngle < outerConeAngle <= pi/2", light.index())));
-                }
-                b.push_emitter(Emitter::Spot(SpotLight {
-                    intensity: value,
-                    position,
-                    direction,
-                    cos_inner: inner_cone_angle.cos(),
-                    cos_outer: outer_cone_angle.cos(),
-                }));
-            }
-        }
-    }
+    let lights = lights::add(doc, &nodes, &mut b, &mut warn)?;
     match &opts.environment {
         Some(Environment::Constant(c)) => b.constant_light(*c),
         Some(Environment::Map(path)) => {
@@ -482,8 +384,15 @@ fn build(doc: &Document, opts: &GltfOptions) -> Result<GltfScene> {
         None if lights == 0 => b.constant_light(Rgb::ONE),
         None => {}
     }
-    let nodes_ids: Vec<String> = doc.doc.nodes().map(|n| node_id(&n)).collect();
-    Ok(GltfScene { scene: b.build()?, nodes: nodes_ids, parent, mesh_nodes, warnings, file: doc.file.clone() })
+    Ok(GltfScene {
+        scene: b.build()?,
+        names: doc.doc.nodes().map(|n| n.name().map(str::to_string)).collect(),
+        ids: node_ids(doc),
+        parent: nodes.parent,
+        mesh_nodes,
+        warnings,
+        file: doc.file.clone(),
+    })
 }
 
 /// True when `path` names a glTF file (by extension).
