@@ -44,7 +44,9 @@ pub struct DatasetConfig {
     pub labels: LabelConfig,
     /// The ground under the dog.
     pub ground: GroundConfig,
-    /// A user's own dog instead of the parametric model.
+    /// A user's own dog instead of the parametric model (left out of `dataset.toml` when
+    /// unset, so datasets of the model read as before).
+    #[serde(skip_serializing_if = "DogConfig::is_unset")]
     pub dog: DogConfig,
 }
 
@@ -58,6 +60,13 @@ pub struct DogConfig {
     pub file: Option<PathBuf>,
     /// Its joint map (see [`super::joint_map`]).
     pub joint_map: Option<PathBuf>,
+}
+
+impl DogConfig {
+    /// True when no dog is given (the parametric model is used).
+    pub fn is_unset(&self) -> bool {
+        self.file.is_none() && self.joint_map.is_none()
+    }
 }
 
 /// The ground: a plane under the dog that catches its shadow (differential rendering: the
