@@ -531,3 +531,50 @@ fn alpha_mask_lets_camera_and_shadow_rays_through() {
         assert!((v - lit_front).abs() < 1e-4 * lit_front, "opaque {v} vs {lit_front}");
     }
 }
+
+/// An emissive quad (emissiveFactor 2, black and non-reflecting: without lights the file gets
+/// the default environment) whose emissiveTexture (nearest
+/// filtering) is grey 64 on the left half and (255, 128, 0) on the right: seen directly, each
+/// half shows exactly 2 x its texel decoded from sRGB.
+#[test]
+fn an_emissive_texture_multiplies_the_emission() {
+    let dir = common::scratch("gltf", "emissive");
+    let mut bin = Bin::default();
+    let pos = bin.f32s(&[-1.0, -1.0, 0.0, 1.0, -1.0, 0.0, 1.0, 1.0, 0.0, -1.0, 1.0, 0.0]);
+    let uv = bin.f32s(&[0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+    let idx = bin.view(&[0u8, 1, 2, 0, 2, 3]);
+    let img = image::RgbImage::from_raw(2, 1, vec![64, 64, 64, 255, 128, 0]).unwrap();
+    let mut png = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut png, image::ImageFormat::Png).unwrap();
+    let uri = format!("data:image/png;base64,{}", base64::engine::general_purpose::STANDARD.encode(png.into_inner()));
+    let root = json!({
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"name": "panel", "mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "TEXCOORD_0": 1}, "indices": 2, "material": 0}]}],
+        "images": [{"uri": uri}],
+        "samplers": [{"magFilter": 9728, "minFilter": 9728}],
+        "textures": [{"source": 0, "sampler": 0}],
+        "extensionsUsed": ["KHR_materials_specular"],
+        "materials": [{"emissiveFactor": [2.0, 2.0, 2.0], "emissiveTexture": {"index": 0},
+                       "extensions": {"KHR_materials_specular": {"specularFactor": 0.0}},
+                       "pbrMetallicRoughness": {"baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0}}],
+        "accessors": [
+            {"bufferView": pos, "componentType": 5126, "count": 4, "type": "VEC3", "min": [-1.0, -1.0, 0.0], "max": [1.0, 1.0, 0.0]},
+            {"bufferView": uv, "componentType": 5126, "count": 4, "type": "VEC2"},
+            {"bufferView": idx, "componentType": 5121, "count": 6, "type": "SCALAR"}
+        ]
+    });
+    let path = write_gltf(&dir, "emissive", root, bin);
+    let img = render_front_view(&path, 64);
+    let srgb = |c: u8| dynadog::math::spectrum::srgb_to_linear(c as f32 / 255.0);
+    let (left, right) = (2.0 * srgb(64), [2.0, 2.0 * srgb(128), 0.0]);
+    for (name, xs, want) in [("left", 16..24, [left; 3]), ("right", 40..48, right)] {
+        for (c, &w) in ["R", "G", "B"].iter().zip(&want) {
+            let plane = img.channel(c).unwrap();
+            let v: Vec<f32> = (28..36).flat_map(|y| xs.clone().map(move |x| plane[y * 64 + x])).collect();
+            let mean = v.iter().sum::<f32>() / v.len() as f32;
+            assert!((mean - w).abs() <= 1e-4 * w.max(1e-3), "{name} {c}: {mean} vs {w}");
+        }
+    }
+}

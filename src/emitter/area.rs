@@ -17,7 +17,9 @@ use crate::math::sampling::{INV_TWO_PI, square_to_uniform_sphere, square_to_unif
 use crate::scene::node::Node;
 use crate::scene::props::Props;
 use crate::shape::{Analytic, Mesh};
+use crate::texture::Texture;
 use glam::{Vec2, Vec3};
+use std::sync::Arc;
 
 /// How points on the emitting surface are drawn.
 #[derive(Clone, Debug)]
@@ -53,6 +55,9 @@ pub struct AreaLight {
     surface: Surface,
     /// 1 / total surface area.
     inv_area: f32,
+    /// A colour over the surface's (u, v) that multiplies `radiance` (glTF's emissiveTexture);
+    /// points are still sampled uniformly by area.
+    pub texture: Option<Arc<dyn Texture>>,
 }
 
 impl AreaLight {
@@ -85,13 +90,20 @@ impl AreaLight {
         if !(total > 0.0 && total.is_finite()) {
             return None;
         }
-        Some(Self { radiance, mesh: mesh_index, surface, inv_area: (1.0 / total) as f32 })
+        Some(Self { radiance, mesh: mesh_index, surface, inv_area: (1.0 / total) as f32, texture: None })
     }
 
-    /// Radiance leaving the surface towards `-d` (ray direction `d`), given the shading normal.
+    /// Radiance leaving the surface at `uv` towards `-d` (ray direction `d`), given the
+    /// shading normal.
     #[inline]
-    pub fn eval(&self, ns: Vec3, d: Vec3) -> Rgb {
-        if ns.dot(d) < 0.0 { self.radiance } else { Rgb::ZERO }
+    pub fn eval(&self, ns: Vec3, d: Vec3, uv: Vec2) -> Rgb {
+        if ns.dot(d) >= 0.0 {
+            return Rgb::ZERO;
+        }
+        match &self.texture {
+            Some(t) => self.radiance * t.eval(uv),
+            None => self.radiance,
+        }
     }
 
     /// Draws a point on the surface and returns the direction to it from `p`.
@@ -121,7 +133,7 @@ impl AreaLight {
         let dist = d2.sqrt();
         let wi = d / dist;
         let cos_light = sp.ng.dot(wi).abs();
-        let value = self.eval(sp.ns, wi);
+        let value = self.eval(sp.ns, wi, sp.uv);
         if cos_light <= 0.0 || value == Rgb::ZERO {
             return None;
         }
@@ -147,7 +159,7 @@ impl AreaLight {
         }
         let q = p + wi * dist;
         let sp = mesh.surface(0, 0.0, 0.0, q);
-        let value = self.eval(sp.ns, wi);
+        let value = self.eval(sp.ns, wi, sp.uv);
         if value == Rgb::ZERO {
             return None;
         }
@@ -166,5 +178,52 @@ impl AreaLight {
         }
         let c = ng.dot(d).abs();
         if c <= 0.0 { 0.0 } else { self.inv_area * t * t / c }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::texture::bitmap::{Bitmap, FilterType, UvTransform, WrapMode};
+    use crate::texture::image::RgbImage;
+
+    #[test]
+    fn a_textured_emitter_sends_the_texel_under_each_sampled_point() {
+        // The quad [-1, 1]^2 at z = 0 facing +z, u along +x; texels 0.25 (left), 1 (right).
+        let mesh = Mesh {
+            id: None,
+            positions: vec![
+                Vec3::new(-1.0, -1.0, 0.0),
+                Vec3::new(1.0, -1.0, 0.0),
+                Vec3::new(1.0, 1.0, 0.0),
+                Vec3::new(-1.0, 1.0, 0.0),
+            ],
+            normals: Vec::new(),
+            uvs: vec![Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 0.0)],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+            bsdf: Arc::new(crate::bsdf::Absorber),
+            emitter: Some(0),
+            analytic: None,
+            normal_map: None,
+            alpha: None,
+        };
+        let image = RgbImage { width: 2, height: 1, pixels: vec![Rgb::splat(0.25), Rgb::ONE], srgb: false };
+        let texture = Bitmap::new(Arc::new(image), FilterType::Nearest, WrapMode::Clamp, UvTransform::IDENTITY);
+        let mut light = AreaLight::new(Rgb::splat(4.0), 0, &mesh).unwrap();
+        light.texture = Some(Arc::new(texture));
+        let p = Vec3::new(0.1, 0.2, 3.0);
+        let mut seen = [0usize; 2];
+        for i in 0..64 {
+            let u = Vec2::new((i as f32 + 0.5) / 64.0, ((i * 37) % 64) as f32 / 64.0 + 0.007);
+            let s = light.sample(&mesh, p, u).expect("the quad faces p");
+            let q = p + s.wi * s.dist;
+            let want = if q.x < 0.0 { 1.0 } else { 4.0 };
+            assert!((s.value - Rgb::splat(want)).abs().max_element() < 1e-6, "at {q}: {}", s.value);
+            seen[usize::from(q.x >= 0.0)] += 1;
+        }
+        assert!(seen[0] > 0 && seen[1] > 0, "{seen:?}");
+        // Seen along a ray, the same texel.
+        assert_eq!(light.eval(Vec3::Z, Vec3::NEG_Z, Vec2::new(0.2, 0.5)), Rgb::ONE);
+        assert_eq!(light.eval(Vec3::Z, Vec3::Z, Vec2::new(0.2, 0.5)), Rgb::ZERO, "one-sided");
     }
 }

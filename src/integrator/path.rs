@@ -234,7 +234,7 @@ impl<'a> PathTracer<'a> {
                 && let Some(ei) = mesh.emitter
                 && let Emitter::Area(area) = &scene.emitters[ei]
             {
-                let le = area.eval(sp.ns, ray.dir);
+                let le = area.eval(sp.ns, ray.dir, sp.uv);
                 if le != Rgb::ZERO {
                     let w = if prev_delta {
                         1.0

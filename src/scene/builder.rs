@@ -123,10 +123,21 @@ impl SceneBuilder {
 
     /// Adds `mesh` as a one-sided area light of uniform `radiance` (emitting on the side its
     /// triangles face); returns its mesh index.
-    pub fn area_light(&mut self, mut mesh: Mesh, radiance: Rgb) -> Result<usize> {
+    pub fn area_light(&mut self, mesh: Mesh, radiance: Rgb) -> Result<usize> {
+        self.textured_area_light(mesh, radiance, None)
+    }
+
+    /// [`Self::area_light`] with the radiance times `texture` over the mesh's (u, v).
+    pub fn textured_area_light(
+        &mut self,
+        mut mesh: Mesh,
+        radiance: Rgb,
+        texture: Option<Arc<dyn Texture>>,
+    ) -> Result<usize> {
         let index = self.meshes.len();
-        let light =
+        let mut light =
             AreaLight::new(radiance, index, &mesh).ok_or_else(|| Error::msg("an area light needs a surface"))?;
+        light.texture = texture;
         mesh.emitter = Some(self.emitters.len());
         self.emitters.push(Emitter::Area(light));
         self.meshes.push(mesh);

@@ -1,7 +1,8 @@
 //! glTF materials onto the renderer's BSDFs: metallic-roughness ([`MetalRough`]) with base
 //! colour (sRGB-decoded texture times factor), metallic and roughness (linear texture times
-//! factors), KHR_materials_specular's weight, doubleSided ([`TwoSided`]), a uniform emission
-//! (emissiveFactor times KHR_materials_emissive_strength) for area lights, and the normal
+//! factors), KHR_materials_specular's weight, doubleSided ([`TwoSided`]), emission
+//! (emissiveFactor times KHR_materials_emissive_strength times emissiveTexture) for area
+//! lights, alpha, and the normal
 //! texture (applied by the mesh, [`crate::shape::normal_map`]).
 
 use super::document::Document;
@@ -23,8 +24,10 @@ use std::sync::Arc;
 pub struct Material {
     /// The surface's BSDF.
     pub bsdf: Arc<dyn Bsdf>,
-    /// Uniform emitted radiance (zero: not an emitter).
+    /// Emitted radiance (zero: not an emitter), times `emission_texture` where there is one.
     pub emission: Rgb,
+    /// The emissive texture (sRGB-decoded).
+    pub emission_texture: Option<Arc<dyn Texture>>,
     /// Tangent-space normal map (linear texture) and its scale.
     pub normal: Option<(Arc<dyn Texture>, f32)>,
     /// Alpha testing (MASK, BLEND), `None` when opaque.
@@ -98,6 +101,7 @@ impl<'d> MaterialCache<'d> {
                     specular: 1.0,
                 }),
                 emission: Rgb::ZERO,
+                emission_texture: None,
                 normal: None,
                 alpha: None,
                 ignored: Vec::new(),
@@ -156,9 +160,12 @@ impl<'d> MaterialCache<'d> {
         if !emission.is_finite() || emission.min_element() < 0.0 {
             return Err(self.doc.error(format!("{what}: emission must be finite and non-negative")));
         }
-        if mat.emissive_texture().is_some() {
-            ignored.push("emissive textures (the emissive factor is used)");
-        }
+        let emission_texture = match mat.emissive_texture() {
+            Some(info) if emission.max_element() > 0.0 => {
+                Some(self.texture_info(&info, Channels::Colour, &what, &mut ignored)?)
+            }
+            _ => None,
+        };
         let normal = match mat.normal_texture() {
             Some(nt) => {
                 let t = self.texture(nt.texture(), nt.tex_coord(), None, Channels::Data, &what, &mut ignored)?;
@@ -188,7 +195,7 @@ impl<'d> MaterialCache<'d> {
                     .then(|| Arc::new(mask))
             }
         };
-        Ok(Material { bsdf, emission, normal, alpha, ignored })
+        Ok(Material { bsdf, emission, emission_texture, normal, alpha, ignored })
     }
 
     /// A texture reference as a bilinear bitmap with the sampler's wrap modes and

@@ -202,8 +202,10 @@ pub struct PosedPrimitive {
     pub node: usize,
     /// The mesh (id: the node's, [`node_ids`]).
     pub mesh: Mesh,
-    /// Uniform emitted radiance of its material.
+    /// Emitted radiance of its material.
     pub emission: Rgb,
+    /// Its emissive texture, if any.
+    pub emission_texture: Option<std::sync::Arc<dyn crate::texture::Texture>>,
     /// Per vertex: four joint numbers into `skin_joints` and their weights (empty unless
     /// skinned).
     pub skin: Vec<([u32; 4], glam::Vec4)>,
@@ -332,6 +334,7 @@ pub fn posed_primitives(
                     alpha: m.alpha.clone(),
                 },
                 emission: m.emission,
+                emission_texture: m.emission_texture.clone(),
                 skin: if joints.is_some() { prim.skin } else { Vec::new() },
                 skin_joints,
                 material: prim.material,
@@ -364,7 +367,7 @@ fn build(doc: &Document, opts: &GltfOptions) -> Result<GltfScene> {
     for m in built {
         mesh_nodes.push(m.node);
         if m.emission.max_element() > 0.0 {
-            b.area_light(m.mesh, m.emission)?;
+            b.textured_area_light(m.mesh, m.emission, m.emission_texture)?;
         } else {
             b.add_mesh(m.mesh);
         }
