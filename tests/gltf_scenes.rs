@@ -578,3 +578,65 @@ fn an_emissive_texture_multiplies_the_emission() {
         }
     }
 }
+
+/// A node given by a matrix (a mirror in x and a translation), a mesh of two primitives with
+/// two materials, a scale channel, and skin weights that do not sum to one.
+#[test]
+fn matrices_primitives_scale_channels_and_unnormalised_weights() {
+    let dir = common::scratch("gltf", "matrix");
+    let mut bin = Bin::default();
+    let tri_a = bin.f32s(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+    let tri_b = bin.f32s(&[0.0, 0.0, 1.0, 1.0, 0.0, 1.0, 0.0, 1.0, 1.0]);
+    let times = bin.f32s(&[0.0, 1.0]);
+    let scales = bin.f32s(&[1.0, 1.0, 1.0, 3.0, 3.0, 3.0]);
+    // Joints 0 and 1 with weights 2 and 2 (renormalised to 0.5 each).
+    let joints = bin.view(&[0u8, 1, 0, 0].repeat(3));
+    let weights = bin.f32s(&[2.0, 2.0, 0.0, 0.0].repeat(3));
+    let ibm = bin.f32s(&[glam::Mat4::IDENTITY.to_cols_array(), glam::Mat4::IDENTITY.to_cols_array()].concat());
+    let mirror =
+        glam::Mat4::from_translation(Vec3::new(5.0, 0.0, 0.0)) * glam::Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
+    let root = json!({
+        "scene": 0,
+        "scenes": [{"nodes": [0, 1, 2, 3]}],
+        "nodes": [
+            {"name": "mirrored", "mesh": 0, "matrix": mirror.to_cols_array()},
+            {"name": "j0"},
+            {"name": "j1", "translation": [0.0, 10.0, 0.0]},
+            {"name": "skinned", "mesh": 1, "skin": 0}
+        ],
+        "skins": [{"joints": [1, 2], "inverseBindMatrices": 6}],
+        "meshes": [
+            {"primitives": [{"attributes": {"POSITION": 0}, "material": 0}, {"attributes": {"POSITION": 1}, "material": 1}]},
+            {"primitives": [{"attributes": {"POSITION": 0, "JOINTS_0": 4, "WEIGHTS_0": 5}}]}
+        ],
+        "materials": [{"name": "a"}, {"name": "b", "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.4, 0.6, 1.0]}}],
+        "animations": [{"samplers": [{"input": 2, "output": 3}], "channels": [{"sampler": 0, "target": {"node": 1, "path": "scale"}}]}],
+        "accessors": [
+            {"bufferView": tri_a, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [1.0, 1.0, 0.0]},
+            {"bufferView": tri_b, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 1.0], "max": [1.0, 1.0, 1.0]},
+            {"bufferView": times, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0.0], "max": [1.0]},
+            {"bufferView": scales, "componentType": 5126, "count": 2, "type": "VEC3"},
+            {"bufferView": joints, "componentType": 5121, "count": 3, "type": "VEC4"},
+            {"bufferView": weights, "componentType": 5126, "count": 3, "type": "VEC4"},
+            {"bufferView": ibm, "componentType": 5126, "count": 2, "type": "MAT4"}
+        ]
+    });
+    let path = write_gltf(&dir, "matrix", root, bin);
+    let opts =
+        GltfOptions { time: Some(0.5), lookat: Some((Vec3::new(0.0, 0.0, 9.0), Vec3::ZERO)), ..Default::default() };
+    let s = load(&path, &opts).unwrap_or_else(|e| panic!("{e}"));
+    let m = &s.scene.meshes;
+    assert_eq!(m.len(), 3, "two primitives of the mirrored mesh and the skinned one");
+    // The matrix mirrors x and moves by 5: (1, 0, 0) lands at (4, 0, 0); the winding turns
+    // over so the triangle still faces the way its mirrored geometry does.
+    assert!(close(m[0].positions[1], Vec3::new(4.0, 0.0, 0.0)) && close(m[1].positions[0], Vec3::new(5.0, 0.0, 1.0)));
+    let [a, b, c] = m[0].triangles[0].map(|i| m[0].positions[i as usize]);
+    assert!((b - a).cross(c - a).z > 0.0, "mirrored triangle wound clockwise");
+    // Each primitive has its own material: b's base colour.
+    let albedo = m[1].bsdf.albedo(glam::Vec2::ZERO, Vec3::Z);
+    assert!(close(albedo, Vec3::new(0.2, 0.4, 0.6)), "{albedo}");
+    // Skinned: joint 0 scaled by 2 at t = 0.5 (linear from 1 to 3), joint 1 moved up 10,
+    // each with weight 2 / 4: p = 0.5 (2 p) + 0.5 (p + (0, 10, 0)).
+    let p = m[2].positions[1];
+    assert!(close(p, Vec3::new(0.5 * 2.0 + 0.5 * 1.0, 5.0, 0.0)), "{p}");
+}
