@@ -134,14 +134,7 @@ pub fn generator(cfg: &DatasetConfig) -> Result<Generator> {
         .lights
         .envmaps
         .iter()
-        .map(|p| {
-            let mut img = crate::texture::image::load_rgb(p)?;
-            if img.width < 2 || img.height < 3 {
-                return Err(Error::file(p, "an environment map must be at least 2x3 pixels"));
-            }
-            img.linearize();
-            Ok(std::sync::Arc::new(img))
-        })
+        .map(|p| Ok(std::sync::Arc::new(crate::emitter::envmap::load_image(p)?)))
         .collect::<Result<Vec<_>>>()?;
     let user_dog = match &cfg.dog.file {
         Some(f) => Some(super::user_dog::UserDog::load(f, cfg.dog.joint_map.as_deref())?),

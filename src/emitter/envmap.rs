@@ -21,6 +21,16 @@ use crate::texture::image::load_rgb;
 use glam::{Mat3, Vec2, Vec3};
 use std::f32::consts::PI;
 
+/// Reads an environment map's image: linear RGB, at least 2x3 pixels; the error names the file.
+pub fn load_image(path: &std::path::Path) -> Result<crate::texture::image::RgbImage> {
+    let mut img = load_rgb(path)?;
+    if img.width < 2 || img.height < 3 {
+        return Err(Error::file(path, "an environment map must be at least 2x3 pixels"));
+    }
+    img.linearize();
+    Ok(img)
+}
+
 /// An image-based environment.
 #[derive(Debug)]
 pub struct EnvMap {
@@ -49,11 +59,7 @@ impl EnvMap {
         if !to_world.is_finite() || to_world.determinant().abs() < 1e-12 {
             return Err(props.error("to_world must be an invertible, finite transform"));
         }
-        let mut img = load_rgb(&path)?;
-        if img.width < 2 || img.height < 3 {
-            return Err(Error::file(&path, "an environment map must be at least 2x3 pixels"));
-        }
-        img.linearize();
+        let img = load_image(&path)?;
         Ok(Self::from_pixels(&img.pixels, img.width, img.height, scale, to_world))
     }
 

@@ -377,11 +377,7 @@ fn build(doc: &Document, opts: &GltfOptions) -> Result<GltfScene> {
     match &opts.environment {
         Some(Environment::Constant(c)) => b.constant_light(*c),
         Some(Environment::Map(path)) => {
-            let mut img = crate::texture::image::load_rgb(path)?;
-            if img.width < 2 || img.height < 3 {
-                return Err(Error::file(path, "an environment map must be at least 2x3 pixels"));
-            }
-            img.linearize();
+            let img = crate::emitter::envmap::load_image(path)?;
             b.envmap_light(EnvMap::from_pixels(&img.pixels, img.width, img.height, 1.0, Mat3::IDENTITY));
         }
         None if lights == 0 => b.constant_light(Rgb::ONE),
