@@ -120,7 +120,7 @@ impl AnalyticShapes {
             prims.push(AnalyticPrim { kind, mesh: m as u32 });
         }
         if prims.is_empty() {
-            return Self { bvh: DecodedCwBvh { nodes: Vec::new() }, prims };
+            return Self { bvh: DecodedCwBvh::default(), prims };
         }
         let bvh = build_cwbvh(&prims, BvhBuildParams::medium_build(), &mut Duration::default());
         let ordered = bvh.primitive_indices.iter().map(|&i| prims[i as usize]).collect();

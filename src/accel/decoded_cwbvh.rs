@@ -4,14 +4,13 @@
 //! floats at every visit, which its own notes call the most expensive part of the node test.
 //! Decoding them once (rounded outwards, so every box still contains its child) makes a node
 //! test a few SIMD multiply-adds and compares. Topology, child order and leaf layout stay
-//! exactly obvhs': the nodes are traversed with obvhs' own `traverse!` macro, which only reads
-//! `nodes`, `child_base_idx`, `primitive_base_idx` and `imask`.
+//! exactly obvhs', and so does the order of traversal (that of obvhs' `traverse!` macro); but
+//! a node's leaf primitives are handed over as one group, so that triangles can be tested
+//! eight at a time ([`super::triangle_block`]).
 
 use glam::UVec2;
-use glam::Vec3A;
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::node::CwBvhNode;
-use obvhs::faststack::FastStack;
 use obvhs::ray::Ray;
 use std::mem::MaybeUninit;
 use wide::f32x8;
@@ -32,9 +31,15 @@ pub struct DecodedNode {
     pub primitive_base_idx: u32,
     /// Bit i set when child i is an internal node.
     pub imask: u8,
+    /// Bit i set when child i is a leaf.
+    pub leaf_slots: u8,
+    /// Number of the node's first leaf child in the BVH's leaf numbering: leaves are counted
+    /// node by node, in slot order.
+    pub first_leaf: u32,
 }
 
 /// The decoded nodes of a CWBVH, in obvhs' order.
+#[derive(Default)]
 pub struct DecodedCwBvh {
     /// Nodes; node 0 is the root.
     pub nodes: Vec<DecodedNode>,
@@ -55,12 +60,32 @@ fn round_up(x: f64) -> f32 {
 impl DecodedCwBvh {
     /// Decodes every node of `bvh`.
     pub fn new(bvh: &CwBvh) -> Self {
-        let nodes = bvh.nodes.iter().map(decode).collect();
+        let mut leaves = 0;
+        let nodes = bvh
+            .nodes
+            .iter()
+            .map(|n| {
+                let d = decode(n, leaves);
+                leaves += d.leaf_slots.count_ones();
+                d
+            })
+            .collect();
         Self { nodes }
+    }
+
+    /// Every leaf in the leaf numbering: (first primitive, number of primitives), the
+    /// primitives indexing the BVH's leaf order.
+    pub fn leaves(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        self.nodes.iter().flat_map(|n| {
+            (0..8).filter(move |&c| n.leaf_slots & (1 << c) != 0).map(move |c| {
+                let meta = n.child_meta[c];
+                (n.primitive_base_idx + (meta & 0x1f) as u32, (meta >> 5).count_ones())
+            })
+        })
     }
 }
 
-fn decode(n: &CwBvhNode) -> DecodedNode {
+fn decode(n: &CwBvhNode, first_leaf: u32) -> DecodedNode {
     let e = n.compute_extent();
     let (p, e) = ([n.p.x, n.p.y, n.p.z], [e.x, e.y, e.z]);
     let q_lo = [&n.child_min_x, &n.child_min_y, &n.child_min_z];
@@ -76,6 +101,7 @@ fn decode(n: &CwBvhNode) -> DecodedNode {
             hi[a][c] = round_up(p[a] as f64 + e[a] as f64 * q_hi[a][c] as f64);
         }
     }
+    let used = (0..8).filter(|&c| n.child_meta[c] != 0).fold(0u8, |m, c| m | (1 << c));
     DecodedNode {
         lo: lo.map(f32x8::from),
         hi: hi.map(f32x8::from),
@@ -83,6 +109,8 @@ fn decode(n: &CwBvhNode) -> DecodedNode {
         child_base_idx: n.child_base_idx,
         primitive_base_idx: n.primitive_base_idx,
         imask: n.imask,
+        leaf_slots: used & !n.imask,
+        first_leaf,
     }
 }
 
@@ -181,7 +209,7 @@ impl Stack {
     }
 }
 
-impl FastStack<UVec2> for Stack {
+impl Stack {
     #[inline(always)]
     fn push(&mut self, v: UVec2) {
         // Bounds-checked: a deeper BVH than obvhs allows panics instead of corrupting memory.
@@ -190,82 +218,99 @@ impl FastStack<UVec2> for Stack {
     }
 
     #[inline(always)]
-    fn pop_fast(&mut self) -> UVec2 {
+    fn pop(&mut self) -> Option<UVec2> {
+        if self.len == 0 {
+            return None;
+        }
         self.len -= 1;
         // SAFETY: every entry below `len` was written by `push`, and `len` only grows there.
-        unsafe { self.data[self.len].assume_init() }
-    }
-
-    #[inline(always)]
-    fn pop(&mut self) -> Option<UVec2> {
-        if self.len == 0 { None } else { Some(self.pop_fast()) }
-    }
-
-    #[inline(always)]
-    fn len(&self) -> usize {
-        self.len
-    }
-
-    #[inline(always)]
-    fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-
-    #[inline(always)]
-    fn clear(&mut self) {
-        self.len = 0;
+        Some(unsafe { self.data[self.len].assume_init() })
     }
 }
 
-/// The state obvhs' `traverse!` macro reads and writes (the fields of its `Traversal`).
-struct State {
-    stack: Stack,
-    current_group: UVec2,
-    primitive_group: UVec2,
-    oct_inv4: u32,
-    primitive_id: u32,
-    hitmask: u32,
+/// What a leaf group tells the traversal.
+pub enum Leaves {
+    /// Go on, with this (possibly shortened) far distance.
+    Continue(f32),
+    /// Stop: the query is answered.
+    Stop,
 }
 
-impl State {
-    /// Traversal from the root for a ray along `d`.
+impl DecodedCwBvh {
+    /// Visits the nodes `ray` enters in obvhs' order (children by the ray's octant, a node's
+    /// leaves before its internal children), calling `leaves(node, slots, t_max)` for each
+    /// node with leaf children the ray enters (bit c of `slots` for child c). The far
+    /// distance it returns bounds later node tests.
+    ///
+    /// The CWBVH traversal of Ylitie, Karras and Laine ("Efficient incoherent ray traversal
+    /// on GPUs through compressed wide BVHs", HPG 2017): a node group is (first child index,
+    /// hit bits of internal children in the top byte | imask in the low byte), and a child's
+    /// index is the number of internal siblings stored before its slot.
     #[inline(always)]
-    fn new(d: Vec3A) -> Self {
+    pub fn traverse(&self, ray: &Ray, mut leaves: impl FnMut(&DecodedNode, u32, f32) -> Leaves) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let rb = RayBoxes::new(ray);
+        let d = ray.direction;
         // The inverted ray octant in every byte, as obvhs orders children by it.
         let oct_inv4 = (if d.x < 0.0 { 0 } else { 0x0404_0404 })
             | (if d.y < 0.0 { 0 } else { 0x0202_0202 })
             | (if d.z < 0.0 { 0 } else { 0x0101_0101 });
-        Self {
-            stack: Stack::new(),
-            current_group: UVec2::new(0, 0x8000_0000),
-            primitive_group: UVec2::ZERO,
-            oct_inv4,
-            primitive_id: 0,
-            hitmask: 0,
+        let mut t_max = ray.tmax;
+        let mut stack = Stack::new();
+        // The root as the only hit child of a group based at node 0.
+        let mut group = UVec2::new(0, 0x8000_0000);
+        loop {
+            if group.y & 0xff00_0000 == 0 {
+                match stack.pop() {
+                    Some(g) => group = g,
+                    None => return,
+                }
+                continue;
+            }
+            let hits = group.y;
+            let bit = 31 - hits.leading_zeros();
+            group.y &= !(1u32 << bit);
+            if group.y & 0xff00_0000 != 0 {
+                stack.push(group);
+            }
+            let slot = (bit - 24) ^ (oct_inv4 & 0xff);
+            let index = group.x + (hits & !(u32::MAX << slot)).count_ones();
+            let node = &self.nodes[index as usize];
+            let entered = node.hit_children(&rb, t_max);
+            let inner = node.traversal_mask(entered & node.imask as u32, oct_inv4);
+            group = UVec2::new(node.child_base_idx, inner | node.imask as u32);
+            let slots = entered & node.leaf_slots as u32;
+            if slots != 0 {
+                match leaves(node, slots, t_max) {
+                    Leaves::Continue(t) => t_max = t,
+                    Leaves::Stop => return,
+                }
+            }
         }
     }
-}
 
-impl DecodedCwBvh {
     /// The closest primitive along `ray`: `(primitive, t)` where `primitive` indexes the BVH's
     /// leaf order. `hit(ray, primitive)` returns the distance to that primitive within the
-    /// ray's \[tmin, tmax\], or infinity.
+    /// ray's \[tmin, tmax\], or infinity. A group's primitives are tried from the highest
+    /// index down, and only strictly closer hits replace the best.
     #[inline(always)]
     pub fn closest<F: FnMut(&Ray, usize) -> f32>(&self, ray: &Ray, mut hit: F) -> Option<(u32, f32)> {
-        if self.nodes.is_empty() {
-            return None;
-        }
-        let rb = RayBoxes::new(ray);
         let mut r = *ray;
         let mut best = None;
-        let mut state = State::new(ray.direction);
-        let mut node: &DecodedNode;
-        obvhs::traverse!(self, node, state, node.traversal_mask(node.hit_children(&rb, r.tmax), state.oct_inv4), {
-            let t = hit(&r, state.primitive_id as usize);
-            if t < r.tmax {
-                best = Some((state.primitive_id, t));
-                r.tmax = t;
+        self.traverse(ray, |node, slots, _| {
+            let (base, mut mask) = (node.primitive_base_idx, node.traversal_mask(slots, 0));
+            while mask != 0 {
+                let k = 31 - mask.leading_zeros();
+                mask &= !(1 << k);
+                let t = hit(&r, (base + k) as usize);
+                if t < r.tmax {
+                    best = Some((base + k, t));
+                    r.tmax = t;
+                }
             }
+            Leaves::Continue(r.tmax)
         });
         best
     }
@@ -273,28 +318,19 @@ impl DecodedCwBvh {
     /// True when any primitive blocks `ray` (`hit` as for [`DecodedCwBvh::closest`]).
     #[inline(always)]
     pub fn any<F: FnMut(&Ray, usize) -> f32>(&self, ray: &Ray, mut hit: F) -> bool {
-        if self.nodes.is_empty() {
-            return false;
-        }
-        let rb = RayBoxes::new(ray);
-        let mut state = State::new(ray.direction);
-        let mut node: &DecodedNode;
         let mut blocked = false;
-        // A plain `break` would only leave the macro's inner primitive loop.
-        'traversal: {
-            obvhs::traverse!(
-                self,
-                node,
-                state,
-                node.traversal_mask(node.hit_children(&rb, ray.tmax), state.oct_inv4),
-                {
-                    if hit(ray, state.primitive_id as usize) < ray.tmax {
-                        blocked = true;
-                        break 'traversal;
-                    }
+        self.traverse(ray, |node, slots, t_max| {
+            let (base, mut mask) = (node.primitive_base_idx, node.traversal_mask(slots, 0));
+            while mask != 0 {
+                let k = 31 - mask.leading_zeros();
+                mask &= !(1 << k);
+                if hit(ray, (base + k) as usize) < ray.tmax {
+                    blocked = true;
+                    return Leaves::Stop;
                 }
-            );
-        }
+            }
+            Leaves::Continue(t_max)
+        });
         blocked
     }
 }
@@ -302,6 +338,7 @@ impl DecodedCwBvh {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::Vec3A;
     use obvhs::BvhBuildParams;
     use obvhs::cwbvh::builder::build_cwbvh_from_tris;
     use obvhs::triangle::Triangle;

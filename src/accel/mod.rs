@@ -8,6 +8,7 @@ pub mod decoded_cwbvh;
 #[cfg(feature = "embree")]
 pub mod embree_bvh;
 pub mod obvhs_bvh;
+pub mod triangle_block;
 
 use crate::error::{Error, Result};
 use crate::shape::Mesh;

@@ -1,9 +1,10 @@
 //! The obvhs backend: an 8-wide compressed BVH (CWBVH) over every triangle of the scene, built
-//! with PLOC (`BvhBuildParams::medium_build`), traversed on the CPU. Analytic spheres and disks
-//! are left to [`AnalyticShapes`].
+//! with PLOC (`BvhBuildParams::medium_build`), traversed on the CPU with each node's leaf
+//! triangles tested eight at a time. Analytic spheres and disks are left to [`AnalyticShapes`].
 
 use super::analytic::AnalyticShapes;
-use super::decoded_cwbvh::DecodedCwBvh;
+use super::decoded_cwbvh::{DecodedCwBvh, Leaves};
+use super::triangle_block::{BlockRay, TriangleBlocks};
 use super::{Accel, Hit, RaySegment};
 use crate::shape::Mesh;
 use glam::Vec3A;
@@ -18,7 +19,7 @@ use std::time::Duration;
 pub struct ObvhsAccel {
     bvh: DecodedCwBvh,
     /// Triangles in the order of `bvh.primitive_indices`, so leaf ids index them directly.
-    tris: Vec<RtTriangle>,
+    tris: TriangleBlocks,
     /// (mesh, triangle) of each entry of `tris`.
     ids: Vec<(u32, u32)>,
     analytic: AnalyticShapes,
@@ -41,18 +42,19 @@ impl ObvhsAccel {
         }
         let analytic = AnalyticShapes::new(meshes);
         if tris.is_empty() {
-            return Self { bvh: DecodedCwBvh { nodes: Vec::new() }, tris: Vec::new(), ids: Vec::new(), analytic };
+            return Self { bvh: DecodedCwBvh::default(), tris: TriangleBlocks::default(), ids: Vec::new(), analytic };
         }
         let bvh = build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
         let ordered: Vec<RtTriangle> =
             bvh.primitive_indices.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
         let ordered_ids = bvh.primitive_indices.iter().map(|&i| ids[i as usize]).collect();
-        Self { bvh: DecodedCwBvh::new(&bvh), tris: ordered, ids: ordered_ids, analytic }
+        let bvh = DecodedCwBvh::new(&bvh);
+        Self { tris: TriangleBlocks::new(&bvh, &ordered), bvh, ids: ordered_ids, analytic }
     }
 
     /// Number of primitives (triangles and analytic shapes).
     pub fn len(&self) -> usize {
-        self.tris.len() + self.analytic.len()
+        self.ids.len() + self.analytic.len()
     }
 
     /// True when the scene has no primitives.
@@ -70,19 +72,38 @@ pub fn to_ray(r: &RaySegment) -> Ray {
 impl Accel for ObvhsAccel {
     fn intersect(&self, seg: &RaySegment) -> Option<Hit> {
         let mut ray = to_ray(seg);
+        let br = BlockRay::new(&ray);
         let mut best = None;
-        if let Some((idx, t)) = self.bvh.closest(&ray, |r, id| self.tris[id].intersect(r)) {
-            let bary = self.tris[idx as usize].compute_barycentric(&ray);
+        self.bvh.traverse(&ray, |node, slots, t_max| match self.tris.closest(&br, node, slots, t_max) {
+            Some(hit) => {
+                best = Some(hit);
+                Leaves::Continue(hit.2)
+            }
+            None => Leaves::Continue(t_max),
+        });
+        let mut hit = None;
+        if let Some((leaf, idx, t)) = best {
+            let bary = self.tris.triangle(leaf, idx).compute_barycentric(&ray);
             let (mesh, triangle) = self.ids[idx as usize];
-            best = Some(Hit { t, mesh, triangle, b1: bary.x, b2: bary.y });
+            hit = Some(Hit { t, mesh, triangle, b1: bary.x, b2: bary.y });
             ray.tmax = t;
         }
-        self.analytic.closest(&ray).or(best)
+        self.analytic.closest(&ray).or(hit)
     }
 
     fn occluded(&self, seg: &RaySegment) -> bool {
         let ray = to_ray(seg);
-        self.bvh.any(&ray, |r, id| self.tris[id].intersect(r)) || self.analytic.any(&ray)
+        let br = BlockRay::new(&ray);
+        let mut blocked = false;
+        self.bvh.traverse(&ray, |node, slots, t_max| {
+            if self.tris.any(&br, node, slots, ray.tmax) {
+                blocked = true;
+                Leaves::Stop
+            } else {
+                Leaves::Continue(t_max)
+            }
+        });
+        blocked || self.analytic.any(&ray)
     }
 }
 

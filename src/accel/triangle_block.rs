@@ -1,0 +1,252 @@
+//! The triangles of a BVH leaf stored side by side, structure-of-arrays, so that one ray is
+//! tested against a whole leaf (at most 3 triangles in a CWBVH) in one 4-wide SIMD test.
+//!
+//! The arithmetic is obvhs' `RtTriangle::intersect` (e1 = v0 - v1, e2 = v2 - v0, ng = e1 x e2,
+//! the same products, sums and division in the same order), lane by lane, so a leaf reports
+//! bit for bit the distances the scalar test gives: images do not change, only their cost.
+
+use super::decoded_cwbvh::{DecodedCwBvh, DecodedNode};
+use glam::Vec3A;
+use obvhs::ray::Ray;
+use obvhs::rt_triangle::RtTriangle;
+use wide::f32x4;
+
+/// Triangles per leaf block (a CWBVH leaf holds at most 3).
+pub const LANES: usize = 4;
+
+/// A leaf's triangles, per component: v0, the edges and the unnormalised normal; unused
+/// lanes are degenerate and never reported.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(16))]
+struct LeafBlock {
+    v0: [f32x4; 3],
+    e1: [f32x4; 3],
+    e2: [f32x4; 3],
+    ng: [f32x4; 3],
+}
+
+/// Per-ray constants of the leaf test.
+#[derive(Clone, Copy, Debug)]
+pub struct BlockRay {
+    o: [f32x4; 3],
+    d: [f32x4; 3],
+    t_min: f32x4,
+}
+
+impl BlockRay {
+    /// The constants for `ray`.
+    #[inline(always)]
+    pub fn new(ray: &Ray) -> Self {
+        let (o, d) = (ray.origin, ray.direction);
+        Self {
+            o: [f32x4::splat(o.x), f32x4::splat(o.y), f32x4::splat(o.z)],
+            d: [f32x4::splat(d.x), f32x4::splat(d.y), f32x4::splat(d.z)],
+            t_min: f32x4::splat(ray.tmin),
+        }
+    }
+}
+
+/// a x b, component x = a.y b.z - a.z b.y (glam's order of operations).
+#[inline(always)]
+fn cross(a: &[f32x4; 3], b: &[f32x4; 3]) -> [f32x4; 3] {
+    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+}
+
+/// a . b summed as (x + y) + z (glam's order).
+#[inline(always)]
+fn dot(a: &[f32x4; 3], b: &[f32x4; 3]) -> f32x4 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+impl LeafBlock {
+    fn pack(tris: &[RtTriangle]) -> Self {
+        assert!(tris.len() <= LANES);
+        let lane = |f: &dyn Fn(&RtTriangle) -> Vec3A| {
+            let mut c = [[0.0f32; LANES]; 3];
+            for (i, t) in tris.iter().enumerate() {
+                let v = f(t);
+                (c[0][i], c[1][i], c[2][i]) = (v.x, v.y, v.z);
+            }
+            c.map(f32x4::from)
+        };
+        Self { v0: lane(&|t| t.v0), e1: lane(&|t| t.e1), e2: lane(&|t| t.e2), ng: lane(&|t| t.ng) }
+    }
+
+    fn triangle(&self, i: usize) -> RtTriangle {
+        let get = |c: &[f32x4; 3]| Vec3A::new(c[0].to_array()[i], c[1].to_array()[i], c[2].to_array()[i]);
+        RtTriangle { v0: get(&self.v0), e1: get(&self.e1), e2: get(&self.e2), ng: get(&self.ng) }
+    }
+
+    /// Distances to the triangles of the first `count` lanes that the ray meets within
+    /// \[t_min, t_max) (infinity in every other lane), and the bits of those lanes.
+    #[inline(always)]
+    fn hits(&self, r: &BlockRay, t_max: f32, count: u32) -> (f32x4, u32) {
+        let c = [self.v0[0] - r.o[0], self.v0[1] - r.o[1], self.v0[2] - r.o[2]];
+        let rr = cross(&r.d, &c);
+        let inv_det = f32x4::ONE / dot(&self.ng, &r.d);
+        let u = dot(&rr, &self.e2) * inv_det;
+        let v = dot(&rr, &self.e1) * inv_det;
+        let w = f32x4::ONE - u - v;
+        let t = dot(&self.ng, &c) * inv_det;
+        // Inside: u, v and w all without a sign bit (the scalar test reads the bits, so that
+        // -0.0 is outside and a NaN with a clear sign bit inside, exactly as there).
+        let inside = (u | v | w).is_sign_positive();
+        let ok = inside & inv_det.simd_ne(f32x4::ZERO) & t.simd_ge(r.t_min) & t.simd_lt(f32x4::splat(t_max));
+        let bits = ok.to_bitmask() & ((1 << count) - 1);
+        (t, bits)
+    }
+}
+
+/// The triangles of a scene in the BVH's leaf numbering ([`DecodedCwBvh::leaves`]), one
+/// block per leaf.
+#[derive(Debug, Default)]
+pub struct TriangleBlocks {
+    blocks: Vec<LeafBlock>,
+    /// Per leaf: its first primitive (in the BVH's leaf order) and how many it holds.
+    prims: Vec<(u32, u32)>,
+}
+
+impl TriangleBlocks {
+    /// Packs `tris` (in the BVH's leaf order) leaf by leaf.
+    pub fn new(bvh: &DecodedCwBvh, tris: &[RtTriangle]) -> Self {
+        let prims: Vec<(u32, u32)> = bvh.leaves().collect();
+        let blocks =
+            prims.iter().map(|&(first, n)| LeafBlock::pack(&tris[first as usize..(first + n) as usize])).collect();
+        Self { blocks, prims }
+    }
+
+    /// The scalar triangle of primitive `p` (in the BVH's leaf order) of leaf `leaf`.
+    pub fn triangle(&self, leaf: u32, p: u32) -> RtTriangle {
+        let (first, _) = self.prims[leaf as usize];
+        self.blocks[leaf as usize].triangle((p - first) as usize)
+    }
+
+    /// The nearest triangle closer than `t_max` in the leaves `slots` of `node`: (leaf,
+    /// primitive, t). Among equal distances the highest primitive wins, as in a scalar loop
+    /// over the node's primitives from the highest down that keeps only strictly closer hits.
+    #[inline(always)]
+    pub fn closest(&self, r: &BlockRay, node: &DecodedNode, slots: u32, t_max: f32) -> Option<(u32, u32, f32)> {
+        let mut best: Option<(u32, u32, f32)> = None;
+        let mut limit = t_max;
+        for_each_leaf(node, slots, |leaf| {
+            let (first, n) = self.prims[leaf as usize];
+            let (t, mut bits) = self.blocks[leaf as usize].hits(r, limit, n);
+            let t = t.to_array();
+            while bits != 0 {
+                let lane = bits.trailing_zeros();
+                bits &= bits - 1;
+                let (p, tl) = (first + lane, t[lane as usize]);
+                // Strictly closer, or as close and a higher primitive.
+                if best.is_none_or(|b| tl < b.2 || (tl == b.2 && p > b.1)) {
+                    best = Some((leaf, p, tl));
+                    // Later leaves may tie with this hit and win it by a higher index.
+                    limit = tl.next_up();
+                }
+            }
+        });
+        best
+    }
+
+    /// True when a triangle in the leaves `slots` of `node` is met closer than `t_max`.
+    #[inline(always)]
+    pub fn any(&self, r: &BlockRay, node: &DecodedNode, slots: u32, t_max: f32) -> bool {
+        let mut blocked = false;
+        for_each_leaf(node, slots, |leaf| {
+            if !blocked {
+                let (_, n) = self.prims[leaf as usize];
+                blocked = self.blocks[leaf as usize].hits(r, t_max, n).1 != 0;
+            }
+        });
+        blocked
+    }
+}
+
+/// Calls `f` with the leaf number of every leaf child in `slots`.
+#[inline(always)]
+fn for_each_leaf(node: &DecodedNode, mut slots: u32, mut f: impl FnMut(u32)) {
+    let leaves = node.leaf_slots as u32;
+    while slots != 0 {
+        let c = slots.trailing_zeros();
+        slots &= slots - 1;
+        f(node.first_leaf + (leaves & ((1 << c) - 1)).count_ones());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use obvhs::BvhBuildParams;
+    use obvhs::cwbvh::builder::build_cwbvh_from_tris;
+    use obvhs::triangle::Triangle;
+    use std::time::Duration;
+
+    fn stream(mut state: u64) -> impl FnMut() -> f32 {
+        move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+        }
+    }
+
+    #[test]
+    fn leaves_report_exactly_what_the_scalar_loop_finds() {
+        let mut next = stream(3);
+        let mut tris = Vec::new();
+        while tris.len() < 400 {
+            let c = Vec3A::new(next(), next(), next());
+            let e1 = Vec3A::new(next(), next(), next()) * 0.3;
+            let e2 = Vec3A::new(next(), next(), next()) * 0.3;
+            let t = Triangle { v0: c, v1: c + e1, v2: c + e2 };
+            tris.push(t);
+            // Every fifth triangle twice: equal distances, where the order of the scalar loop
+            // decides which one is reported.
+            if tris.len() % 5 == 0 {
+                tris.push(t);
+            }
+        }
+        let bvh = build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
+        let ordered: Vec<RtTriangle> =
+            bvh.primitive_indices.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
+        let dec = DecodedCwBvh::new(&bvh);
+        let blocks = TriangleBlocks::new(&dec, &ordered);
+        for (leaf, &(first, n)) in blocks.prims.iter().enumerate() {
+            for p in first..first + n {
+                assert!(blocks.triangle(leaf as u32, p) == ordered[p as usize]);
+            }
+        }
+        let (mut tested, mut hits, mut ties) = (0, 0, 0);
+        for _ in 0..400 {
+            let o = Vec3A::new(next() * 2.0, next() * 2.0, next() * 2.0);
+            let aim = &ordered[((next().abs() * ordered.len() as f32) as usize).min(ordered.len() - 1)];
+            let target = aim.v0 - aim.e1 * (next().abs() * 0.5) + aim.e2 * (next().abs() * 0.5);
+            let ray = Ray::new(o, (target - o).normalize(), 0.0, (target - o).length() * (1.0 + next()));
+            let br = BlockRay::new(&ray);
+            // Every node, with all its leaf children and with a random subset of them.
+            for node in &dec.nodes {
+                let subset = node.leaf_slots as u32 & ((next().abs() * 256.0) as u32);
+                for slots in [node.leaf_slots as u32, subset] {
+                    let (base, mut mask) = (node.primitive_base_idx, node.traversal_mask(slots, 0));
+                    let (mut expect, mut any): (Option<(u32, f32)>, bool) = (None, false);
+                    while mask != 0 {
+                        let k = 31 - mask.leading_zeros();
+                        mask &= !(1 << k);
+                        let t = ordered[(base + k) as usize].intersect(&ray);
+                        any |= t < ray.tmax;
+                        ties += (t < ray.tmax && expect.is_some_and(|e| e.1 == t)) as u32;
+                        if t < expect.map_or(ray.tmax, |e| e.1) {
+                            expect = Some((base + k, t));
+                        }
+                        tested += 1;
+                    }
+                    let got = blocks.closest(&br, node, slots, ray.tmax);
+                    assert_eq!(got.map(|g| (g.1, g.2.to_bits())), expect.map(|e| (e.0, e.1.to_bits())));
+                    if let Some((leaf, p, _)) = got {
+                        assert!(blocks.triangle(leaf, p) == ordered[p as usize]);
+                    }
+                    assert_eq!(blocks.any(&br, node, slots, ray.tmax), any);
+                    hits += got.is_some() as u32;
+                }
+            }
+        }
+        assert!(tested > 50_000 && hits > 300 && ties > 30, "{tested} tests, {hits} hits, {ties} ties");
+    }
+}
