@@ -148,6 +148,12 @@ impl DecodedNode {
     /// Bit c set when the ray enters child c's box within \[t_min, t_max\].
     #[inline(always)]
     pub fn hit_children(&self, r: &RayBoxes, t_max: f32) -> u32 {
+        self.enter_children(r, t_max).0
+    }
+
+    /// [`Self::hit_children`] and the distances at which the ray enters each box.
+    #[inline(always)]
+    pub fn enter_children(&self, r: &RayBoxes, t_max: f32) -> (u32, f32x8) {
         let mut t_near = f32x8::splat(r.t_min);
         let mut t_far = f32x8::splat(t_max);
         for a in 0..3 {
@@ -158,7 +164,14 @@ impl DecodedNode {
             t_near = t_near.fast_max((near - o) * inv);
             t_far = t_far.fast_min((far - o) * inv);
         }
-        t_near.simd_le(t_far * f32x8::splat(FAR_SLACK)).to_bitmask()
+        (t_near.simd_le(t_far * f32x8::splat(FAR_SLACK)).to_bitmask(), t_near)
+    }
+
+    /// Index of the node in internal child slot `c`: internal children are stored from
+    /// `child_base_idx` on, in slot order.
+    #[inline(always)]
+    fn inner_child(&self, c: u32) -> u32 {
+        self.child_base_idx + (self.imask as u32 & ((1 << c) - 1)).count_ones()
     }
 
     /// The hit mask in obvhs' traversal encoding (internal children in the top byte, ordered by
@@ -228,6 +241,37 @@ impl Stack {
     }
 }
 
+/// The stack of [`DecodedCwBvh::traverse_nearest`]: nodes still to visit and the distance
+/// at which the ray enters them. A node pushes at most 7 entries per level of the tree.
+struct NearStack {
+    data: [MaybeUninit<(u32, f32)>; 7 * STACK_SIZE],
+    len: usize,
+}
+
+impl NearStack {
+    #[inline(always)]
+    fn new() -> Self {
+        Self { data: [const { MaybeUninit::uninit() }; 7 * STACK_SIZE], len: 0 }
+    }
+
+    #[inline(always)]
+    fn push(&mut self, v: (u32, f32)) {
+        // Bounds-checked, as `Stack::push`.
+        self.data[self.len].write(v);
+        self.len += 1;
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<(u32, f32)> {
+        if self.len == 0 {
+            return None;
+        }
+        self.len -= 1;
+        // SAFETY: every entry below `len` was written by `push`, and `len` only grows there.
+        Some(unsafe { self.data[self.len].assume_init() })
+    }
+}
+
 /// What a leaf group tells the traversal.
 pub enum Leaves {
     /// Go on, with this (possibly shortened) far distance.
@@ -286,6 +330,74 @@ impl DecodedCwBvh {
                 match leaves(node, slots, t_max) {
                     Leaves::Continue(t) => t_max = t,
                     Leaves::Stop => return,
+                }
+            }
+        }
+    }
+
+    /// Visits the nodes `ray` enters nearest first, for closest-hit queries: at each node
+    /// `leaves(node, slots, t_max)` is called for the leaf children the ray enters (bit c of
+    /// `slots` for child c) and returns the far distance from then on; the internal children
+    /// are then visited in the order the ray enters their boxes, and a node whose box starts
+    /// beyond the far distance is skipped when it comes off the stack.
+    #[inline(always)]
+    pub fn traverse_nearest(&self, ray: &Ray, mut leaves: impl FnMut(&DecodedNode, u32, f32) -> f32) {
+        if self.nodes.is_empty() {
+            return;
+        }
+        let rb = RayBoxes::new(ray);
+        let mut t_max = ray.tmax;
+        let mut stack = NearStack::new();
+        let mut node = 0u32;
+        loop {
+            let n = &self.nodes[node as usize];
+            let (entered, t_near) = n.enter_children(&rb, t_max);
+            let slots = entered & n.leaf_slots as u32;
+            if slots != 0 {
+                t_max = leaves(n, slots, t_max);
+            }
+            let t_near = t_near.to_array();
+            let reach = t_max * FAR_SLACK;
+            let mut inner = entered & n.imask as u32;
+            // Children the leaves' hits have put out of reach.
+            let mut m = inner;
+            while m != 0 {
+                let c = m.trailing_zeros();
+                m &= m - 1;
+                if t_near[c as usize] > reach {
+                    inner &= !(1 << c);
+                }
+            }
+            match inner.count_ones() {
+                0 => loop {
+                    let Some((next, t)) = stack.pop() else { return };
+                    if t <= t_max * FAR_SLACK {
+                        node = next;
+                        break;
+                    }
+                },
+                1 => node = n.inner_child(inner.trailing_zeros()),
+                count => {
+                    // Sort the entered children by distance (insertion sort of at most 8),
+                    // push all but the nearest, farthest first, and go on with the nearest.
+                    let mut order = [(0.0f32, 0u32); 8];
+                    let mut m = inner;
+                    for k in 0..count as usize {
+                        let c = m.trailing_zeros();
+                        m &= m - 1;
+                        let entry = (t_near[c as usize], n.inner_child(c));
+                        let mut j = k;
+                        while j > 0 && order[j - 1].0 < entry.0 {
+                            order[j] = order[j - 1];
+                            j -= 1;
+                        }
+                        order[j] = entry;
+                    }
+                    // `order` runs from the farthest to the nearest.
+                    for &(t, child) in &order[..count as usize - 1] {
+                        stack.push((child, t));
+                    }
+                    node = order[count as usize - 1].1;
                 }
             }
         }

@@ -74,12 +74,12 @@ impl Accel for ObvhsAccel {
         let mut ray = to_ray(seg);
         let br = BlockRay::new(&ray);
         let mut best = None;
-        self.bvh.traverse(&ray, |node, slots, t_max| match self.tris.closest(&br, node, slots, t_max) {
+        self.bvh.traverse_nearest(&ray, |node, slots, t_max| match self.tris.closest(&br, node, slots, t_max) {
             Some(hit) => {
                 best = Some(hit);
-                Leaves::Continue(hit.2)
+                hit.2
             }
-            None => Leaves::Continue(t_max),
+            None => t_max,
         });
         let mut hit = None;
         if let Some((leaf, idx, t)) = best {
@@ -128,6 +128,73 @@ mod tests {
             let short = RaySegment { t_max: 1.5, ..seg };
             assert!(!accel.occluded(&short) && accel.intersect(&short).is_none());
         }
+    }
+
+    #[test]
+    fn closest_hits_and_occlusion_agree_with_brute_force() {
+        // 3,000 random triangles (every seventh repeated: ties) in one mesh; rays from all
+        // around, aimed at triangles or at random, some stopping short.
+        let mut state = 11u64;
+        let mut next = move || {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((state >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+        };
+        let mut mesh = crate::accel::testing::quad_mesh(0.0);
+        mesh.positions.clear();
+        mesh.triangles.clear();
+        while mesh.triangles.len() < 3000 {
+            let c = Vec3::new(next(), next(), next()) * 2.0;
+            let n = mesh.positions.len() as u32;
+            mesh.positions.extend([
+                c,
+                c + Vec3::new(next(), next(), next()) * 0.2,
+                c + Vec3::new(next(), next(), next()) * 0.2,
+            ]);
+            mesh.triangles.push([n, n + 1, n + 2]);
+            if mesh.triangles.len().is_multiple_of(7) {
+                mesh.triangles.push([n, n + 1, n + 2]);
+            }
+        }
+        let accel = ObvhsAccel::new(std::slice::from_ref(&mesh));
+        let scalar: Vec<RtTriangle> = (0..mesh.triangles.len())
+            .map(|t| {
+                let [a, b, c] = mesh.corners(t);
+                RtTriangle::from(&Triangle { v0: a.into(), v1: b.into(), v2: c.into() })
+            })
+            .collect();
+        let (mut hits, mut blocked) = (0, 0);
+        for k in 0..4000 {
+            let origin = Vec3::new(next(), next(), next()) * 4.0;
+            let target = if k % 2 == 0 {
+                let [a, b, c] = mesh.corners(((next().abs() * 2999.0) as usize).min(mesh.triangles.len() - 1));
+                let (u, v) = (next().abs() * 0.5, next().abs() * 0.5);
+                a + (b - a) * u + (c - a) * v
+            } else {
+                Vec3::new(next(), next(), next()) * 2.0
+            };
+            let dir = (target - origin).normalize();
+            let t_max = if k % 3 == 0 { (target - origin).length() * (0.5 + next().abs()) } else { f32::INFINITY };
+            let seg = RaySegment { origin, dir, t_min: 0.0, t_max };
+            let ray = to_ray(&seg);
+            let ts: Vec<f32> = scalar.iter().map(|t| t.intersect(&ray)).collect();
+            let best = ts.iter().copied().fold(f32::INFINITY, f32::min);
+            let got = accel.intersect(&seg);
+            if best < t_max {
+                let h = got.expect("missed the closest triangle");
+                assert_eq!(h.t.to_bits(), best.to_bits());
+                assert_eq!(
+                    ts[h.triangle as usize].to_bits(),
+                    best.to_bits(),
+                    "reported a triangle at another distance"
+                );
+                hits += 1;
+            } else {
+                assert!(got.is_none(), "{got:?}");
+            }
+            assert_eq!(accel.occluded(&seg), best < t_max);
+            blocked += (best < t_max) as u32;
+        }
+        assert!(hits > 1500 && blocked > 1500, "{hits} hits");
     }
 
     #[test]

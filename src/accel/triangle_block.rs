@@ -199,7 +199,7 @@ mod tests {
             tris.push(t);
             // Every fifth triangle twice: equal distances, where the order of the scalar loop
             // decides which one is reported.
-            if tris.len() % 5 == 0 {
+            if tris.len().is_multiple_of(5) {
                 tris.push(t);
             }
         }

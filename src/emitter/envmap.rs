@@ -8,13 +8,16 @@
 //! bilinear on a grid whose columns are texel centres ((i + 0.5) / width, wrapping around) and
 //! whose rows run from the top pole (v = 0) to the bottom pole (v = 1) inclusive.
 //!
-//! Sampling draws grid cells in proportion to their brightest corner times sin(theta), then a
-//! uniform point in the cell: positive wherever the bilinear radiance is.
+//! Sampling follows the bilinear interpolation of the grid's luminance times sin(theta) (as
+//! Mitsuba's envmap does): a cell in proportion to the mean of its corners, then a point in it
+//! in proportion to the bilinear density, so that radiance over density is nearly constant.
+//! Positive wherever the bilinear radiance is (a corner without luminance but with colour
+//! counts its brightest channel).
 
 use super::EmitterSample;
 use crate::error::{Error, Result};
 use crate::math::Rgb;
-use crate::math::distribution::Distribution2D;
+use crate::math::distribution::{Distribution2D, bilinear, sample_bilinear};
 use crate::math::rounding::floor;
 use crate::scene::props::Props;
 use crate::texture::image::load_rgb;
@@ -43,7 +46,12 @@ pub struct EnvMap {
     scale: f32,
     to_world: Mat3,
     to_local: Mat3,
+    /// Cells in proportion to the mean of their corner weights.
     dist: Distribution2D,
+    /// Per grid point: luminance times sin(theta) of its row, `(width + 1) x height`.
+    weights: Vec<f32>,
+    /// Integral of the bilinear weights over \[0,1\]^2 (0: a black map).
+    norm: f32,
 }
 
 impl EnvMap {
@@ -71,28 +79,47 @@ impl EnvMap {
             data.extend_from_slice(row);
             data.push(row[0]);
         }
+        let mut weights = Vec::with_capacity(gw * height);
+        for (k, v) in data.iter().enumerate() {
+            let sin_theta = ((k / gw) as f32 / (height - 1) as f32 * PI).sin();
+            let lum = crate::math::spectrum::luminance(*v);
+            weights.push(if lum > 0.0 { lum } else { v.max_element().max(0.0) } * sin_theta);
+        }
         // Cells lie between grid columns i, i+1 and rows j, j+1.
         let (cw, ch) = (width, height - 1);
-        let mut weights = vec![0.0f32; cw * ch];
+        let mut cells = vec![0.0f32; cw * ch];
         for j in 0..ch {
-            let sin_theta = ((j as f32 + 0.5) / ch as f32 * PI).sin();
             for i in 0..cw {
-                let c = [data[j * gw + i], data[j * gw + i + 1], data[(j + 1) * gw + i], data[(j + 1) * gw + i + 1]];
-                let peak = c.iter().map(|v| v.max_element()).fold(0.0f32, f32::max);
-                weights[j * cw + i] = peak * sin_theta;
+                let k = j * gw + i;
+                cells[j * cw + i] = 0.25 * (weights[k] + weights[k + 1] + weights[k + gw] + weights[k + gw + 1]);
             }
         }
-        let dist = Distribution2D::new(&weights, cw, ch);
-        Self { data, width, height, scale, to_world, to_local: to_world.inverse(), dist }
+        let norm = (cells.iter().map(|&w| w as f64).sum::<f64>() / (cw * ch) as f64) as f32;
+        let dist = Distribution2D::new(&cells, cw, ch);
+        Self { data, width, height, scale, to_world, to_local: to_world.inverse(), dist, weights, norm }
+    }
+
+    /// The corner weights of the cell at grid point (xi, yi).
+    #[inline]
+    fn corners(&self, xi: usize, yi: usize) -> [f32; 4] {
+        let (gw, k) = (self.width + 1, yi * (self.width + 1) + xi);
+        [self.weights[k], self.weights[k + 1], self.weights[k + gw], self.weights[k + gw + 1]]
+    }
+
+    /// The cell holding grid coordinates (x, y) and the position inside it, as [`Self::lookup`]
+    /// splits them.
+    #[inline]
+    fn cell_of(&self, x: f32, y: f32) -> (usize, usize, f32, f32) {
+        let xi = (x as usize).min(self.width - 1);
+        let yi = (y as usize).min(self.height - 2);
+        (xi, yi, x - xi as f32, y - yi as f32)
     }
 
     /// Bilinear lookup at grid coordinates (x in \[0, width\], y in \[0, height - 1\]).
     #[inline]
     fn lookup(&self, x: f32, y: f32) -> Rgb {
         let gw = self.width + 1;
-        let xi = (x as usize).min(self.width - 1);
-        let yi = (y as usize).min(self.height - 2);
-        let (fx, fy) = (x - xi as f32, y - yi as f32);
+        let (xi, yi, fx, fy) = self.cell_of(x, y);
         let i = yi * gw + xi;
         let top = self.data[i] * (1.0 - fx) + self.data[i + 1] * fx;
         let bottom = self.data[i + gw] * (1.0 - fx) + self.data[i + gw + 1] * fx;
@@ -129,28 +156,34 @@ impl EnvMap {
     #[inline]
     fn pdf_at(&self, l: Vec3, g: Vec2) -> f32 {
         let st = (l.x * l.x + l.z * l.z).sqrt();
-        if st <= 1e-7 {
+        if st <= 1e-7 || self.norm <= 0.0 {
             return 0.0;
         }
-        let c = Vec2::new(g.x / self.width as f32, g.y / (self.height - 1) as f32);
-        self.dist.pdf(c.min(Vec2::splat(1.0 - f32::EPSILON))) / (2.0 * PI * PI * st)
+        let (xi, yi, fx, fy) = self.cell_of(g.x, g.y);
+        bilinear(self.corners(xi, yi), fx, fy) / self.norm / (2.0 * PI * PI * st)
     }
 
     /// Draws a direction in proportion to the environment's brightness.
     pub fn sample(&self, u: Vec2) -> Option<EmitterSample> {
-        let (c, pdf_cells) = self.dist.sample(u);
-        let (x, y) = (c.x * self.width as f32, c.y * (self.height - 1) as f32);
+        if self.norm <= 0.0 {
+            return None;
+        }
+        let ((xi, yi), r) = self.dist.sample_cell(u);
+        let corners = self.corners(xi, yi);
+        let f = sample_bilinear(r, corners);
+        let (x, y) = (xi as f32 + f.x, yi as f32 + f.y);
         let uu = x / self.width as f32 + 0.5 / self.width as f32;
-        let v = c.y;
+        let v = y / (self.height - 1) as f32;
         let (theta, phi) = (v * PI, uu * 2.0 * PI);
         let (st, ct) = theta.sin_cos();
         let (sp, cp) = phi.sin_cos();
-        if st <= 1e-7 || pdf_cells <= 0.0 {
+        let density = bilinear(corners, f.x, f.y) / self.norm;
+        if st <= 1e-7 || density <= 0.0 {
             return None;
         }
         let local = Vec3::new(sp * st, ct, -cp * st);
         let wi = (self.to_world * local).normalize();
-        let pdf = pdf_cells / (2.0 * PI * PI * st);
+        let pdf = density / (2.0 * PI * PI * st);
         let value = self.lookup(x, y);
         Some(EmitterSample { wi, dist: f32::INFINITY, value, pdf, delta: false })
     }

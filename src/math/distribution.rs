@@ -98,6 +98,14 @@ impl Distribution2D {
         (Vec2::new((x as f32 + rx) / self.width as f32, (y as f32 + ry) / self.height as f32), pdf)
     }
 
+    /// Picks a cell for `u`: its (column, row) and `u` rescaled to \[0,1)^2 within it.
+    #[inline]
+    pub fn sample_cell(&self, u: Vec2) -> ((usize, usize), Vec2) {
+        let (y, ry) = self.marginal.sample_reuse(u.y);
+        let (x, rx) = self.conditional[y].sample_reuse(u.x);
+        ((x, y), Vec2::new(rx, ry))
+    }
+
     /// Density of the point `p` in \[0,1\]^2.
     #[inline]
     pub fn pdf(&self, p: Vec2) -> f32 {
@@ -105,6 +113,34 @@ impl Distribution2D {
         let y = ((p.y * self.height as f32) as usize).min(self.height - 1);
         self.marginal.pmf(y) * self.conditional[y].pmf(x) * (self.width * self.height) as f32
     }
+}
+
+/// Inverts the CDF of the linear density on \[0,1\] that runs from `a` at 0 to `b` at 1
+/// (both non-negative): x with (a x + (b - a) x^2 / 2) / ((a + b) / 2) = u. Written as
+/// u (a + b) / (a + sqrt((1 - u) a^2 + u b^2)), which has no cancellation for a near b.
+#[inline]
+pub fn sample_linear(u: f32, a: f32, b: f32) -> f32 {
+    if a + b <= 0.0 {
+        return u;
+    }
+    let x = u * (a + b) / (a + ((1.0 - u) * a * a + u * b * b).sqrt());
+    x.min(1.0 - f32::EPSILON / 2.0)
+}
+
+/// Bilinear interpolation of corner values `[top-left, top-right, bottom-left, bottom-right]`
+/// at (x, y) in \[0,1\]^2 (y down).
+#[inline]
+pub fn bilinear(c: [f32; 4], x: f32, y: f32) -> f32 {
+    (1.0 - y) * ((1.0 - x) * c[0] + x * c[1]) + y * ((1.0 - x) * c[2] + x * c[3])
+}
+
+/// Warps `u` in \[0,1\]^2 to a point distributed in proportion to [`bilinear`] with corners
+/// `c`: x from the marginal (linear from c0 + c2 to c1 + c3), then y given x.
+#[inline]
+pub fn sample_bilinear(u: Vec2, c: [f32; 4]) -> Vec2 {
+    let x = sample_linear(u.x, c[0] + c[2], c[1] + c[3]);
+    let y = sample_linear(u.y, (1.0 - x) * c[0] + x * c[1], (1.0 - x) * c[2] + x * c[3]);
+    Vec2::new(x, y)
 }
 
 #[cfg(test)]
@@ -124,6 +160,54 @@ mod tests {
         let (i, r) = d.sample_reuse(0.625);
         assert_eq!(i, 2);
         assert!((r - 0.5).abs() < 1e-5);
+    }
+
+    #[test]
+    fn bilinear_warp_follows_its_density() {
+        // The warp's histogram on a 16 x 16 grid against the density integrated over each
+        // bin (midpoint rule on a finer grid), for corners with a zero, and equal corners.
+        for c in [[0.0f32, 2.0, 1.0, 5.0], [1.0, 1.0, 1.0, 1.0], [3.0, 0.5, 0.0, 0.0]] {
+            let mean = c.iter().sum::<f32>() / 4.0;
+            let n = 400_000usize;
+            let mut hist = [[0u32; 16]; 16];
+            let mut state = 17u64;
+            let mut next = || {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (state >> 40) as f32 / (1u64 << 24) as f32
+            };
+            for _ in 0..n {
+                let p = sample_bilinear(Vec2::new(next(), next()), c);
+                assert!((0.0..1.0).contains(&p.x) && (0.0..1.0).contains(&p.y), "{p}");
+                hist[(p.y * 16.0) as usize][(p.x * 16.0) as usize] += 1;
+            }
+            let mut chi2 = 0.0f64;
+            for (j, row) in hist.iter().enumerate() {
+                for (i, &count) in row.iter().enumerate() {
+                    let mut mass = 0.0f64;
+                    for s in 0..8 {
+                        for t in 0..8 {
+                            let (x, y) = (
+                                (i as f32 + (s as f32 + 0.5) / 8.0) / 16.0,
+                                (j as f32 + (t as f32 + 0.5) / 8.0) / 16.0,
+                            );
+                            mass += (bilinear(c, x, y) / mean) as f64 / (64.0 * 256.0);
+                        }
+                    }
+                    let expect = mass * n as f64;
+                    if expect > 0.0 {
+                        chi2 += (count as f64 - expect).powi(2) / expect;
+                    } else {
+                        assert_eq!(count, 0);
+                    }
+                }
+            }
+            // 255 degrees of freedom: the 99.9% point is about 330.
+            assert!(chi2 < 330.0, "{c:?}: chi2 {chi2}");
+        }
+        assert_eq!(sample_linear(0.3, 0.0, 0.0), 0.3);
+        assert!((sample_linear(0.25, 1.0, 1.0) - 0.25).abs() < 1e-6);
+        // Linear from 0 to 1: CDF x^2, so u = 0.25 lands at 0.5.
+        assert!((sample_linear(0.25, 0.0, 1.0) - 0.5).abs() < 1e-6);
     }
 
     #[test]
