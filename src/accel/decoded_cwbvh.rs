@@ -4,9 +4,11 @@
 //! floats at every visit, which its own notes call the most expensive part of the node test.
 //! Decoding them once (rounded outwards, so every box still contains its child) makes a node
 //! test a few SIMD multiply-adds and compares. Topology, child order and leaf layout stay
-//! exactly obvhs', and so does the order of traversal (that of obvhs' `traverse!` macro); but
-//! a node's leaf primitives are handed over as one group, so that triangles can be tested
-//! eight at a time ([`super::triangle_block`]).
+//! exactly obvhs'. Two traversals: [`DecodedCwBvh::traverse`] in obvhs' order (that of its
+//! `traverse!` macro, children by the ray's octant), for shadow rays and the analytic shapes;
+//! and [`DecodedCwBvh::traverse_nearest`], nearest child first, for closest hits. Both hand a
+//! node's entered leaves over together, so that each leaf's triangles are tested in one SIMD
+//! test ([`super::triangle_block`]).
 
 use glam::UVec2;
 use obvhs::cwbvh::CwBvh;
@@ -220,9 +222,7 @@ impl Stack {
     fn new() -> Self {
         Self { data: [const { MaybeUninit::uninit() }; STACK_SIZE], len: 0 }
     }
-}
 
-impl Stack {
     #[inline(always)]
     fn push(&mut self, v: UVec2) {
         // Bounds-checked: a deeper BVH than obvhs allows panics instead of corrupting memory.

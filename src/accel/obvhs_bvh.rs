@@ -1,6 +1,7 @@
 //! The obvhs backend: an 8-wide compressed BVH (CWBVH) over every triangle of the scene, built
-//! with PLOC (`BvhBuildParams::medium_build`), traversed on the CPU with each node's leaf
-//! triangles tested eight at a time. Analytic spheres and disks are left to [`AnalyticShapes`].
+//! with PLOC (`BvhBuildParams::medium_build`), traversed on the CPU (closest hits nearest child
+//! first) with each leaf's triangles (at most 3) in one 4-wide SIMD test. Analytic spheres and
+//! disks are left to [`AnalyticShapes`].
 
 use super::analytic::AnalyticShapes;
 use super::decoded_cwbvh::{DecodedCwBvh, Leaves};
@@ -18,9 +19,9 @@ use std::time::Duration;
 /// A CWBVH with its triangles stored in BVH leaf order, and the analytic shapes.
 pub struct ObvhsAccel {
     bvh: DecodedCwBvh,
-    /// Triangles in the order of `bvh.primitive_indices`, so leaf ids index them directly.
+    /// The triangles, one SIMD block per BVH leaf.
     tris: TriangleBlocks,
-    /// (mesh, triangle) of each entry of `tris`.
+    /// (mesh, triangle) of each primitive in the BVH's leaf order (`bvh.primitive_indices`).
     ids: Vec<(u32, u32)>,
     analytic: AnalyticShapes,
 }
