@@ -192,6 +192,19 @@ impl DecodedNode {
         hits
     }
 
+    /// The primitives of the leaves in `slots`, highest first (the order of obvhs' loop).
+    #[inline(always)]
+    fn primitives_desc(&self, slots: u32) -> impl Iterator<Item = u32> {
+        let (base, mut mask) = (self.primitive_base_idx, self.traversal_mask(slots, 0));
+        std::iter::from_fn(move || {
+            (mask != 0).then(|| {
+                let k = 31 - mask.leading_zeros();
+                mask &= !(1 << k);
+                base + k
+            })
+        })
+    }
+
     /// obvhs' `CwBvhNode::get_child_and_index_bits`, on the copied metadata.
     #[inline(always)]
     fn child_and_index_bits(&self, oct_inv4: u32) -> (u64, u64) {
@@ -206,63 +219,32 @@ impl DecodedNode {
     }
 }
 
-/// Depth bound of obvhs' CWBVHs (`CwBvh::validate` asserts it), hence of the traversal stack:
-/// at most one entry is pushed per level.
+/// Depth bound of obvhs' CWBVHs (`CwBvh::validate` asserts it), hence of the traversal
+/// stacks.
 const STACK_SIZE: usize = 32;
 
-/// The traversal stack, left uninitialised: zeroing it for every ray cost more than the
-/// traversal of a small scene.
-struct Stack {
-    data: [MaybeUninit<UVec2>; STACK_SIZE],
+/// A traversal stack of at most `N` entries, left uninitialised: zeroing it for every ray cost
+/// more than the traversal of a small scene.
+struct Stack<T: Copy, const N: usize> {
+    data: [MaybeUninit<T>; N],
     len: usize,
 }
 
-impl Stack {
+impl<T: Copy, const N: usize> Stack<T, N> {
     #[inline(always)]
     fn new() -> Self {
-        Self { data: [const { MaybeUninit::uninit() }; STACK_SIZE], len: 0 }
+        Self { data: [const { MaybeUninit::uninit() }; N], len: 0 }
     }
 
     #[inline(always)]
-    fn push(&mut self, v: UVec2) {
+    fn push(&mut self, v: T) {
         // Bounds-checked: a deeper BVH than obvhs allows panics instead of corrupting memory.
         self.data[self.len].write(v);
         self.len += 1;
     }
 
     #[inline(always)]
-    fn pop(&mut self) -> Option<UVec2> {
-        if self.len == 0 {
-            return None;
-        }
-        self.len -= 1;
-        // SAFETY: every entry below `len` was written by `push`, and `len` only grows there.
-        Some(unsafe { self.data[self.len].assume_init() })
-    }
-}
-
-/// The stack of [`DecodedCwBvh::traverse_nearest`]: nodes still to visit and the distance
-/// at which the ray enters them. A node pushes at most 7 entries per level of the tree.
-struct NearStack {
-    data: [MaybeUninit<(u32, f32)>; 7 * STACK_SIZE],
-    len: usize,
-}
-
-impl NearStack {
-    #[inline(always)]
-    fn new() -> Self {
-        Self { data: [const { MaybeUninit::uninit() }; 7 * STACK_SIZE], len: 0 }
-    }
-
-    #[inline(always)]
-    fn push(&mut self, v: (u32, f32)) {
-        // Bounds-checked, as `Stack::push`.
-        self.data[self.len].write(v);
-        self.len += 1;
-    }
-
-    #[inline(always)]
-    fn pop(&mut self) -> Option<(u32, f32)> {
+    fn pop(&mut self) -> Option<T> {
         if self.len == 0 {
             return None;
         }
@@ -302,7 +284,8 @@ impl DecodedCwBvh {
             | (if d.y < 0.0 { 0 } else { 0x0202_0202 })
             | (if d.z < 0.0 { 0 } else { 0x0101_0101 });
         let mut t_max = ray.tmax;
-        let mut stack = Stack::new();
+        // At most one group is pushed per level.
+        let mut stack = Stack::<UVec2, STACK_SIZE>::new();
         // The root as the only hit child of a group based at node 0.
         let mut group = UVec2::new(0, 0x8000_0000);
         loop {
@@ -347,7 +330,8 @@ impl DecodedCwBvh {
         }
         let rb = RayBoxes::new(ray);
         let mut t_max = ray.tmax;
-        let mut stack = NearStack::new();
+        // A node pushes at most 7 entries per level.
+        let mut stack = Stack::<(u32, f32), { 7 * STACK_SIZE }>::new();
         let mut node = 0u32;
         loop {
             let n = &self.nodes[node as usize];
@@ -356,22 +340,14 @@ impl DecodedCwBvh {
             if slots != 0 {
                 t_max = leaves(n, slots, t_max);
             }
-            let t_near = t_near.to_array();
             let reach = t_max * FAR_SLACK;
-            let mut inner = entered & n.imask as u32;
-            // Children the leaves' hits have put out of reach.
-            let mut m = inner;
-            while m != 0 {
-                let c = m.trailing_zeros();
-                m &= m - 1;
-                if t_near[c as usize] > reach {
-                    inner &= !(1 << c);
-                }
-            }
+            // Leaving out the children the leaves' hits have put out of reach.
+            let inner = entered & n.imask as u32 & t_near.simd_le(f32x8::splat(reach)).to_bitmask();
+            let t_near = t_near.to_array();
             match inner.count_ones() {
                 0 => loop {
                     let Some((next, t)) = stack.pop() else { return };
-                    if t <= t_max * FAR_SLACK {
+                    if t <= reach {
                         node = next;
                         break;
                     }
@@ -412,13 +388,10 @@ impl DecodedCwBvh {
         let mut r = *ray;
         let mut best = None;
         self.traverse(ray, |node, slots, _| {
-            let (base, mut mask) = (node.primitive_base_idx, node.traversal_mask(slots, 0));
-            while mask != 0 {
-                let k = 31 - mask.leading_zeros();
-                mask &= !(1 << k);
-                let t = hit(&r, (base + k) as usize);
+            for p in node.primitives_desc(slots) {
+                let t = hit(&r, p as usize);
                 if t < r.tmax {
-                    best = Some((base + k, t));
+                    best = Some((p, t));
                     r.tmax = t;
                 }
             }
@@ -432,16 +405,12 @@ impl DecodedCwBvh {
     pub fn any<F: FnMut(&Ray, usize) -> f32>(&self, ray: &Ray, mut hit: F) -> bool {
         let mut blocked = false;
         self.traverse(ray, |node, slots, t_max| {
-            let (base, mut mask) = (node.primitive_base_idx, node.traversal_mask(slots, 0));
-            while mask != 0 {
-                let k = 31 - mask.leading_zeros();
-                mask &= !(1 << k);
-                if hit(ray, (base + k) as usize) < ray.tmax {
-                    blocked = true;
-                    return Leaves::Stop;
-                }
+            if node.primitives_desc(slots).any(|p| hit(ray, p as usize) < ray.tmax) {
+                blocked = true;
+                Leaves::Stop
+            } else {
+                Leaves::Continue(t_max)
             }
-            Leaves::Continue(t_max)
         });
         blocked
     }
@@ -450,6 +419,7 @@ impl DecodedCwBvh {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sampler::Sampler;
     use glam::Vec3A;
     use obvhs::BvhBuildParams;
     use obvhs::cwbvh::builder::build_cwbvh_from_tris;
@@ -457,11 +427,8 @@ mod tests {
     use std::time::Duration;
 
     fn tris() -> Vec<Triangle> {
-        let mut state = 7u64;
-        let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((state >> 40) as f32 / (1u64 << 24) as f32) * 4.0 - 2.0
-        };
+        let mut rng = Sampler::new(7, 0, 0);
+        let mut next = || rng.next_1d() * 4.0 - 2.0;
         (0..500)
             .map(|_| {
                 let c = Vec3A::new(next(), next(), next());
@@ -501,11 +468,8 @@ mod tests {
     fn node_test_agrees_with_a_reference_slab_test() {
         let bvh = build_cwbvh_from_tris(&tris(), BvhBuildParams::medium_build(), &mut Duration::default());
         let dec = DecodedCwBvh::new(&bvh);
-        let mut state = 99u64;
-        let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((state >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
-        };
+        let mut rng = Sampler::new(99, 0, 0);
+        let mut next = || rng.next_1d() * 2.0 - 1.0;
         let mut agree = 0;
         for _ in 0..2000 {
             let o = Vec3A::new(next() * 3.0, next() * 3.0, next() * 3.0);

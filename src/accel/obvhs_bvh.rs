@@ -135,11 +135,8 @@ mod tests {
     fn closest_hits_and_occlusion_agree_with_brute_force() {
         // 3,000 random triangles (every seventh repeated: ties) in one mesh; rays from all
         // around, aimed at triangles or at random, some stopping short.
-        let mut state = 11u64;
-        let mut next = move || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((state >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
-        };
+        let mut rng = crate::sampler::Sampler::new(11, 0, 0);
+        let mut next = move || rng.next_1d() * 2.0 - 1.0;
         let mut mesh = crate::accel::testing::quad_mesh(0.0);
         mesh.positions.clear();
         mesh.triangles.clear();

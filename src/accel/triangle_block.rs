@@ -128,7 +128,7 @@ impl TriangleBlocks {
     pub fn closest(&self, r: &BlockRay, node: &DecodedNode, slots: u32, t_max: f32) -> Option<(u32, u32, f32)> {
         let mut best: Option<(u32, u32, f32)> = None;
         let mut limit = t_max;
-        for_each_leaf(node, slots, |leaf| {
+        for leaf in leaves_of(node, slots) {
             let (first, n) = self.prims[leaf as usize];
             let (t, mut bits) = self.blocks[leaf as usize].hits(r, limit, n);
             let t = t.to_array();
@@ -143,33 +143,32 @@ impl TriangleBlocks {
                     limit = tl.next_up();
                 }
             }
-        });
+        }
         best
     }
 
     /// True when a triangle in the leaves `slots` of `node` is met closer than `t_max`.
     #[inline(always)]
     pub fn any(&self, r: &BlockRay, node: &DecodedNode, slots: u32, t_max: f32) -> bool {
-        let mut blocked = false;
-        for_each_leaf(node, slots, |leaf| {
-            if !blocked {
-                let (_, n) = self.prims[leaf as usize];
-                blocked = self.blocks[leaf as usize].hits(r, t_max, n).1 != 0;
-            }
-        });
-        blocked
+        leaves_of(node, slots).any(|leaf| {
+            let (_, n) = self.prims[leaf as usize];
+            self.blocks[leaf as usize].hits(r, t_max, n).1 != 0
+        })
     }
 }
 
-/// Calls `f` with the leaf number of every leaf child in `slots`.
+/// The leaf numbers of the leaf children in `slots`.
 #[inline(always)]
-fn for_each_leaf(node: &DecodedNode, mut slots: u32, mut f: impl FnMut(u32)) {
+fn leaves_of(node: &DecodedNode, mut slots: u32) -> impl Iterator<Item = u32> {
     let leaves = node.leaf_slots as u32;
-    while slots != 0 {
-        let c = slots.trailing_zeros();
-        slots &= slots - 1;
-        f(node.first_leaf + (leaves & ((1 << c) - 1)).count_ones());
-    }
+    let first = node.first_leaf;
+    std::iter::from_fn(move || {
+        (slots != 0).then(|| {
+            let c = slots.trailing_zeros();
+            slots &= slots - 1;
+            first + (leaves & ((1 << c) - 1)).count_ones()
+        })
+    })
 }
 
 #[cfg(test)]
@@ -180,16 +179,10 @@ mod tests {
     use obvhs::triangle::Triangle;
     use std::time::Duration;
 
-    fn stream(mut state: u64) -> impl FnMut() -> f32 {
-        move || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((state >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
-        }
-    }
-
     #[test]
     fn leaves_report_exactly_what_the_scalar_loop_finds() {
-        let mut next = stream(3);
+        let mut rng = crate::sampler::Sampler::new(3, 0, 0);
+        let mut next = || rng.next_1d() * 2.0 - 1.0;
         let mut tris = Vec::new();
         while tris.len() < 400 {
             let c = Vec3A::new(next(), next(), next());

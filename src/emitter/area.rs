@@ -190,23 +190,9 @@ mod tests {
     #[test]
     fn a_textured_emitter_sends_the_texel_under_each_sampled_point() {
         // The quad [-1, 1]^2 at z = 0 facing +z, u along +x; texels 0.25 (left), 1 (right).
-        let mesh = Mesh {
-            id: None,
-            positions: vec![
-                Vec3::new(-1.0, -1.0, 0.0),
-                Vec3::new(1.0, -1.0, 0.0),
-                Vec3::new(1.0, 1.0, 0.0),
-                Vec3::new(-1.0, 1.0, 0.0),
-            ],
-            normals: Vec::new(),
-            uvs: vec![Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 0.0)],
-            triangles: vec![[0, 1, 2], [0, 2, 3]],
-            bsdf: Arc::new(crate::bsdf::Absorber),
-            emitter: Some(0),
-            analytic: None,
-            normal_map: None,
-            alpha: None,
-        };
+        let mut mesh = crate::accel::testing::quad_mesh(0.0);
+        mesh.uvs = vec![Vec2::new(0.0, 1.0), Vec2::new(1.0, 1.0), Vec2::new(1.0, 0.0), Vec2::new(0.0, 0.0)];
+        mesh.emitter = Some(0);
         let image = RgbImage { width: 2, height: 1, pixels: vec![Rgb::splat(0.25), Rgb::ONE], srgb: false };
         let texture = Bitmap::new(Arc::new(image), FilterType::Nearest, WrapMode::Clamp, UvTransform::IDENTITY);
         let mut light = AreaLight::new(Rgb::splat(4.0), 0, &mesh).unwrap();

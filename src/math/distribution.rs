@@ -71,13 +71,12 @@ impl Distribution1D {
     }
 }
 
-/// A piecewise-constant density on \[0,1\]^2 over a `width x height` grid (rows are `v`).
+/// A discrete distribution over the cells of a `width x height` grid (rows are `v`): a row
+/// by its total weight, then a cell of the row.
 #[derive(Clone, Debug)]
 pub struct Distribution2D {
     marginal: Distribution1D,
     conditional: Vec<Distribution1D>,
-    width: usize,
-    height: usize,
 }
 
 impl Distribution2D {
@@ -86,16 +85,7 @@ impl Distribution2D {
         assert_eq!(weights.len(), width * height);
         let conditional: Vec<_> = weights.chunks(width).map(Distribution1D::new).collect();
         let row_sums: Vec<f32> = conditional.iter().map(|d| d.total() as f32).collect();
-        Self { marginal: Distribution1D::new(&row_sums), conditional, width, height }
-    }
-
-    /// Samples a point in \[0,1\]^2; returns it and its density (w.r.t. area in \[0,1\]^2).
-    #[inline]
-    pub fn sample(&self, u: Vec2) -> (Vec2, f32) {
-        let (y, ry) = self.marginal.sample_reuse(u.y);
-        let (x, rx) = self.conditional[y].sample_reuse(u.x);
-        let pdf = self.marginal.pmf(y) * self.conditional[y].pmf(x) * (self.width * self.height) as f32;
-        (Vec2::new((x as f32 + rx) / self.width as f32, (y as f32 + ry) / self.height as f32), pdf)
+        Self { marginal: Distribution1D::new(&row_sums), conditional }
     }
 
     /// Picks a cell for `u`: its (column, row) and `u` rescaled to \[0,1)^2 within it.
@@ -104,14 +94,6 @@ impl Distribution2D {
         let (y, ry) = self.marginal.sample_reuse(u.y);
         let (x, rx) = self.conditional[y].sample_reuse(u.x);
         ((x, y), Vec2::new(rx, ry))
-    }
-
-    /// Density of the point `p` in \[0,1\]^2.
-    #[inline]
-    pub fn pdf(&self, p: Vec2) -> f32 {
-        let x = ((p.x * self.width as f32) as usize).min(self.width - 1);
-        let y = ((p.y * self.height as f32) as usize).min(self.height - 1);
-        self.marginal.pmf(y) * self.conditional[y].pmf(x) * (self.width * self.height) as f32
     }
 }
 
@@ -170,11 +152,8 @@ mod tests {
             let mean = c.iter().sum::<f32>() / 4.0;
             let n = 400_000usize;
             let mut hist = [[0u32; 16]; 16];
-            let mut state = 17u64;
-            let mut next = || {
-                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                (state >> 40) as f32 / (1u64 << 24) as f32
-            };
+            let mut rng = crate::sampler::Sampler::new(17, 0, 0);
+            let mut next = || rng.next_1d();
             for _ in 0..n {
                 let p = sample_bilinear(Vec2::new(next(), next()), c);
                 assert!((0.0..1.0).contains(&p.x) && (0.0..1.0).contains(&p.y), "{p}");
@@ -217,18 +196,23 @@ mod tests {
     }
 
     #[test]
-    fn two_d_pdf_matches_sampling() {
+    fn cells_are_picked_in_proportion_to_their_weights() {
         let w = [1.0, 2.0, 3.0, 4.0, 0.0, 6.0];
         let d = Distribution2D::new(&w, 3, 2);
-        let (p, pdf) = d.sample(Vec2::new(0.5, 0.9));
-        assert!((d.pdf(p) - pdf).abs() < 1e-5);
-        // The density integrates to one over the square.
-        let mut s = 0.0;
-        for y in 0..2 {
-            for x in 0..3 {
-                s += d.pdf(Vec2::new((x as f32 + 0.5) / 3.0, (y as f32 + 0.5) / 2.0)) / 6.0;
+        // A stratified sweep of u: each cell's share within a fraction of a percent.
+        let (nx, ny) = (300, 200);
+        let mut counts = [0usize; 6];
+        for j in 0..ny {
+            for i in 0..nx {
+                let u = Vec2::new((i as f32 + 0.5) / nx as f32, (j as f32 + 0.5) / ny as f32);
+                let ((x, y), r) = d.sample_cell(u);
+                assert!((0.0..1.0).contains(&r.x) && (0.0..1.0).contains(&r.y), "{r}");
+                counts[y * 3 + x] += 1;
             }
         }
-        assert!((s - 1.0).abs() < 1e-5);
+        assert_eq!(counts[4], 0, "a cell of weight 0 was picked");
+        for (c, w) in counts.iter().zip(w) {
+            assert!((*c as f32 / (nx * ny) as f32 - w / 16.0).abs() < 0.005, "{counts:?}");
+        }
     }
 }

@@ -2,8 +2,7 @@
 //! colour (sRGB-decoded texture times factor), metallic and roughness (linear texture times
 //! factors), KHR_materials_specular's weight, doubleSided ([`TwoSided`]), emission
 //! (emissiveFactor times KHR_materials_emissive_strength times emissiveTexture) for area
-//! lights, alpha, and the normal
-//! texture (applied by the mesh, [`crate::shape::normal_map`]).
+//! lights, alpha, and the normal texture (applied by the mesh, [`crate::shape::normal_map`]).
 
 use super::document::Document;
 use crate::bsdf::Bsdf;
