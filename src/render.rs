@@ -6,7 +6,7 @@
 use crate::accel;
 use crate::error::{Error, Result};
 use crate::film::FilmImage;
-use crate::film::filter::FOOTPRINT;
+use crate::film::filter::Taps;
 use crate::film::image::{PixelSum, SampleValues};
 use crate::integrator::path::PathTracer;
 use crate::sampler::{MAX_SPP, Sampler};
@@ -93,7 +93,11 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
             side,
             sums: vec![PixelSum::default(); (side * side) as usize],
         };
-        let (mut fx, mut fy) = ([(0i64, 0.0f32); FOOTPRINT], [(0i64, 0.0f32); FOOTPRINT]);
+        let (mut fx, mut fy) = (Taps::default(), Taps::default());
+        // Pixels both in the image and in the buffer (the margin covers every tap that
+        // carries weight; the clip keeps zero-weight end taps from reaching past it).
+        let (xlo, xhi) = (buf.x0.max(0), (buf.x0 + side).min(w as i64));
+        let (ylo, yhi) = (buf.y0.max(0), (buf.y0 + side).min(h as i64));
         for y in y0..(y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {
                 let pixel = (y * w + x) as u64;
@@ -108,17 +112,15 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
                     let ray = scene.camera.ray(pos * inv);
                     let (l, aov) = tracer.li(&ray, &mut sampler);
                     let values = SampleValues::new(l, &aov);
-                    let nx = filter.footprint(pos.x, &mut fx);
-                    let ny = filter.footprint(pos.y, &mut fy);
-                    for &(py, wy) in &fy[..ny] {
-                        if py < 0 || py >= h as i64 {
-                            continue;
-                        }
-                        let row = (py - buf.y0) * buf.side - buf.x0;
-                        for &(px, wx) in &fx[..nx] {
-                            if px >= 0 && px < w as i64 {
-                                buf.sums[(row + px) as usize].add(wx * wy, &values);
-                            }
+                    filter.taps(pos.x, &mut fx);
+                    filter.taps(pos.y, &mut fy);
+                    let (px, wxs) = fx.clipped(xlo, xhi);
+                    let (py, wys) = fy.clipped(ylo, yhi);
+                    for (dy, &wy) in wys.iter().enumerate() {
+                        let row = (py + dy as i64 - buf.y0) * side + px - buf.x0;
+                        let pixels = &mut buf.sums[row as usize..][..wxs.len()];
+                        for (sum, &wx) in pixels.iter_mut().zip(wxs) {
+                            sum.add(wx * wy, &values);
                         }
                     }
                 }

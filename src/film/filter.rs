@@ -21,6 +21,36 @@ const TABLE: usize = 32;
 /// The most pixels along one axis a sample can reach (radius 16 at the largest stddev, 4).
 pub const FOOTPRINT: usize = 34;
 
+/// The pixels along one axis that one sample is splatted into: `first`, `first + 1`, ... with
+/// `weights[..len]`. Taps at the ends may have weight 0 (adding them changes no sum), so that
+/// a gaussian's tap count is the same for nearly every sample and the splat loops predict well.
+#[derive(Clone, Copy, Debug)]
+pub struct Taps {
+    /// The first pixel reached.
+    pub first: i64,
+    /// How many pixels are reached.
+    pub len: usize,
+    /// Their weights.
+    pub weights: [f32; FOOTPRINT],
+}
+
+impl Default for Taps {
+    fn default() -> Self {
+        Self { first: 0, len: 0, weights: [0.0; FOOTPRINT] }
+    }
+}
+
+impl Taps {
+    /// The taps restricted to pixels in `lo..hi`: the first such pixel and the weights.
+    #[inline]
+    pub fn clipped(&self, lo: i64, hi: i64) -> (i64, &[f32]) {
+        let len = self.len as i64;
+        let a = (lo - self.first).clamp(0, len);
+        let b = (hi - self.first).clamp(a, len);
+        (self.first + a, &self.weights[a as usize..b as usize])
+    }
+}
+
 /// A separable pixel reconstruction filter.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Filter {
@@ -30,8 +60,8 @@ pub enum Filter {
     Gaussian {
         /// Standard deviation in pixels.
         stddev: f32,
-        /// Profile values at `radius * i / 31`.
-        table: [f32; TABLE],
+        /// Profile values at `radius * i / 31`, then a 0 for every offset beyond the table.
+        table: [f32; TABLE + 1],
         /// 31 / radius: table index per pixel of offset.
         scale: f32,
     },
@@ -47,8 +77,8 @@ impl Filter {
     /// Mitsuba's gaussian with the given standard deviation (radius 4 stddev).
     pub fn gaussian(stddev: f32) -> Self {
         let r = 4.0 * stddev;
-        let mut table = [0.0f32; TABLE];
-        for (i, v) in table.iter_mut().enumerate() {
+        let mut table = [0.0f32; TABLE + 1];
+        for (i, v) in table[..TABLE].iter_mut().enumerate() {
             *v = gaussian_profile(r * i as f32 / (TABLE - 1) as f32, stddev);
         }
         Filter::Gaussian { stddev, table, scale: (TABLE - 1) as f32 / r }
@@ -91,35 +121,41 @@ impl Filter {
                     0.0
                 }
             }
-            Filter::Gaussian { table, scale, .. } => {
-                let i = (x.abs() * scale) as usize;
-                if i < TABLE { table[i] } else { 0.0 }
-            }
+            Filter::Gaussian { table, scale, .. } => table[table_index(x, *scale)],
         }
     }
 
     /// The pixels (along one axis) a sample at continuous position `pos` contributes to, with
     /// their weights: pixel `i` has its centre at `i + 0.5`. The box filter gives exactly the
-    /// pixel the sample lies in.
+    /// pixel the sample lies in; the gaussian every pixel whose centre is within the radius.
     #[inline]
-    pub fn footprint(&self, pos: f32, out: &mut [(i64, f32); FOOTPRINT]) -> usize {
-        if let Filter::Box = self {
-            out[0] = (floor_i64(pos), 1.0);
-            return 1;
-        }
-        let r = self.radius();
-        let lo = ceil_i64(pos - 0.5 - r);
-        let hi = floor_i64(pos - 0.5 + r);
-        let mut n = 0;
-        for i in lo..=hi {
-            let w = self.eval_1d(i as f32 + 0.5 - pos);
-            if w > 0.0 && n < out.len() {
-                out[n] = (i, w);
-                n += 1;
+    pub fn taps(&self, pos: f32, out: &mut Taps) {
+        match self {
+            Filter::Box => {
+                out.first = floor_i64(pos);
+                out.len = 1;
+                out.weights[0] = 1.0;
+            }
+            Filter::Gaussian { table, scale, .. } => {
+                let r = self.radius();
+                out.first = ceil_i64(pos - 0.5 - r);
+                let last = floor_i64(pos - 0.5 + r);
+                out.len = (last - out.first + 1).clamp(0, FOOTPRINT as i64) as usize;
+                // Branch-free: the weights at the ends are often 0 and unpredictable.
+                for (k, w) in out.weights[..out.len].iter_mut().enumerate() {
+                    *w = table[table_index((out.first + k as i64) as f32 + 0.5 - pos, *scale)];
+                }
             }
         }
-        n
     }
+}
+
+/// The gaussian table's entry for offset `x`: offsets beyond the radius (and a NaN) map to the
+/// trailing 0.
+#[inline]
+fn table_index(x: f32, scale: f32) -> usize {
+    // `min` returns the bound for a NaN, so the index is always in 0..=TABLE.
+    (x.abs() * scale).min(TABLE as f32) as usize
 }
 
 /// Mitsuba's 1D gaussian: exp(-x^2 / 2s^2) minus its value at the radius 4s, clamped at 0.
@@ -147,14 +183,41 @@ mod tests {
     }
 
     #[test]
-    fn footprint_covers_the_pixels_within_the_radius() {
+    fn taps_cover_the_pixels_within_the_radius() {
         let f = Filter::gaussian(0.5);
-        let mut out = [(0i64, 0.0f32); FOOTPRINT];
+        let mut t = Taps::default();
         // A sample at 10.3 reaches the centres 8.5 .. 11.5 (distance < 2).
-        let n = f.footprint(10.3, &mut out);
-        let pixels: Vec<i64> = out[..n].iter().map(|p| p.0).collect();
-        assert_eq!(pixels, vec![8, 9, 10, 11]);
-        let n = Filter::Box.footprint(10.3, &mut out);
-        assert_eq!((n, out[0]), (1, (10, 1.0)));
+        f.taps(10.3, &mut t);
+        assert_eq!((t.first, t.len), (8, 4));
+        for k in 0..4 {
+            assert_eq!(t.weights[k], f.eval_1d((8 + k) as f32 + 0.5 - 10.3));
+            assert!(t.weights[k] > 0.0);
+        }
+        Filter::Box.taps(10.3, &mut t);
+        assert_eq!((t.first, t.len, t.weights[0]), (10, 1, 1.0));
+        // Clipped to pixels 9..10: the second tap only.
+        f.taps(10.3, &mut t);
+        let (first, w) = t.clipped(9, 10);
+        assert_eq!((first, w), (9, &t.weights[1..2]));
+        assert!(t.clipped(20, 30).1.is_empty());
+    }
+
+    #[test]
+    fn every_pixel_with_weight_is_a_tap() {
+        // Against eval_1d over a window, for several widths and many positions.
+        for stddev in [0.3, 0.375, 0.5, 1.0, 2.7] {
+            let f = Filter::gaussian(stddev);
+            let mut t = Taps::default();
+            let on_grid = [50.0, 50.5, 50.25, 50.375];
+            for pos in (0..2000).map(|i| 50.0 + i as f32 * 0.000_731 * 997.0 % 1.0).chain(on_grid) {
+                f.taps(pos, &mut t);
+                for p in 20..80i64 {
+                    let w = f.eval_1d(p as f32 + 0.5 - pos);
+                    let k = p - t.first;
+                    let tap = if (0..t.len as i64).contains(&k) { t.weights[k as usize] } else { 0.0 };
+                    assert_eq!(tap, w, "stddev {stddev}, pos {pos}, pixel {p}");
+                }
+            }
+        }
     }
 }
