@@ -26,6 +26,9 @@ mean of both halves, rendered at thousands of spp by tests/reference/render_refe
   eff      (t_mitsuba * MSE_mitsuba) / (t_dynadog * MSE_dynadog): > 1 means dynadog reaches a
            given error in less time (Monte Carlo error falls as 1/time, so time x MSE is the
            usual figure of merit).
+  90% CI   a bootstrap interval of eff: both renderers' seeds are resampled with replacement
+           (2,000 times) and eff recomputed. On scenes whose error sits in rare bright paths
+           (fireflies) the interval is wide; more --seeds or --spp narrow it.
 
 Both renderers splat every sample into the pixels its filter reaches (the same tabulated
 gaussian) and sample only inside the image, so per-pixel MSE compares like with like.
@@ -90,6 +93,18 @@ def mse(img, ref, ref_var):
     if img.shape != ref.shape:
         return float("nan")
     return max(float(np.mean((img - ref) ** 2) - np.mean(ref_var)), 1e-30)
+
+
+def bootstrap_eff(dyn, mit, rounds=2000, rng_seed=1):
+    """5th and 95th percentiles of eff when each renderer's (time, MSE) pairs are resampled."""
+    rng = np.random.default_rng(rng_seed)
+    d, m = np.asarray(dyn, np.float64), np.asarray(mit, np.float64)
+    di = rng.integers(0, len(d), (rounds, len(d)))
+    mi_ = rng.integers(0, len(m), (rounds, len(m)))
+    dm, mm = d[di].mean(axis=1), m[mi_].mean(axis=1)  # (rounds, 2): mean time, mean MSE
+    eff = (mm[:, 0] * mm[:, 1]) / (dm[:, 0] * dm[:, 1])
+    lo, hi = np.percentile(eff, [5, 95])
+    return float(lo), float(hi)
 
 
 def worker(args):
@@ -172,7 +187,7 @@ def main():
     tmp = tempfile.mkdtemp(prefix="dynadog-bench-")
     head = f"{'scene':18s} {'dynadog s':>9s} {'MSE':>9s}"
     for v in args.variants:
-        head += f" | {v + ' s':>16s} {'MSE':>9s} {'eff':>7s}"
+        head += f" | {v + ' s':>16s} {'MSE':>9s} {'eff':>7s} {'90% CI':>12s}"
     print(head)
     print("-" * len(head))
     for scene in scenes:
@@ -209,14 +224,18 @@ def main():
             t, m, err = measure(lambda out, sd: run_mitsuba(v, path, args.spp, sd, out, args.warmup), v)
             if err:
                 row[f"{v}_error"] = err
-                line += f" | {'unavailable':>16s} {'':>9s} {'':>7s}"
+                line += f" | {'unavailable':>16s} {'':>9s} {'':>7s} {'':>12s}"
                 continue
             row[f"{v}_time"], row[f"{v}_mse"] = t, m
-            eff = ""
+            eff, ci = "", ""
             if "dynadog_time" in row:
                 row[f"{v}_eff"] = (t * m) / (row["dynadog_time"] * row["dynadog_mse"])
                 eff = f"{row[f'{v}_eff']:7.2f}"
-            line += f" | {t:16.2f} {m:9.2e} {eff:>7s}"
+                pairs = lambda name: list(zip(row[f"{name}_times"], row[f"{name}_mses"]))  # noqa: E731
+                lo, hi = bootstrap_eff(pairs("dynadog"), pairs(v))
+                row[f"{v}_eff_ci90"] = [lo, hi]
+                ci = f"{lo:.2f}-{hi:.2f}"
+            line += f" | {t:16.2f} {m:9.2e} {eff:>7s} {ci:>12s}"
         print(line, flush=True)
         results.append(row)
 
@@ -231,7 +250,7 @@ def main():
     for s, e in errs.items():
         print(f"dynadog failed on {s}: {e}")
     print(
-        f"times and MSEs are means over {max(1, args.seeds)} seeds. "
+        f"times and MSEs are means over {max(1, args.seeds)} seeds; 90% CI: bootstrap over the seeds. "
         "eff = (t_mitsuba * MSE_mitsuba) / (t_dynadog * MSE_dynadog), > 1: dynadog more efficient. "
         "JIT variants include compilation unless --warmup."
     )
