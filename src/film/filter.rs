@@ -14,12 +14,15 @@ use crate::error::Result;
 use crate::math::rounding::{ceil_i64, floor_i64};
 use crate::scene::node::Node;
 use crate::scene::props::Props;
+use wide::f32x4;
 
 /// Entries of Mitsuba's filter lookup table (`MI_FILTER_RESOLUTION + 1`).
 const TABLE: usize = 32;
 
 /// The most pixels along one axis a sample can reach (radius 16 at the largest stddev, 4).
 pub const FOOTPRINT: usize = 34;
+/// [`FOOTPRINT`] rounded up to whole groups of 4 taps.
+const TAP_SLOTS: usize = FOOTPRINT.div_ceil(4) * 4;
 
 /// The pixels along one axis that one sample is splatted into: `first`, `first + 1`, ... with
 /// `weights[..len]`. Taps at the ends may have weight 0 (adding them changes no sum), so that
@@ -30,13 +33,13 @@ pub struct Taps {
     pub first: i64,
     /// How many pixels are reached.
     pub len: usize,
-    /// Their weights.
-    pub weights: [f32; FOOTPRINT],
+    /// Their weights (`weights[..len]`; the rest is scratch).
+    pub weights: [f32; TAP_SLOTS],
 }
 
 impl Default for Taps {
     fn default() -> Self {
-        Self { first: 0, len: 0, weights: [0.0; FOOTPRINT] }
+        Self { first: 0, len: 0, weights: [0.0; TAP_SLOTS] }
     }
 }
 
@@ -141,9 +144,18 @@ impl Filter {
                 out.first = ceil_i64(pos - 0.5 - r);
                 let last = floor_i64(pos - 0.5 + r);
                 out.len = (last - out.first + 1).clamp(0, FOOTPRINT as i64) as usize;
-                // Branch-free: the weights at the ends are often 0 and unpredictable.
-                for (k, w) in out.weights[..out.len].iter_mut().enumerate() {
-                    *w = table[table_index((out.first + k as i64) as f32 + 0.5 - pos, *scale)];
+                // Four taps at a time, branch-free (the end taps' weights are often 0, and
+                // unpredictable). Lane k's offset, (first + k + 0.5) - pos, rounds exactly
+                // as eval_1d's does: pixel indices are far below 2^23.
+                let base = f32x4::splat(out.first as f32) + f32x4::from([0.0, 1.0, 2.0, 3.0]);
+                let (scale, pos) = (f32x4::splat(*scale), f32x4::splat(pos));
+                for c in 0..out.len.div_ceil(4) {
+                    let x = (base + f32x4::splat(4.0 * c as f32) + f32x4::splat(0.5)) - pos;
+                    // In 0..=TABLE (min returns the bound for a NaN), so the truncation is exact.
+                    let idx = (x.abs() * scale).min(f32x4::splat(TABLE as f32)).fast_trunc_int().to_array();
+                    for (w, i) in out.weights[4 * c..4 * c + 4].iter_mut().zip(idx) {
+                        *w = table[i as usize];
+                    }
                 }
             }
         }
