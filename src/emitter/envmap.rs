@@ -19,6 +19,7 @@ use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::math::distribution::{Distribution2D, bilinear, sample_bilinear};
 use crate::math::rounding::floor;
+use crate::math::trig::{acos_of_unit, atan2};
 use crate::scene::props::Props;
 use crate::texture::image::load_rgb;
 use glam::{Mat3, Vec2, Vec3};
@@ -126,20 +127,21 @@ impl EnvMap {
         (top * (1.0 - fy) + bottom * fy) * self.scale
     }
 
-    /// Grid coordinates of an emitter-space unit direction.
+    /// Grid coordinates of an emitter-space unit direction, and its sin(theta).
     #[inline]
-    fn grid_coords(&self, d: Vec3) -> Vec2 {
-        let u = d.x.atan2(-d.z) * (0.5 / PI) - 0.5 / self.width as f32;
-        let v = d.y.clamp(-1.0, 1.0).acos() / PI;
+    fn grid_coords(&self, d: Vec3) -> (Vec2, f32) {
+        let sin_theta = (d.x * d.x + d.z * d.z).sqrt();
+        let u = atan2(d.x, -d.z) * (0.5 / PI) - 0.5 / self.width as f32;
+        let v = acos_of_unit(d.y, sin_theta) / PI;
         let x = (u - floor(u)) * self.width as f32;
-        Vec2::new(x.min(self.width as f32), v * (self.height - 1) as f32)
+        (Vec2::new(x.min(self.width as f32), v * (self.height - 1) as f32), sin_theta)
     }
 
     /// Radiance arriving from world direction `d` (pointing away from the scene).
     #[inline]
     pub fn eval(&self, d: Vec3) -> Rgb {
         let l = (self.to_local * d).normalize_or_zero();
-        let g = self.grid_coords(l);
+        let (g, _) = self.grid_coords(l);
         self.lookup(g.x, g.y)
     }
 
@@ -148,14 +150,13 @@ impl EnvMap {
     #[inline]
     pub fn eval_pdf(&self, d: Vec3) -> (Rgb, f32) {
         let l = (self.to_local * d).normalize_or_zero();
-        let g = self.grid_coords(l);
-        (self.lookup(g.x, g.y), self.pdf_at(l, g))
+        let (g, sin_theta) = self.grid_coords(l);
+        (self.lookup(g.x, g.y), self.pdf_at(g, sin_theta))
     }
 
-    /// Solid-angle density at emitter-space direction `l` with grid coordinates `g`.
+    /// Solid-angle density at the direction with grid coordinates `g` and sin(theta) `st`.
     #[inline]
-    fn pdf_at(&self, l: Vec3, g: Vec2) -> f32 {
-        let st = (l.x * l.x + l.z * l.z).sqrt();
+    fn pdf_at(&self, g: Vec2, st: f32) -> f32 {
         if st <= 1e-7 || self.norm <= 0.0 {
             return 0.0;
         }
@@ -191,7 +192,8 @@ impl EnvMap {
     /// Solid-angle density of [`Self::sample`] for world direction `d`.
     pub fn pdf(&self, d: Vec3) -> f32 {
         let l = (self.to_local * d).normalize_or_zero();
-        self.pdf_at(l, self.grid_coords(l))
+        let (g, sin_theta) = self.grid_coords(l);
+        self.pdf_at(g, sin_theta)
     }
 }
 

@@ -3,6 +3,7 @@
 use super::alpha::AlphaMask;
 use super::normal_map::NormalMap;
 use crate::bsdf::Bsdf;
+use crate::math::trig::{acos_of_unit, atan2};
 use glam::{Mat4, Vec2, Vec3};
 use std::f32::consts::PI;
 use std::sync::Arc;
@@ -89,11 +90,11 @@ impl Mesh {
             let n = ((p - center) / radius).normalize_or_zero();
             let n = if flip { -n } else { n };
             let l = to_object.transform_point3(p).normalize_or_zero();
-            let mut phi = l.y.atan2(l.x);
+            let mut phi = atan2(l.y, l.x);
             if phi < 0.0 {
                 phi += 2.0 * PI;
             }
-            let theta = l.z.clamp(-1.0, 1.0).acos();
+            let theta = acos_of_unit(l.z, (l.x * l.x + l.y * l.y).sqrt());
             return SurfacePoint { ng: n, ns: n, uv: Vec2::new(phi / (2.0 * PI), theta / PI) };
         }
         let t = self.triangles[i];
@@ -105,7 +106,7 @@ impl Mesh {
             Some(Analytic::Disk { to_object }) => {
                 let l = to_object.transform_point3(p);
                 let r = (l.x * l.x + l.y * l.y).sqrt();
-                let mut phi = l.y.atan2(l.x);
+                let mut phi = atan2(l.y, l.x);
                 if phi < 0.0 {
                     phi += 2.0 * PI;
                 }

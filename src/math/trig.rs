@@ -1,0 +1,91 @@
+//! atan2 without a libm call, for the per-ray direction-to-(u, v) mappings (envmap lookups,
+//! sphere and disk parametrisations), where `atan2f` and `acosf` took about 8% of the time of
+//! scenes lit by an environment.
+//!
+//! One division and a degree-9 odd polynomial on \[-tan(pi/8), tan(pi/8)\] (the coefficients
+//! of Cephes' `atanf`), after reducing the argument by the octant. The error is within a few
+//! 1e-7 radians (tested below), about one f32 step at pi.
+
+use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+
+/// tan(pi / 8): above it, atan(t) is computed as pi/4 + atan((t - 1) / (t + 1)).
+const TAN_PI_8: f32 = 0.414_213_57;
+
+/// The angle of (x, y) in \[-pi, pi\], with the signs of zero and the quadrants of libm's
+/// `atan2`. NaN in, NaN out.
+#[inline]
+pub fn atan2(y: f32, x: f32) -> f32 {
+    let (ax, ay) = (x.abs(), y.abs());
+    // The angle of (lo, hi)'s smaller component over the larger, in [0, pi/4] ...
+    let (lo, hi) = if ay > ax { (ax, ay) } else { (ay, ax) };
+    if hi == 0.0 {
+        return if x.is_sign_negative() { PI.copysign(y) } else { 0.0f32.copysign(y) };
+    }
+    let (n, d, offset) = if lo > TAN_PI_8 * hi { (lo - hi, lo + hi, FRAC_PI_4) } else { (lo, hi, 0.0) };
+    let t = n / d;
+    let z = t * t;
+    let poly = (((8.053_744_5e-2 * z - 1.387_768_6e-1) * z + 1.997_771_1e-1) * z - 3.333_295e-1) * z * t + t;
+    let mut a = offset + poly;
+    // ... then unfolded into the octant of (x, y).
+    if ay > ax {
+        a = FRAC_PI_2 - a;
+    }
+    if x < 0.0 {
+        a = PI - a;
+    }
+    a.copysign(y)
+}
+
+/// acos(y) for a unit vector's component `y`, given the length of its other two, `s` =
+/// sqrt(1 - y^2): computed as atan2(s, y), which stays accurate near y = +-1 where acos does not.
+#[inline]
+pub fn acos_of_unit(y: f32, s: f32) -> f32 {
+    atan2(s, y)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::Sampler;
+
+    #[test]
+    fn atan2_is_within_4e_7_radians_everywhere() {
+        let mut rng = Sampler::new(3, 0, 0);
+        for i in 0..400_000 {
+            // Directions all round the circle, at scales from tiny to huge.
+            let a = rng.next_1d() as f64 * std::f64::consts::TAU;
+            let r = 10f64.powf(rng.next_1d() as f64 * 40.0 - 20.0);
+            let (y, x) = if i % 7 == 0 {
+                // Near the octant boundaries and the axes.
+                let k = (i / 7 % 16) as f64 * std::f64::consts::FRAC_PI_8;
+                ((k + (rng.next_1d() as f64 - 0.5) * 1e-3).sin() * r, (k).cos() * r)
+            } else {
+                (a.sin() * r, a.cos() * r)
+            };
+            let (y, x) = (y as f32, x as f32);
+            let exact = (y as f64).atan2(x as f64);
+            let err = (atan2(y, x) as f64 - exact).abs();
+            assert!(err < 4e-7, "atan2({y}, {x}) = {} vs {exact}", atan2(y, x));
+        }
+    }
+
+    #[test]
+    fn atan2_has_libms_special_values() {
+        for (y, x) in [(0.0f32, 0.0f32), (-0.0, 0.0), (0.0, -0.0), (-0.0, -0.0), (0.0, -1.0), (-0.0, -1.0), (1.0, 0.0)]
+        {
+            let (ours, libm) = (atan2(y, x), y.atan2(x));
+            assert_eq!(ours.to_bits(), libm.to_bits(), "atan2({y}, {x}): {ours} vs {libm}");
+        }
+        assert!(atan2(f32::NAN, 1.0).is_nan() && atan2(1.0, f32::NAN).is_nan());
+    }
+
+    #[test]
+    fn acos_of_unit_matches_acos() {
+        for i in 0..=2000 {
+            let y = -1.0 + i as f32 / 1000.0;
+            let s = (1.0 - (y as f64) * (y as f64)).max(0.0).sqrt() as f32;
+            let err = (acos_of_unit(y, s) as f64 - (y as f64).acos()).abs();
+            assert!(err < 4e-7, "acos({y}): {err}");
+        }
+    }
+}
