@@ -99,6 +99,9 @@ pub struct PathTracer<'a> {
     /// Probability of picking any one emitter for next-event estimation.
     pick_pdf: f32,
     max_depth: u32,
+    /// Whether a ray can find emission (an area light or an environment). Without one, the
+    /// ray a path's last vertex samples could only end the path, so it is not traced.
+    emission_on_rays: bool,
 }
 
 impl<'a> PathTracer<'a> {
@@ -115,6 +118,7 @@ impl<'a> PathTracer<'a> {
             occluder_bounds: Vec::new(),
             pick_pdf: if n > 0 { 1.0 / n as f32 } else { 0.0 },
             max_depth,
+            emission_on_rays: scene.environment.is_some() || scene.meshes.iter().any(|m| m.emitter.is_some()),
         }
     }
 
@@ -269,7 +273,11 @@ impl<'a> PathTracer<'a> {
                 }
             }
 
-            // BSDF sampling.
+            // BSDF sampling, unless the next vertex is the last and could only add emission
+            // the scene does not have (the image is the same, with one ray less per path).
+            if depth + 2 >= self.max_depth && !self.emission_on_rays {
+                break;
+            }
             let u_lobe = sampler.next_1d();
             let u = sampler.next_2d();
             let Some(bs) = bsdf.sample(sp.uv, wi, u_lobe, u) else { break };
@@ -300,5 +308,71 @@ impl<'a> PathTracer<'a> {
             }
         }
         (finite_or_zero(l), aov)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::Hit;
+    use crate::scene::{LoadOptions, load_string};
+    use glam::Vec2;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// Counts the closest-hit queries it passes on.
+    struct Counting {
+        inner: Box<dyn Accel>,
+        queries: AtomicUsize,
+    }
+
+    impl Accel for Counting {
+        fn intersect(&self, ray: &RaySegment) -> Option<Hit> {
+            self.queries.fetch_add(1, Ordering::Relaxed);
+            self.inner.intersect(ray)
+        }
+        fn occluded(&self, ray: &RaySegment) -> bool {
+            self.inner.occluded(ray)
+        }
+    }
+
+    /// Closest-hit rays per camera ray of a floor under a point light at max_depth 2, with or
+    /// without an emitter that rays can find.
+    fn rays_per_path(extra: &str) -> f32 {
+        let xml = format!(
+            r#"<scene version="3.0.0">
+                <integrator type="path"><integer name="max_depth" value="2"/></integrator>
+                <sensor type="perspective"><float name="fov" value="30"/>
+                    <transform name="to_world"><lookat origin="0, 0, 3" target="0, 0, 0" up="0, 1, 0"/></transform>
+                    <film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/></film>
+                </sensor>
+                <shape type="rectangle"><transform name="to_world"><scale value="5"/></transform></shape>
+                <emitter type="point"><point name="position" value="0, 0, 1"/></emitter>
+                {extra}
+            </scene>"#
+        );
+        let scene = load_string(&xml, std::path::Path::new("/virtual/scene.xml"), &LoadOptions::default()).unwrap();
+        let accel = Counting { inner: crate::accel::build(&scene.meshes), queries: AtomicUsize::new(0) };
+        let tracer = PathTracer::new(&scene, &accel, vec![true; scene.meshes.len()]);
+        let n = 64;
+        let mut lit = 0;
+        for i in 0..n {
+            let mut sampler = Sampler::new(1, i, 0);
+            let (l, aov) = tracer.li(&scene.camera.ray(Vec2::splat(0.5)), &mut sampler);
+            assert_eq!(aov.hit, 1.0);
+            lit += usize::from(l.max_element() > 0.0);
+        }
+        assert_eq!(lit, n as usize, "the point light reaches every hit");
+        accel.queries.load(Ordering::Relaxed) as f32 / n as f32
+    }
+
+    #[test]
+    fn the_last_bounce_is_traced_only_when_rays_can_find_emission() {
+        // Only a delta light: the ray sampled at the floor could add nothing, so it is skipped.
+        assert_eq!(rays_per_path(""), 1.0);
+        // With an environment (or an area light), it can find emission and is traced.
+        assert_eq!(rays_per_path(r#"<emitter type="constant"/>"#), 2.0);
+        let area = r#"<shape type="sphere"><point name="center" value="2, 0, 0.5"/><float name="radius" value="0.2"/>
+            <emitter type="area"/></shape>"#;
+        assert_eq!(rays_per_path(area), 2.0);
     }
 }
