@@ -8,7 +8,7 @@
 
 use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
-/// tan(pi / 8): above it, atan(t) is computed as pi/4 + atan((t - 1) / (t + 1)).
+/// tan(pi / 8): above it, atan(lo / hi) is computed as pi/4 + atan((lo - hi) / (lo + hi)).
 const TAN_PI_8: f32 = 0.414_213_57;
 
 /// The angle of (x, y) in \[-pi, pi\], with the signs of zero and the quadrants of libm's
@@ -16,7 +16,7 @@ const TAN_PI_8: f32 = 0.414_213_57;
 #[inline]
 pub fn atan2(y: f32, x: f32) -> f32 {
     let (ax, ay) = (x.abs(), y.abs());
-    // The angle of (lo, hi)'s smaller component over the larger, in [0, pi/4] ...
+    // atan(lo / hi) in [0, pi/4], lo the smaller magnitude ...
     let (lo, hi) = if ay > ax { (ax, ay) } else { (ay, ax) };
     if hi == 0.0 {
         return if x.is_sign_negative() { PI.copysign(y) } else { 0.0f32.copysign(y) };
