@@ -151,7 +151,7 @@ impl Microfacet {
     /// Draws from D(m) cos(theta_m), ignoring `wi`.
     fn sample_all_normals(&self, u: Vec2) -> Vec3 {
         let (sin_phi, cos_phi, alpha2) = if self.is_isotropic() {
-            let (s, c) = (2.0 * PI * u.y).sin_cos();
+            let (s, c) = crate::math::trig::sin_cos_turns(u.y);
             (s, c, self.alpha_u * self.alpha_u)
         } else {
             // Invert the azimuthal CDF of the elliptical distribution, keeping the quadrant

@@ -148,7 +148,7 @@ impl AreaLight {
         // The cone warp, with 1 - cos computed without cancellation for small, far spheres.
         let cos_t = 1.0 - u.y * one_minus_cos;
         let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-        let (s, c) = (2.0 * std::f32::consts::PI * u.x).sin_cos();
+        let (s, c) = crate::math::trig::sin_cos_turns(u.x);
         let wi = frame.to_world(Vec3::new(sin_t * c, sin_t * s, cos_t)).normalize();
         // Distance to the near intersection along wi (clamped onto the tangent at the rim).
         let b = wi.dot(to_c);

@@ -19,7 +19,7 @@ use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::math::distribution::{Distribution2D, bilinear, sample_bilinear};
 use crate::math::rounding::floor;
-use crate::math::trig::{acos_of_unit, atan2};
+use crate::math::trig::{acos_of_unit, atan2, sin_cos_turns};
 use crate::scene::props::Props;
 use crate::texture::image::load_rgb;
 use glam::{Mat3, Vec2, Vec3};
@@ -175,9 +175,8 @@ impl EnvMap {
         let (x, y) = (xi as f32 + f.x, yi as f32 + f.y);
         let uu = x / self.width as f32 + 0.5 / self.width as f32;
         let v = y / (self.height - 1) as f32;
-        let (theta, phi) = (v * PI, uu * 2.0 * PI);
-        let (st, ct) = theta.sin_cos();
-        let (sp, cp) = phi.sin_cos();
+        let (st, ct) = sin_cos_turns(0.5 * v);
+        let (sp, cp) = sin_cos_turns(uu);
         let density = bilinear(corners, f.x, f.y) / self.norm;
         if st <= 1e-7 || density <= 0.0 {
             return None;

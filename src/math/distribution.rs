@@ -3,13 +3,29 @@
 
 use glam::Vec2;
 
-/// A discrete distribution over `n` items with non-negative weights.
+/// The largest f32 below 1.
+const BELOW_ONE: f32 = 1.0 - f32::EPSILON / 2.0;
+
+/// A discrete distribution over `n` items with non-negative weights, sampled in constant
+/// time by Walker's alias method (Vose's construction): `n` equal slots, each holding its own
+/// item with probability `prob` and its alias otherwise. Envmap sampling spent a third of its
+/// time in the two binary searches a cumulative table needs.
 #[derive(Clone, Debug)]
 pub struct Distribution1D {
-    /// Normalised cumulative sums; `cdf[0] = 0`, `cdf[n] = 1`.
-    cdf: Vec<f32>,
+    slots: Vec<AliasSlot>,
+    /// Normalised weights.
+    pmf: Vec<f32>,
     /// The (unnormalised) sum of all weights.
     total: f64,
+}
+
+/// One slot of an alias table.
+#[derive(Clone, Copy, Debug)]
+struct AliasSlot {
+    /// Probability of the slot's own item, given the slot.
+    prob: f32,
+    /// The item taken otherwise.
+    alias: u32,
 }
 
 impl Distribution1D {
@@ -17,25 +33,40 @@ impl Distribution1D {
     /// never divides by zero.
     pub fn new(weights: &[f32]) -> Self {
         let n = weights.len().max(1);
-        let mut sums = Vec::with_capacity(n + 1);
-        sums.push(0.0f64);
-        let mut acc = 0.0f64;
-        for &w in weights {
-            acc += if w.is_finite() && w > 0.0 { w as f64 } else { 0.0 };
-            sums.push(acc);
+        let clean = |w: f32| if w.is_finite() && w > 0.0 { w as f64 } else { 0.0 };
+        let total: f64 = weights.iter().map(|&w| clean(w)).sum();
+        let scaled: Vec<f64> =
+            if total > 0.0 { weights.iter().map(|&w| clean(w) * n as f64 / total).collect() } else { vec![1.0; n] };
+        let pmf = scaled.iter().map(|&w| (w / n as f64) as f32).collect();
+        // Vose: pair each item below the mean with one above it, which gives the slot its
+        // remainder. Items still waiting at the end hold (up to rounding) exactly one slot's
+        // worth; zero-weight items never reach that state, so they are never picked.
+        let mut slots: Vec<AliasSlot> = (0..n as u32).map(|i| AliasSlot { prob: 1.0, alias: i }).collect();
+        let mut left = scaled.clone();
+        let (mut small, mut large): (Vec<usize>, Vec<usize>) = (0..n).partition(|&i| left[i] < 1.0);
+        while let (Some(&s), Some(&l)) = (small.last(), large.last()) {
+            small.pop();
+            slots[s] = AliasSlot { prob: left[s] as f32, alias: l as u32 };
+            left[l] -= 1.0 - left[s];
+            if left[l] < 1.0 {
+                large.pop();
+                small.push(l);
+            }
         }
-        let total = acc;
-        let cdf = if total > 0.0 {
-            sums.iter().map(|&s| (s / total) as f32).collect()
-        } else {
-            (0..=n).map(|i| i as f32 / n as f32).collect()
-        };
-        Self { cdf, total }
+        for i in small.into_iter().chain(large) {
+            // A leftover with no weight of its own (possible only through rounding) sends
+            // its whole slot to the heaviest item.
+            if scaled[i] <= 0.0 {
+                let heaviest = (0..n).max_by(|&a, &b| scaled[a].total_cmp(&scaled[b])).unwrap_or(0);
+                slots[i] = AliasSlot { prob: 0.0, alias: heaviest as u32 };
+            }
+        }
+        Self { slots, pmf, total }
     }
 
     /// Number of items.
     pub fn len(&self) -> usize {
-        self.cdf.len() - 1
+        self.slots.len()
     }
 
     /// True when the distribution has no items.
@@ -51,23 +82,22 @@ impl Distribution1D {
     /// Probability of item `i`.
     #[inline]
     pub fn pmf(&self, i: usize) -> f32 {
-        self.cdf[i + 1] - self.cdf[i]
+        self.pmf[i]
     }
 
-    /// Picks an item for `u` in \[0,1); returns it and `u` rescaled to \[0,1) within the item.
+    /// Picks an item for `u` in \[0,1); returns it and a number in \[0,1) uniformly distributed
+    /// given the item (u's remainder, rescaled; not monotonic in u).
     #[inline]
     pub fn sample_reuse(&self, u: f32) -> (usize, f32) {
-        let n = self.len();
-        // First index with cdf[i+1] > u.
-        let i = self.cdf[1..].partition_point(|&c| c <= u).min(n - 1);
-        // Skip zero-probability items that a rounding of the cdf could select.
-        let mut i = i;
-        while self.pmf(i) <= 0.0 && i + 1 < n {
-            i += 1;
-        }
-        let p = self.pmf(i);
-        let r = if p > 0.0 { ((u - self.cdf[i]) / p).clamp(0.0, 1.0 - f32::EPSILON / 2.0) } else { 0.0 };
-        (i, r)
+        let n = self.slots.len();
+        let x = u * n as f32;
+        let k = (x as usize).min(n - 1);
+        // Below 1 even where u * n rounds up to n, so that a full slot keeps its own item.
+        let f = (x - k as f32).min(BELOW_ONE);
+        let slot = self.slots[k];
+        let (i, r) =
+            if f < slot.prob { (k, f / slot.prob) } else { (slot.alias as usize, (f - slot.prob) / (1.0 - slot.prob)) };
+        (i, r.clamp(0.0, BELOW_ONE))
     }
 }
 
@@ -106,7 +136,7 @@ pub fn sample_linear(u: f32, a: f32, b: f32) -> f32 {
         return u;
     }
     let x = u * (a + b) / (a + ((1.0 - u) * a * a + u * b * b).sqrt());
-    x.min(1.0 - f32::EPSILON / 2.0)
+    x.min(BELOW_ONE)
 }
 
 /// Bilinear interpolation of corner values `[top-left, top-right, bottom-left, bottom-right]`
@@ -134,14 +164,50 @@ mod tests {
         let d = Distribution1D::new(&[1.0, 0.0, 3.0]);
         assert_eq!(d.pmf(1), 0.0);
         assert!((d.pmf(2) - 0.75).abs() < 1e-6);
+        // A stratified sweep: each item's share exact, and the reused number uniform given
+        // the item (a quarter of each item's picks below 0.25).
         let mut counts = [0usize; 3];
-        for k in 0..1000 {
-            counts[d.sample_reuse((k as f32 + 0.5) / 1000.0).0] += 1;
+        let mut below_quarter = [0usize; 3];
+        for k in 0..4000 {
+            let (i, r) = d.sample_reuse((k as f32 + 0.5) / 4000.0);
+            assert!((0.0..1.0).contains(&r));
+            counts[i] += 1;
+            below_quarter[i] += (r < 0.25) as usize;
         }
-        assert_eq!(counts, [250, 0, 750]);
-        let (i, r) = d.sample_reuse(0.625);
-        assert_eq!(i, 2);
-        assert!((r - 0.5).abs() < 1e-5);
+        assert_eq!(counts, [1000, 0, 3000]);
+        assert_eq!(below_quarter, [250, 0, 750]);
+        // The largest u the sampler gives, for sizes where u * n rounds up to n.
+        for n in 1..200 {
+            let (i, r) = Distribution1D::new(&vec![1.0; n]).sample_reuse(BELOW_ONE);
+            assert!(i < n && (0.0..1.0).contains(&r), "n {n}: {i} {r}");
+        }
+    }
+
+    #[test]
+    fn alias_tables_match_their_weights_and_never_pick_zero_weight_items() {
+        // Random weights with many zeros and a huge spread, over several sizes: the
+        // probability each item is picked (summed over the slots exactly) equals its pmf.
+        let mut rng = crate::sampler::Sampler::new(9, 0, 0);
+        for n in [1usize, 2, 7, 64, 1000] {
+            let w: Vec<f32> = (0..n)
+                .map(|_| if rng.next_1d() < 0.3 { 0.0 } else { 10f32.powf(rng.next_1d() * 12.0 - 6.0) })
+                .collect();
+            let d = Distribution1D::new(&w);
+            let mut p = vec![0.0f64; n];
+            for (k, slot) in d.slots.iter().enumerate() {
+                p[k] += slot.prob as f64 / n as f64;
+                p[slot.alias as usize] += (1.0 - slot.prob as f64) / n as f64;
+            }
+            let total: f64 = w.iter().map(|&x| x as f64).sum();
+            for i in 0..n {
+                let expect = if total > 0.0 { w[i] as f64 / total } else { 1.0 / n as f64 };
+                assert!((p[i] - expect).abs() <= 1e-6 * expect.max(1e-3), "n {n}, item {i}: {} vs {expect}", p[i]);
+                assert!((d.pmf(i) as f64 - expect).abs() <= 1e-6 * expect.max(1e-3));
+                if expect == 0.0 {
+                    assert_eq!(p[i], 0.0, "n {n}: zero-weight item {i} can be picked");
+                }
+            }
+        }
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Warps from the unit square to directions and points, each with its density. Every warp here
 //! is checked against its pdf in the tests below.
 
+use super::trig::{sin_cos_small, sin_cos_turns};
 use glam::{Vec2, Vec3};
 use std::f32::consts::{FRAC_1_PI, PI};
 
@@ -16,12 +17,15 @@ pub fn square_to_uniform_disk_concentric(u: Vec2) -> Vec2 {
     if a.x == 0.0 && a.y == 0.0 {
         return Vec2::ZERO;
     }
-    let (r, phi) = if a.x.abs() > a.y.abs() {
-        (a.x, (PI / 4.0) * (a.y / a.x))
+    // The angle is pi/4 times the ratio in the first case and pi/2 minus that in the second,
+    // whose cosine and sine are the first's swapped.
+    if a.x.abs() > a.y.abs() {
+        let (s, c) = sin_cos_small((PI / 4.0) * (a.y / a.x));
+        Vec2::new(a.x * c, a.x * s)
     } else {
-        (a.y, PI / 2.0 - (PI / 4.0) * (a.x / a.y))
-    };
-    Vec2::new(r * phi.cos(), r * phi.sin())
+        let (s, c) = sin_cos_small((PI / 4.0) * (a.x / a.y));
+        Vec2::new(a.y * s, a.y * c)
+    }
 }
 
 /// Cosine-weighted hemisphere around +Z (Malley's method).
@@ -43,7 +47,7 @@ pub fn cosine_hemisphere_pdf(w: Vec3) -> f32 {
 pub fn square_to_uniform_sphere(u: Vec2) -> Vec3 {
     let z = 1.0 - 2.0 * u.y;
     let r = (1.0 - z * z).max(0.0).sqrt();
-    let (s, c) = (2.0 * PI * u.x).sin_cos();
+    let (s, c) = sin_cos_turns(u.x);
     Vec3::new(r * c, r * s, z)
 }
 
@@ -52,7 +56,7 @@ pub fn square_to_uniform_sphere(u: Vec2) -> Vec3 {
 pub fn square_to_uniform_cone(u: Vec2, cos_max: f32) -> Vec3 {
     let cos_t = 1.0 - u.y * (1.0 - cos_max);
     let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
-    let (s, c) = (2.0 * PI * u.x).sin_cos();
+    let (s, c) = sin_cos_turns(u.x);
     Vec3::new(sin_t * c, sin_t * s, cos_t)
 }
 

@@ -1,12 +1,18 @@
-//! atan2 without a libm call, for the per-ray direction-to-(u, v) mappings (envmap lookups,
-//! sphere and disk parametrisations), where `atan2f` and `acosf` took about 8% of the time of
-//! scenes lit by an environment.
+//! atan2, sine and cosine without a libm call, for the per-ray mappings between directions and
+//! (u, v) or the unit square (envmap lookups and sampling, sphere and disk parametrisations,
+//! the disk and hemisphere warps), where `atan2f`, `acosf` and `sincosf` took 8-10% of the time
+//! of scenes lit by an environment. Being plain arithmetic, they also give the same bits on
+//! every machine whatever its libm.
 //!
-//! One division and a degree-9 odd polynomial on \[-tan(pi/8), tan(pi/8)\] (the coefficients
-//! of Cephes' `atanf`), after reducing the argument by the octant. The error is within a few
-//! 1e-7 radians (tested below), about one f32 step at pi.
+//! atan2: one division and a degree-9 odd polynomial on \[-tan(pi/8), tan(pi/8)\] (the
+//! coefficients of Cephes' `atanf`), after reducing the argument by the octant. The error is
+//! within a few 1e-7 radians (tested below), about one f32 step at pi.
+//!
+//! sin and cos: Taylor polynomials on \[-pi/4, pi/4\] (degree 9 and 8, truncation errors below
+//! 2e-9 and 3e-8), after reducing the angle by quarter turns; within about one f32 step.
 
-use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+use super::rounding::floor;
+use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
 
 /// tan(pi / 8): above it, atan(lo / hi) is computed as pi/4 + atan((lo - hi) / (lo + hi)).
 const TAN_PI_8: f32 = 0.414_213_57;
@@ -41,6 +47,32 @@ pub fn atan2(y: f32, x: f32) -> f32 {
 #[inline]
 pub fn acos_of_unit(y: f32, s: f32) -> f32 {
     atan2(s, y)
+}
+
+/// (sin a, cos a) for |a| <= pi/4 (larger angles lose accuracy: reduce them first).
+#[inline]
+pub fn sin_cos_small(a: f32) -> (f32, f32) {
+    let z = a * a;
+    // Coefficients (-1)^k / (2k + 1)! and (-1)^k / (2k)!.
+    let s = (((2.755_732e-6 * z - 1.984_127e-4) * z + 8.333_333e-3) * z - 1.666_666_7e-1) * z * a + a;
+    let c = (((2.480_158_7e-5 * z - 1.388_888_9e-3) * z + 4.166_666_8e-2) * z - 0.5) * z + 1.0;
+    (s, c)
+}
+
+/// (sin, cos) of `t` turns, i.e. of the angle 2 pi t, for any finite t; reduced exactly to
+/// within an eighth of a turn of the nearest quarter. NaN or infinite t gives NaN.
+#[inline]
+pub fn sin_cos_turns(t: f32) -> (f32, f32) {
+    let q = floor(4.0 * t + 0.5);
+    let (s, c) = sin_cos_small((t - 0.25 * q) * TAU);
+    // Rotate by q quarter turns (q is integer-valued; the cast saturates only for |t| beyond
+    // 2^61, where every f32 is a whole number of turns anyway).
+    match (q as i64) & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
 }
 
 #[cfg(test)]
@@ -87,5 +119,25 @@ mod tests {
             let err = (acos_of_unit(y, s) as f64 - (y as f64).acos()).abs();
             assert!(err < 4e-7, "acos({y}): {err}");
         }
+    }
+
+    #[test]
+    fn sin_cos_turns_is_within_one_step_of_f64() {
+        let mut rng = Sampler::new(5, 0, 0);
+        for i in 0..400_000 {
+            // Mostly the unit interval the warps use, some beyond it and negative.
+            let t = if i % 5 == 0 { (rng.next_1d() - 0.5) * 40.0 } else { rng.next_1d() };
+            let a = t as f64 * std::f64::consts::TAU;
+            let (s, c) = sin_cos_turns(t);
+            // The reduction is exact, so the error is the polynomials' and the rounding of
+            // the reduced angle's, whatever |t| is.
+            let tol = 1e-7;
+            assert!((s as f64 - a.sin()).abs() < tol, "sin of {t} turns: {s} vs {}", a.sin());
+            assert!((c as f64 - a.cos()).abs() < tol, "cos of {t} turns: {c} vs {}", a.cos());
+        }
+        assert_eq!(sin_cos_turns(0.0), (0.0, 1.0));
+        assert_eq!(sin_cos_turns(0.25), (1.0, 0.0));
+        assert_eq!(sin_cos_turns(0.5), (0.0, -1.0));
+        assert!(sin_cos_turns(f32::NAN).0.is_nan() && sin_cos_turns(f32::INFINITY).1.is_nan());
     }
 }
