@@ -89,6 +89,14 @@ impl Bsdf for Diffuse {
         cosine_hemisphere_pdf(wo)
     }
 
+    fn eval_pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if wi.z <= 0.0 || wo.z <= 0.0 {
+            return (Rgb::ZERO, 0.0);
+        }
+        let pdf = cosine_hemisphere_pdf(wo);
+        (self.reflectance.eval(uv) * pdf, pdf)
+    }
+
     fn has_smooth(&self) -> bool {
         true
     }

@@ -43,6 +43,12 @@ pub trait Bsdf: Send + Sync + Debug {
     /// (including the probability of choosing them).
     fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32;
 
+    /// [`Bsdf::eval`] and [`Bsdf::pdf`] together, for emitter sampling, which needs both:
+    /// BSDFs whose two share work (the half vector, D, Fresnel) compute it once.
+    fn eval_pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        (self.eval(uv, wi, wo), self.pdf(uv, wi, wo))
+    }
+
     /// True when the BSDF has a smooth component, so that emitter sampling can help.
     fn has_smooth(&self) -> bool;
 

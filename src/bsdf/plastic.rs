@@ -134,6 +134,16 @@ impl Bsdf for Plastic {
         (1.0 - specular_probability(f_i, self.specular_sampling_weight)) * cosine_hemisphere_pdf(wo)
     }
 
+    fn eval_pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if wi.z <= 0.0 || wo.z <= 0.0 {
+            return (Rgb::ZERO, 0.0);
+        }
+        let f_i = fresnel::dielectric(wi.z, self.eta).f;
+        let cos_pdf = cosine_hemisphere_pdf(wo);
+        let p_diff = 1.0 - specular_probability(f_i, self.specular_sampling_weight);
+        (self.diffuse_term(uv, f_i, wo.z) * cos_pdf, p_diff * cos_pdf)
+    }
+
     fn has_smooth(&self) -> bool {
         true
     }

@@ -94,6 +94,23 @@ impl Bsdf for RoughConductor {
         }
     }
 
+    fn eval_pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        let h = (wi + wo).normalize();
+        if wi.z <= 0.0 || wo.z <= 0.0 || wi.dot(h) <= 0.0 || wo.dot(h) <= 0.0 {
+            return (Rgb::ZERO, 0.0);
+        }
+        let d = self.distr.d(h);
+        if d == 0.0 {
+            return (Rgb::ZERO, 0.0);
+        }
+        let g1_i = self.distr.smith_g1(wi, h);
+        let value = d * g1_i * self.distr.smith_g1(wo, h) / (4.0 * wi.z);
+        let f = self.ior.fresnel(uv, wi.dot(h)) * self.specular_reflectance.eval(uv) * value;
+        let pdf =
+            if self.distr.sample_visible { d * g1_i / (4.0 * wi.z) } else { self.distr.pdf(wi, h) / (4.0 * wo.dot(h)) };
+        (f, pdf)
+    }
+
     fn has_smooth(&self) -> bool {
         true
     }

@@ -251,6 +251,25 @@ impl Bsdf for RoughPlastic {
         p_spec * specular + (1.0 - p_spec) * cosine_hemisphere_pdf(wo)
     }
 
+    fn eval_pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if wi.z <= 0.0 || wo.z <= 0.0 {
+            return (Rgb::ZERO, 0.0);
+        }
+        let h = (wi + wo).normalize();
+        let d = self.distr.d(h);
+        let g1_i = self.distr.smith_g1(wi, h);
+        let f = fresnel::dielectric(wi.dot(h), self.eta).f;
+        let specular = self.specular_reflectance.eval(uv) * (f * d * g1_i * self.distr.smith_g1(wo, h) / (4.0 * wi.z));
+        let (t_i, t_o) = (self.tables.transmittance(wi.z), self.tables.transmittance(wo.z));
+        let base =
+            internal_scattering(self.diffuse_reflectance.eval(uv), self.tables.internal_reflectance, self.nonlinear);
+        let value = specular + base * (FRAC_1_PI * self.inv_eta2 * wo.z * t_i * t_o);
+        let p_spec = specular_probability(1.0 - t_i, self.specular_sampling_weight);
+        let spec_pdf =
+            if self.distr.sample_visible { d * g1_i / (4.0 * wi.z) } else { self.distr.pdf(wi, h) / (4.0 * wo.dot(h)) };
+        (value, p_spec * spec_pdf + (1.0 - p_spec) * cosine_hemisphere_pdf(wo))
+    }
+
     fn has_smooth(&self) -> bool {
         true
     }

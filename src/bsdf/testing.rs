@@ -302,6 +302,16 @@ pub fn check_bsdf(name: &str, bsdf: &dyn Bsdf, uv: Vec2, wi: Vec3) -> BsdfReport
         pdf_total: total,
         delta_fraction: deltas as f64 / SAMPLES as f64,
     };
+    // eval_pdf is eval and pdf computed together: the same values everywhere on the sphere.
+    let mut rng = crate::sampler::Sampler::new(21, 0, 0);
+    for _ in 0..2000 {
+        let wo = crate::math::sampling::square_to_uniform_sphere(rng.next_2d());
+        let (f, p) = (bsdf.eval(uv, wi, wo), bsdf.pdf(uv, wi, wo));
+        let (fe, pe) = bsdf.eval_pdf(uv, wi, wo);
+        let close = |a: f32, b: f32| (a - b).abs() <= 1e-5 * a.abs().max(b.abs()) + 1e-12;
+        assert!(close(p, pe), "{name}: eval_pdf's pdf {pe} vs pdf {p} at {wo}");
+        assert!((0..3).all(|c| close(f[c], fe[c])), "{name}: eval_pdf's value {fe} vs eval {f} at {wo}");
+    }
     let bound = Rgb::ONE + 4.0 * report.albedo_err + Rgb::splat(2e-3);
     assert!(report.energy.cmple(bound).all(), "{name}: energy {} exceeds one", report.energy);
     assert!(total <= 1.0 + 6e-3, "{name}: pdf integrates to {total}");

@@ -88,6 +88,16 @@ impl Bsdf for TwoSided {
         }
     }
 
+    fn eval_pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
+        if wi.z > 0.0 {
+            self.front.eval_pdf(uv, wi, wo)
+        } else if wi.z < 0.0 {
+            self.back.eval_pdf(uv, flip(wi), flip(wo))
+        } else {
+            (Rgb::ZERO, 0.0)
+        }
+    }
+
     fn has_smooth(&self) -> bool {
         self.front.has_smooth() || self.back.has_smooth()
     }

@@ -148,15 +148,18 @@ impl Perspective {
         // Image left is local +X and the top row is local +Y.
         let s = s - self.shift;
         let d = Vec3::new((1.0 - 2.0 * s.x) * self.tan_half_x, (1.0 - 2.0 * s.y) * self.tan_half_y, 1.0);
-        let inv_len = 1.0 / d.length();
+        // d.z = 1, so the unit direction's z is 1 / |d| and the clip distances along it,
+        // near / z and far / z, are near |d| and far |d|.
+        let len = d.length();
+        let inv_len = 1.0 / len;
         let local = d * inv_len;
         let dir = self.to_world.transform_vector3(local).normalize();
         CameraRay {
             origin: self.origin(),
             dir,
-            t_min: self.near_clip / local.z,
-            t_max: self.far_clip / local.z,
-            cos_view: local.z,
+            t_min: self.near_clip * len,
+            t_max: self.far_clip * len,
+            cos_view: inv_len,
         }
     }
 

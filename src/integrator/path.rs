@@ -264,10 +264,10 @@ impl<'a> PathTracer<'a> {
                 let u2 = sampler.next_2d();
                 if let Some(es) = scene.emitters[idx].sample(&scene.meshes, p, side_n, u2) {
                     let wo = frame.to_local(es.wi);
-                    let f = bsdf.eval(sp.uv, wi, wo);
+                    let (f, bsdf_pdf) = bsdf.eval_pdf(sp.uv, wi, wo);
                     if f != Rgb::ZERO && !self.accel.occluded(&shadow_ray(p, sp.ng, &es)) {
                         let light_pdf = es.pdf * self.pick_pdf;
-                        let w = if es.delta { 1.0 } else { power_heuristic(light_pdf, bsdf.pdf(sp.uv, wi, wo)) };
+                        let w = if es.delta { 1.0 } else { power_heuristic(light_pdf, bsdf_pdf) };
                         l += throughput * f * es.value * (w / light_pdf);
                     }
                 }
