@@ -47,6 +47,8 @@ pub struct EnvMap {
     scale: f32,
     to_world: Mat3,
     to_local: Mat3,
+    /// True when `to_local` is a rotation (to rounding), so that it keeps unit vectors unit.
+    rigid: bool,
     /// Cells in proportion to the mean of their corner weights.
     dist: Distribution2D,
     /// Per grid point: luminance times sin(theta) of its row, `(width + 1) x height`.
@@ -97,7 +99,9 @@ impl EnvMap {
         }
         let norm = (cells.iter().map(|&w| w as f64).sum::<f64>() / (cw * ch) as f64) as f32;
         let dist = Distribution2D::new(&cells, cw, ch);
-        Self { data, width, height, scale, to_world, to_local: to_world.inverse(), dist, weights, norm }
+        let to_local = to_world.inverse();
+        let rigid = (to_local.transpose() * to_local - Mat3::IDENTITY).to_cols_array().iter().all(|e| e.abs() < 1e-6);
+        Self { data, width, height, scale, to_world, to_local, rigid, dist, weights, norm }
     }
 
     /// The corner weights of the cell at grid point (xi, yi).
@@ -127,6 +131,14 @@ impl EnvMap {
         (top * (1.0 - fy) + bottom * fy) * self.scale
     }
 
+    /// The emitter-space unit direction of world direction `d` (unit, as ray directions are).
+    #[inline]
+    fn local(&self, d: Vec3) -> Vec3 {
+        let l = self.to_local * d;
+        // A rotation of a unit vector needs no normalising (a sqrt and a division per lookup).
+        if self.rigid { l } else { l.normalize_or_zero() }
+    }
+
     /// Grid coordinates of an emitter-space unit direction, and its sin(theta).
     #[inline]
     fn grid_coords(&self, d: Vec3) -> (Vec2, f32) {
@@ -140,7 +152,7 @@ impl EnvMap {
     /// Radiance arriving from world direction `d` (pointing away from the scene).
     #[inline]
     pub fn eval(&self, d: Vec3) -> Rgb {
-        let l = (self.to_local * d).normalize_or_zero();
+        let l = self.local(d);
         let (g, _) = self.grid_coords(l);
         self.lookup(g.x, g.y)
     }
@@ -149,7 +161,7 @@ impl EnvMap {
     /// the direction-to-texel mapping.
     #[inline]
     pub fn eval_pdf(&self, d: Vec3) -> (Rgb, f32) {
-        let l = (self.to_local * d).normalize_or_zero();
+        let l = self.local(d);
         let (g, sin_theta) = self.grid_coords(l);
         (self.lookup(g.x, g.y), self.pdf_at(g, sin_theta))
     }
@@ -190,7 +202,7 @@ impl EnvMap {
 
     /// Solid-angle density of [`Self::sample`] for world direction `d`.
     pub fn pdf(&self, d: Vec3) -> f32 {
-        let l = (self.to_local * d).normalize_or_zero();
+        let l = self.local(d);
         let (g, sin_theta) = self.grid_coords(l);
         self.pdf_at(g, sin_theta)
     }
