@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 use crate::film::FilmImage;
 use crate::film::filter::Taps;
 use crate::film::image::{PixelSum, SampleValues};
+use crate::film::splat::Splatter;
 use crate::integrator::path::PathTracer;
 use crate::sampler::{MAX_SPP, Sampler};
 use crate::scene::Scene;
@@ -84,6 +85,7 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
     let filter = &scene.film.filter;
     let margin = (filter.radius() - 0.5).ceil().max(0.0) as i64;
     let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
+    let splatter = Splatter::detect();
     let render_tile = |t: u32| -> TileBuffer {
         let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
         let side = TILE as i64 + 2 * margin;
@@ -116,13 +118,8 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
                     filter.taps(pos.y, &mut fy);
                     let (px, wxs) = fx.clipped(xlo, xhi);
                     let (py, wys) = fy.clipped(ylo, yhi);
-                    for (dy, &wy) in wys.iter().enumerate() {
-                        let row = (py + dy as i64 - buf.y0) * side + px - buf.x0;
-                        let pixels = &mut buf.sums[row as usize..][..wxs.len()];
-                        for (sum, &wx) in pixels.iter_mut().zip(wxs) {
-                            sum.add(wx * wy, &values);
-                        }
-                    }
+                    let start = (py - buf.y0) * side + px - buf.x0;
+                    splatter.splat(&mut buf.sums, start as usize, side as usize, wxs, wys, &values);
                 }
             }
         }

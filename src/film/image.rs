@@ -44,6 +44,12 @@ pub struct SampleValues([f32x8; 2]);
 const WEIGHT_LANE: usize = 12;
 
 impl SampleValues {
+    /// The 16 lanes as plain floats.
+    #[inline]
+    pub fn lanes(&self) -> &[f32; 16] {
+        bytemuck::cast_ref(&self.0)
+    }
+
     /// The values of a sample of radiance `l` with AOVs `a`.
     #[inline]
     pub fn new(l: Rgb, a: &Aov) -> Self {
@@ -63,6 +69,18 @@ impl SampleValues {
 pub struct PixelSum([f32x8; 2]);
 
 impl PixelSum {
+    /// The 16 lanes as plain floats.
+    #[inline]
+    pub fn lanes(&self) -> &[f32; 16] {
+        bytemuck::cast_ref(&self.0)
+    }
+
+    /// The 16 lanes as plain floats, to add into.
+    #[inline]
+    pub fn lanes_mut(&mut self) -> &mut [f32; 16] {
+        bytemuck::cast_mut(&mut self.0)
+    }
+
     /// Adds one sample with filter weight `w`.
     #[inline]
     pub fn add(&mut self, w: f32, v: &SampleValues) {

@@ -3,6 +3,7 @@
 
 pub mod filter;
 pub mod image;
+pub mod splat;
 
 pub use filter::Filter;
 pub use image::{Aov, FilmImage};

@@ -1,0 +1,120 @@
+//! Adding one sample into every pixel its filter reaches: `sums[start + row * stride + col]
+//! += wys[row] * wxs[col] * values`, a block of up to 34 x 34 pixels.
+//!
+//! This is most of the film's cost (16 pixels per sample for the default gaussian, 64 for a
+//! stddev of 1). Where the CPU has AVX (checked once, at run time), each pixel's 16 lanes are
+//! two 8-wide multiply-adds instead of four 4-wide ones. The lanes are multiplied and added
+//! with the same IEEE operations in the same order either way (no fused multiply-add), so the
+//! image is byte-identical whichever path runs; the default build keeps targeting baseline
+//! x86-64.
+
+use super::image::{PixelSum, SampleValues};
+
+/// Which splat loop this CPU runs.
+#[derive(Clone, Copy, Debug)]
+pub struct Splatter {
+    avx: bool,
+}
+
+impl Splatter {
+    /// The fastest loop this CPU supports.
+    pub fn detect() -> Self {
+        #[cfg(target_arch = "x86_64")]
+        {
+            Self { avx: std::arch::is_x86_feature_detected!("avx") }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            Self { avx: false }
+        }
+    }
+
+    /// The portable loop, whatever the CPU (for tests comparing the two).
+    pub fn portable() -> Self {
+        Self { avx: false }
+    }
+
+    /// Splats `v` with weights `wys[row] * wxs[col]` into `sums` from `start`, rows `stride`
+    /// apart. Panics (bounds check) if the block does not fit in `sums`.
+    #[inline]
+    pub fn splat(
+        &self,
+        sums: &mut [PixelSum],
+        start: usize,
+        stride: usize,
+        wxs: &[f32],
+        wys: &[f32],
+        v: &SampleValues,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx {
+            // SAFETY: `avx` is true only where the CPU reported AVX at run time.
+            unsafe { splat_avx(sums, start, stride, wxs, wys, v) };
+            return;
+        }
+        for (dy, &wy) in wys.iter().enumerate() {
+            let row = &mut sums[start + dy * stride..][..wxs.len()];
+            for (sum, &wx) in row.iter_mut().zip(wxs) {
+                sum.add(wx * wy, v);
+            }
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn splat_avx(sums: &mut [PixelSum], start: usize, stride: usize, wxs: &[f32], wys: &[f32], v: &SampleValues) {
+    use std::arch::x86_64::{_mm256_add_ps, _mm256_loadu_ps, _mm256_mul_ps, _mm256_set1_ps, _mm256_storeu_ps};
+    let v: &[f32; 16] = v.lanes();
+    // SAFETY (all the intrinsics below): AVX is enabled on this function and its caller
+    // checked the CPU has it; every pointer is into a [f32; 16] and reads or writes 8 floats
+    // at offset 0 or 8 of it.
+    let (v0, v1) = unsafe { (_mm256_loadu_ps(v.as_ptr()), _mm256_loadu_ps(v.as_ptr().add(8))) };
+    for (dy, &wy) in wys.iter().enumerate() {
+        let row = &mut sums[start + dy * stride..][..wxs.len()];
+        for (sum, &wx) in row.iter_mut().zip(wxs) {
+            let p = sum.lanes_mut().as_mut_ptr();
+            unsafe {
+                let w = _mm256_set1_ps(wx * wy);
+                _mm256_storeu_ps(p, _mm256_add_ps(_mm256_loadu_ps(p), _mm256_mul_ps(w, v0)));
+                _mm256_storeu_ps(p.add(8), _mm256_add_ps(_mm256_loadu_ps(p.add(8)), _mm256_mul_ps(w, v1)));
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::film::image::Aov;
+    use crate::math::Rgb;
+    use crate::sampler::Sampler;
+    use glam::Vec3;
+
+    #[test]
+    fn both_loops_give_the_same_bits() {
+        let mut rng = Sampler::new(4, 0, 0);
+        let (mut a, mut b) = (vec![PixelSum::default(); 40 * 40], vec![PixelSum::default(); 40 * 40]);
+        for k in 0..500 {
+            let mut r = || rng.next_1d() * 3.0 - 1.0;
+            let aov = Aov {
+                hit: 1.0,
+                depth: r(),
+                mask: r(),
+                normal: Vec3::new(r(), r(), r()),
+                albedo: Rgb::splat(r()),
+                ..Aov::default()
+            };
+            let v = SampleValues::new(Rgb::new(r(), r() * 1e3, r() * 1e-3), &aov);
+            let (nx, ny) = (1 + k % 34, 1 + (k / 7) % 34);
+            let wxs: Vec<f32> = (0..nx).map(|_| r()).collect();
+            let wys: Vec<f32> = (0..ny).map(|_| r()).collect();
+            let start = (k % 5) * 41;
+            Splatter::detect().splat(&mut a, start, 40, &wxs, &wys, &v);
+            Splatter::portable().splat(&mut b, start, 40, &wxs, &wys, &v);
+        }
+        let bits = |s: &[PixelSum]| s.iter().flat_map(|p| p.lanes().map(f32::to_bits)).collect::<Vec<_>>();
+        assert_eq!(bits(&a), bits(&b));
+        assert!(a.iter().any(|p| p.weight() != 0.0));
+    }
+}
