@@ -29,6 +29,11 @@ mean of both halves, rendered at thousands of spp by tests/reference/render_refe
   90% CI   a bootstrap interval of eff: both renderers' seeds are resampled with replacement
            (2,000 times) and eff recomputed. On scenes whose error sits in rare bright paths
            (fireflies) the interval is wide; more --seeds or --spp narrow it.
+  eff min t  eff with each renderer's fastest render as its time (MSE still the mean). The
+           interval above covers the seeds, not the machine: on a shared machine a whole run's
+           times drift by 10-20% between runs (2026-12-17: filter_box's Mitsuba mean 0.30 s in
+           one run, 0.23 s in the next, with dynadog's unchanged), and other work only ever adds
+           time, so minima drift less.
 
 Both renderers splat every sample into the pixels its filter reaches (the same tabulated
 gaussian) and sample only inside the image, so per-pixel MSE compares like with like.
@@ -187,7 +192,7 @@ def main():
     tmp = tempfile.mkdtemp(prefix="dynadog-bench-")
     head = f"{'scene':18s} {'dynadog s':>9s} {'MSE':>9s}"
     for v in args.variants:
-        head += f" | {v + ' s':>16s} {'MSE':>9s} {'eff':>7s} {'90% CI':>12s}"
+        head += f" | {v + ' s':>16s} {'MSE':>9s} {'eff':>7s} {'90% CI':>12s} {'eff min t':>9s}"
     print(head)
     print("-" * len(head))
     for scene in scenes:
@@ -224,10 +229,10 @@ def main():
             t, m, err = measure(lambda out, sd: run_mitsuba(v, path, args.spp, sd, out, args.warmup), v)
             if err:
                 row[f"{v}_error"] = err
-                line += f" | {'unavailable':>16s} {'':>9s} {'':>7s} {'':>12s}"
+                line += f" | {'unavailable':>16s} {'':>9s} {'':>7s} {'':>12s} {'':>9s}"
                 continue
             row[f"{v}_time"], row[f"{v}_mse"] = t, m
-            eff, ci = "", ""
+            eff, ci, eff_min = "", "", ""
             if "dynadog_time" in row:
                 row[f"{v}_eff"] = (t * m) / (row["dynadog_time"] * row["dynadog_mse"])
                 eff = f"{row[f'{v}_eff']:7.2f}"
@@ -235,14 +240,24 @@ def main():
                 lo, hi = bootstrap_eff(pairs("dynadog"), pairs(v))
                 row[f"{v}_eff_ci90"] = [lo, hi]
                 ci = f"{lo:.2f}-{hi:.2f}"
-            line += f" | {t:16.2f} {m:9.2e} {eff:>7s} {ci:>12s}"
+                # The fastest render of each, for the time: interference from other work on
+                # the machine only ever adds time, so minima drift less between runs.
+                t_min = min(row[f"{v}_times"]) / min(row["dynadog_times"])
+                row[f"{v}_eff_min_time"] = t_min * m / row["dynadog_mse"]
+                eff_min = f"{row[f'{v}_eff_min_time']:9.2f}"
+            line += f" | {t:16.2f} {m:9.2e} {eff:>7s} {ci:>12s} {eff_min:>9s}"
         print(line, flush=True)
         results.append(row)
 
     for v in args.variants:
         effs = [r[f"{v}_eff"] for r in results if f"{v}_eff" in r]
         if effs:
-            print(f"geometric mean efficiency vs {v}: {float(np.exp(np.mean(np.log(effs)))):.2f} over {len(effs)} scenes")
+            mins = [r[f"{v}_eff_min_time"] for r in results if f"{v}_eff" in r]
+            geo = lambda xs: float(np.exp(np.mean(np.log(xs))))  # noqa: E731
+            print(
+                f"geometric mean efficiency vs {v}: {geo(effs):.2f} over {len(effs)} scenes "
+                f"({geo(mins):.2f} from the fastest renders)"
+            )
         errs = {r["scene"]: r[f"{v}_error"] for r in results if f"{v}_error" in r}
         if errs:
             print(f"{v} failed on {len(errs)} scenes; first error: {next(iter(errs.values()))}")
@@ -250,7 +265,8 @@ def main():
     for s, e in errs.items():
         print(f"dynadog failed on {s}: {e}")
     print(
-        f"times and MSEs are means over {max(1, args.seeds)} seeds; 90% CI: bootstrap over the seeds. "
+        f"times and MSEs are means over {max(1, args.seeds)} seeds; 90% CI: bootstrap over the seeds; "
+        "eff min t: with each renderer's fastest render as its time (the CI covers seeds, not the machine). "
         "eff = (t_mitsuba * MSE_mitsuba) / (t_dynadog * MSE_dynadog), > 1: dynadog more efficient. "
         "JIT variants include compilation unless --warmup."
     )
