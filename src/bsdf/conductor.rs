@@ -29,6 +29,11 @@ pub struct ConductorIor {
 }
 
 impl ConductorIor {
+    /// True when neither part varies over the surface.
+    pub fn is_constant(&self) -> bool {
+        self.eta.is_constant() && self.k.is_constant()
+    }
+
     /// Reads `material`, `eta` and `k` with Mitsuba's defaults.
     pub fn from_props(props: &Props, ctx: &mut LoadContext) -> Result<Self> {
         let material = props.string("material", "none")?;
@@ -89,6 +94,10 @@ impl Bsdf for Conductor {
 
     fn pdf(&self, _uv: Vec2, _wi: Vec3, _wo: Vec3) -> f32 {
         0.0
+    }
+
+    fn uses_uv(&self) -> bool {
+        !(self.ior.is_constant() && self.specular_reflectance.is_constant())
     }
 
     fn has_smooth(&self) -> bool {

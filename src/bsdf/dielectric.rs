@@ -76,6 +76,10 @@ impl Bsdf for Dielectric {
         0.0
     }
 
+    fn uses_uv(&self) -> bool {
+        !(self.specular_reflectance.is_constant() && self.specular_transmittance.is_constant())
+    }
+
     fn has_smooth(&self) -> bool {
         false
     }

@@ -97,6 +97,10 @@ impl Bsdf for Diffuse {
         (self.reflectance.eval(uv) * pdf, pdf)
     }
 
+    fn uses_uv(&self) -> bool {
+        !self.reflectance.is_constant()
+    }
+
     fn has_smooth(&self) -> bool {
         true
     }

@@ -52,6 +52,12 @@ pub trait Bsdf: Send + Sync + Debug {
     /// True when the BSDF has a smooth component, so that emitter sampling can help.
     fn has_smooth(&self) -> bool;
 
+    /// True when some parameter varies over the surface, so that the surface's uv must be
+    /// computed (a sphere's costs two atan2; most spheres are plain colours).
+    fn uses_uv(&self) -> bool {
+        true
+    }
+
     /// A reflectance colour for the albedo AOV (diffuse reflectance, or the specular tint of
     /// a purely specular material), for the side `wi` is on.
     fn albedo(&self, uv: Vec2, wi: Vec3) -> Rgb;

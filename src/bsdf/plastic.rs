@@ -144,6 +144,10 @@ impl Bsdf for Plastic {
         (self.diffuse_term(uv, f_i, wo.z) * cos_pdf, p_diff * cos_pdf)
     }
 
+    fn uses_uv(&self) -> bool {
+        !(self.diffuse_reflectance.is_constant() && self.specular_reflectance.is_constant())
+    }
+
     fn has_smooth(&self) -> bool {
         true
     }

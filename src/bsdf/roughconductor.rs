@@ -111,6 +111,10 @@ impl Bsdf for RoughConductor {
         (f, pdf)
     }
 
+    fn uses_uv(&self) -> bool {
+        !(self.ior.is_constant() && self.specular_reflectance.is_constant())
+    }
+
     fn has_smooth(&self) -> bool {
         true
     }

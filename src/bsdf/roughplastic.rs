@@ -270,6 +270,10 @@ impl Bsdf for RoughPlastic {
         (value, p_spec * spec_pdf + (1.0 - p_spec) * cosine_hemisphere_pdf(wo))
     }
 
+    fn uses_uv(&self) -> bool {
+        !(self.diffuse_reflectance.is_constant() && self.specular_reflectance.is_constant())
+    }
+
     fn has_smooth(&self) -> bool {
         true
     }

@@ -98,6 +98,10 @@ impl Bsdf for TwoSided {
         }
     }
 
+    fn uses_uv(&self) -> bool {
+        self.front.uses_uv() || self.back.uses_uv()
+    }
+
     fn has_smooth(&self) -> bool {
         self.front.has_smooth() || self.back.has_smooth()
     }

@@ -47,7 +47,8 @@ pub struct EnvMap {
     scale: f32,
     to_world: Mat3,
     to_local: Mat3,
-    /// True when `to_local` is a rotation (to rounding), so that it keeps unit vectors unit.
+    /// True when `to_local` (hence `to_world`) is a rotation (to rounding), so that it keeps
+    /// unit vectors unit.
     rigid: bool,
     /// Cells in proportion to the mean of their corner weights.
     dist: Distribution2D,
@@ -194,7 +195,8 @@ impl EnvMap {
             return None;
         }
         let local = Vec3::new(sp * st, ct, -cp * st);
-        let wi = (self.to_world * local).normalize();
+        let wi = self.to_world * local;
+        let wi = if self.rigid { wi } else { wi.normalize() };
         let pdf = density / (2.0 * PI * PI * st);
         let value = self.lookup(x, y);
         Some(EmitterSample { wi, dist: f32::INFINITY, value, pdf, delta: false })

@@ -231,6 +231,29 @@ mod tests {
         assert!((sp.ng + glam::Vec3::Z).length() < 1e-6);
     }
 
+    #[test]
+    fn spheres_compute_uv_only_when_something_uses_it() {
+        let s = load(&format!(
+            r#"{SENSOR}
+            <shape type="sphere"><bsdf type="diffuse"><rgb name="reflectance" value="0.3"/></bsdf></shape>
+            <shape type="sphere"><bsdf type="twosided"><bsdf type="diffuse"/>
+                <bsdf type="diffuse"><texture type="checkerboard" name="reflectance"/></bsdf></bsdf></shape>
+            <shape type="sphere"><bsdf type="roughconductor"/></shape>
+            <shape type="sphere"><emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>"#
+        ))
+        .unwrap();
+        let uv = |i: usize| match s.meshes[i].analytic {
+            Some(Analytic::Sphere { uv, .. }) => uv,
+            _ => panic!("mesh {i} is not a sphere"),
+        };
+        assert_eq!([uv(0), uv(1), uv(2), uv(3)], [false, true, false, true]);
+        // Without uv the sphere's surface is the same but for uv = (0, 0).
+        let p = glam::Vec3::new(0.6, 0.0, 0.8);
+        let sp = s.meshes[0].surface(0, 0.0, 0.0, p);
+        assert_eq!((sp.ng, sp.ns, sp.uv), (p, p, glam::Vec2::ZERO));
+        assert!(s.meshes[1].surface(0, 0.0, 0.0, p).uv != glam::Vec2::ZERO);
+    }
+
     // Needs the constant emitter.
     #[test]
     fn one_environment_only() {

@@ -23,6 +23,9 @@ pub enum Analytic {
         to_object: Mat4,
         /// True when normals point inwards (`flip_normals`).
         flip: bool,
+        /// False when nothing on the sphere depends on uv (constant BSDF, no emitter), which
+        /// then stays (0, 0).
+        uv: bool,
     },
     /// A disk: uv = (r, phi / 2 pi) in object space, as Mitsuba's `disk`.
     Disk {
@@ -86,9 +89,12 @@ impl Mesh {
     /// (intersected analytically) only `p` matters.
     #[inline]
     pub fn surface(&self, i: usize, b1: f32, b2: f32, p: Vec3) -> SurfacePoint {
-        if let Some(Analytic::Sphere { center, radius, to_object, flip }) = self.analytic {
+        if let Some(Analytic::Sphere { center, radius, to_object, flip, uv }) = self.analytic {
             let n = ((p - center) / radius).normalize_or_zero();
             let n = if flip { -n } else { n };
+            if !uv {
+                return SurfacePoint { ng: n, ns: n, uv: Vec2::ZERO };
+            }
             let l = to_object.transform_point3(p).normalize_or_zero();
             let mut phi = atan2(l.y, l.x);
             if phi < 0.0 {

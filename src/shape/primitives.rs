@@ -158,6 +158,11 @@ pub fn from_node(node: &Arc<Node>, ctx: &mut LoadContext, defaults: &DefaultBsdf
     })?;
     let default = if emitters.is_empty() { &defaults.plain } else { &defaults.emitter };
     let bsdf = crate::bsdf::from_node(bsdfs.first().copied().unwrap_or(default), ctx)?;
+    let mut analytic = geo.analytic;
+    if let Some(Analytic::Sphere { uv, .. }) = &mut analytic {
+        // An emitter's radiance may be a texture: keep uvs for every emitting sphere.
+        *uv = bsdf.uses_uv() || !emitters.is_empty();
+    }
     let mesh = Mesh {
         id: node.id.clone(),
         positions: geo.positions,
@@ -166,7 +171,7 @@ pub fn from_node(node: &Arc<Node>, ctx: &mut LoadContext, defaults: &DefaultBsdf
         triangles: geo.triangles,
         bsdf,
         emitter: None,
-        analytic: geo.analytic,
+        analytic,
         normal_map: None,
         alpha: None,
     };
@@ -448,7 +453,7 @@ fn sphere_to_world(
         normals: Vec::new(),
         uvs: Vec::new(),
         triangles,
-        analytic: Some(Analytic::Sphere { center: c, radius: r, to_object: m.inverse(), flip: flip_final }),
+        analytic: Some(Analytic::Sphere { center: c, radius: r, to_object: m.inverse(), flip: flip_final, uv: true }),
     })
 }
 

@@ -18,6 +18,10 @@ pub trait Texture: Send + Sync + Debug {
     fn eval(&self, uv: Vec2) -> Rgb;
     /// The mean colour over \[0,1\]^2.
     fn mean(&self) -> Rgb;
+    /// True when the colour is the same everywhere, so that `uv` need not be computed for it.
+    fn is_constant(&self) -> bool {
+        false
+    }
 }
 
 /// A uniform colour.
@@ -30,6 +34,9 @@ impl Texture for Constant {
     }
     fn mean(&self) -> Rgb {
         self.0
+    }
+    fn is_constant(&self) -> bool {
+        true
     }
 }
 
