@@ -8,13 +8,11 @@ const BELOW_ONE: f32 = 1.0 - f32::EPSILON / 2.0;
 
 /// A discrete distribution over `n` items with non-negative weights, sampled in constant
 /// time by Walker's alias method (Vose's construction): `n` equal slots, each holding its own
-/// item with probability `prob` and its alias otherwise. Envmap sampling spent a third of its
-/// time in the two binary searches a cumulative table needs.
+/// item with probability `prob` and its alias otherwise. Envmap sampling spent over a quarter
+/// of its time in the two binary searches a cumulative table needs.
 #[derive(Clone, Debug)]
 pub struct Distribution1D {
     slots: Vec<AliasSlot>,
-    /// Normalised weights.
-    pmf: Vec<f32>,
     /// The (unnormalised) sum of all weights.
     total: f64,
 }
@@ -37,7 +35,6 @@ impl Distribution1D {
         let total: f64 = weights.iter().map(|&w| clean(w)).sum();
         let scaled: Vec<f64> =
             if total > 0.0 { weights.iter().map(|&w| clean(w) * n as f64 / total).collect() } else { vec![1.0; n] };
-        let pmf = scaled.iter().map(|&w| (w / n as f64) as f32).collect();
         // Vose: pair each item below the mean with one above it, which gives the slot its
         // remainder. Items still waiting at the end hold (up to rounding) exactly one slot's
         // worth; zero-weight items never reach that state, so they are never picked.
@@ -61,7 +58,7 @@ impl Distribution1D {
                 slots[i] = AliasSlot { prob: 0.0, alias: heaviest as u32 };
             }
         }
-        Self { slots, pmf, total }
+        Self { slots, total }
     }
 
     /// Number of items.
@@ -79,10 +76,14 @@ impl Distribution1D {
         self.total
     }
 
-    /// Probability of item `i`.
-    #[inline]
+    /// Probability of item `i`: its own slot's share plus what other slots alias to it, so
+    /// O(n) (no caller needs it per sample; keeping a table of it would cost 4 bytes a cell
+    /// of a large envmap).
     pub fn pmf(&self, i: usize) -> f32 {
-        self.pmf[i]
+        let n = self.slots.len() as f64;
+        let own = self.slots[i].prob as f64;
+        let aliased: f64 = self.slots.iter().filter(|s| s.alias as usize == i).map(|s| 1.0 - s.prob as f64).sum();
+        ((own + aliased) / n) as f32
     }
 
     /// Picks an item for `u` in \[0,1); returns it and a number in \[0,1) uniformly distributed
