@@ -119,19 +119,11 @@ impl Bsdf for Plastic {
     }
 
     fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> Rgb {
-        if wi.z <= 0.0 || wo.z <= 0.0 {
-            return Rgb::ZERO;
-        }
-        let f_i = fresnel::dielectric(wi.z, self.eta).f;
-        self.diffuse_term(uv, f_i, wo.z) * cosine_hemisphere_pdf(wo)
+        self.eval_pdf(uv, wi, wo).0
     }
 
-    fn pdf(&self, _uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
-        if wi.z <= 0.0 || wo.z <= 0.0 {
-            return 0.0;
-        }
-        let f_i = fresnel::dielectric(wi.z, self.eta).f;
-        (1.0 - specular_probability(f_i, self.specular_sampling_weight)) * cosine_hemisphere_pdf(wo)
+    fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+        self.eval_pdf(uv, wi, wo).1
     }
 
     fn eval_pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> (Rgb, f32) {

@@ -68,34 +68,16 @@ impl Bsdf for RoughConductor {
     }
 
     fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> Rgb {
-        if wi.z <= 0.0 || wo.z <= 0.0 {
-            return Rgb::ZERO;
-        }
-        let h = (wi + wo).normalize();
-        let d = self.distr.d(h);
-        if d == 0.0 {
-            return Rgb::ZERO;
-        }
-        // f cos_o = F D G / (4 cos_i cos_o) cos_o
-        let value = d * self.distr.g(wi, wo, h) / (4.0 * wi.z);
-        self.ior.fresnel(uv, wi.dot(h)) * self.specular_reflectance.eval(uv) * value
+        self.eval_pdf(uv, wi, wo).0
     }
 
-    fn pdf(&self, _uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
-        let h = (wi + wo).normalize();
-        // The sides smith_g1 rejects in eval and sample must get no density either.
-        if wi.z <= 0.0 || wo.z <= 0.0 || wi.dot(h) <= 0.0 || wo.dot(h) <= 0.0 {
-            return 0.0;
-        }
-        if self.distr.sample_visible {
-            self.distr.d(h) * self.distr.smith_g1(wi, h) / (4.0 * wi.z)
-        } else {
-            self.distr.pdf(wi, h) / (4.0 * wo.dot(h))
-        }
+    fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+        self.eval_pdf(uv, wi, wo).1
     }
 
     fn eval_pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
         let h = (wi + wo).normalize();
+        // The sides smith_g1 rejects (no value) must get no density either.
         if wi.z <= 0.0 || wo.z <= 0.0 || wi.dot(h) <= 0.0 || wo.dot(h) <= 0.0 {
             return (Rgb::ZERO, 0.0);
         }
@@ -104,7 +86,8 @@ impl Bsdf for RoughConductor {
             return (Rgb::ZERO, 0.0);
         }
         let g1_i = self.distr.smith_g1(wi, h);
-        let value = d * g1_i * self.distr.smith_g1(wo, h) / (4.0 * wi.z);
+        // f cos_o = F D G / (4 cos_i cos_o) cos_o
+        let value = d * (g1_i * self.distr.smith_g1(wo, h)) / (4.0 * wi.z);
         let f = self.ior.fresnel(uv, wi.dot(h)) * self.specular_reflectance.eval(uv) * value;
         let pdf =
             if self.distr.sample_visible { d * g1_i / (4.0 * wi.z) } else { self.distr.pdf(wi, h) / (4.0 * wo.dot(h)) };

@@ -216,39 +216,19 @@ impl Bsdf for RoughPlastic {
         } else {
             square_to_cosine_hemisphere(u)
         };
-        let pdf = self.pdf(uv, wi, wo);
+        let (value, pdf) = self.eval_pdf(uv, wi, wo);
         if !(pdf > 0.0 && pdf.is_finite()) {
             return None;
         }
-        Some(BsdfSample { wo, pdf, weight: self.eval(uv, wi, wo) / pdf, eta: 1.0, delta: false })
+        Some(BsdfSample { wo, pdf, weight: value / pdf, eta: 1.0, delta: false })
     }
 
     fn eval(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> Rgb {
-        if wi.z <= 0.0 || wo.z <= 0.0 {
-            return Rgb::ZERO;
-        }
-        let h = (wi + wo).normalize();
-        let f = fresnel::dielectric(wi.dot(h), self.eta).f;
-        let specular =
-            self.specular_reflectance.eval(uv) * (f * self.distr.d(h) * self.distr.g(wi, wo, h) / (4.0 * wi.z));
-        let (t_i, t_o) = (self.tables.transmittance(wi.z), self.tables.transmittance(wo.z));
-        let base =
-            internal_scattering(self.diffuse_reflectance.eval(uv), self.tables.internal_reflectance, self.nonlinear);
-        specular + base * (FRAC_1_PI * self.inv_eta2 * wo.z * t_i * t_o)
+        self.eval_pdf(uv, wi, wo).0
     }
 
-    fn pdf(&self, _uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
-        if wi.z <= 0.0 || wo.z <= 0.0 {
-            return 0.0;
-        }
-        let p_spec = self.specular_probability(wi.z);
-        let h = (wi + wo).normalize();
-        let specular = if self.distr.sample_visible {
-            self.distr.d(h) * self.distr.smith_g1(wi, h) / (4.0 * wi.z)
-        } else {
-            self.distr.pdf(wi, h) / (4.0 * wo.dot(h))
-        };
-        p_spec * specular + (1.0 - p_spec) * cosine_hemisphere_pdf(wo)
+    fn pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> f32 {
+        self.eval_pdf(uv, wi, wo).1
     }
 
     fn eval_pdf(&self, uv: Vec2, wi: Vec3, wo: Vec3) -> (Rgb, f32) {
@@ -259,7 +239,8 @@ impl Bsdf for RoughPlastic {
         let d = self.distr.d(h);
         let g1_i = self.distr.smith_g1(wi, h);
         let f = fresnel::dielectric(wi.dot(h), self.eta).f;
-        let specular = self.specular_reflectance.eval(uv) * (f * d * g1_i * self.distr.smith_g1(wo, h) / (4.0 * wi.z));
+        let specular =
+            self.specular_reflectance.eval(uv) * (f * d * (g1_i * self.distr.smith_g1(wo, h)) / (4.0 * wi.z));
         let (t_i, t_o) = (self.tables.transmittance(wi.z), self.tables.transmittance(wo.z));
         let base =
             internal_scattering(self.diffuse_reflectance.eval(uv), self.tables.internal_reflectance, self.nonlinear);
