@@ -5,8 +5,10 @@ Not a test: a measurement to run by hand, on an otherwise idle machine.
 
     cp target/release/dynadog /tmp/dynadog-before     # before the change
     cargo build --release                              # after it
-    python3 benches/compare_binaries.py /tmp/dynadog-before target/release/dynadog
-    python3 benches/compare_binaries.py OLD NEW --spp 1024 --pairs 8 mesh_normals cbox
+    .venv/bin/python benches/compare_binaries.py /tmp/dynadog-before target/release/dynadog
+    .venv/bin/python benches/compare_binaries.py OLD NEW --spp 1024 --pairs 8 mesh_normals cbox
+
+(the virtualenv of compare_mitsuba.py, whose render call this shares).
 
 For each scene both binaries render `tests/scenes/SCENE.xml` at the same spp (wall-clock of the
 whole process) in ABBA order, `--pairs` times: old then new, then new then old, and so on, so
@@ -22,23 +24,17 @@ import argparse
 import filecmp
 import os
 import statistics
-import subprocess
 import sys
 import tempfile
-import time
 
-ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-SCENES = os.path.join(ROOT, "tests", "scenes")
+from compare_mitsuba import SCENES, run_dynadog
 
 
 def render(exe, scene, spp, out):
-    """Wall-clock seconds of one render; exits with the renderer's error if it fails."""
-    cmd = [exe, "render", os.path.join(SCENES, scene + ".xml"), "-o", out, "--spp", str(spp), "--quiet"]
-    t0 = time.perf_counter()
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    dt = time.perf_counter() - t0
-    if p.returncode != 0:
-        sys.exit(f"{exe} failed on {scene}: {(p.stderr or p.stdout).strip().splitlines()[-1:]}")
+    """Wall-clock seconds of one render (seed 0); exits with the renderer's error if it fails."""
+    dt, err = run_dynadog(exe, os.path.join(SCENES, scene + ".xml"), spp, 0, out)
+    if err:
+        sys.exit(f"{exe} failed on {scene}: {err}")
     return dt
 
 

@@ -29,8 +29,9 @@ impl Splatter {
         }
     }
 
-    /// The portable loop, whatever the CPU (for tests comparing the two).
-    pub fn portable() -> Self {
+    /// The portable loop, whatever the CPU (for the test comparing the two).
+    #[cfg(test)]
+    fn portable() -> Self {
         Self { avx: false }
     }
 
