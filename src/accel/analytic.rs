@@ -100,11 +100,18 @@ fn intersect_sphere(center: Vec3, radius: f32, ray: &Ray) -> f32 {
     }
 }
 
+/// Up to this many shapes are tested one after another (each behind its bounding box) instead
+/// of through the BVH: a handful of slab tests costs less than decoding and ordering a node's
+/// children.
+const LINEAR_MAX: usize = 8;
+
 /// The analytic shapes of a scene.
 pub struct AnalyticShapes {
     bvh: DecodedCwBvh,
     /// Shapes in the order of the BVH's primitive indices.
     prims: Vec<AnalyticPrim>,
+    /// Their bounding boxes, when there are at most [`LINEAR_MAX`] (and the BVH is not used).
+    boxes: Vec<Aabb>,
 }
 
 impl AnalyticShapes {
@@ -119,12 +126,17 @@ impl AnalyticShapes {
             };
             prims.push(AnalyticPrim { kind, mesh: m as u32 });
         }
-        if prims.is_empty() {
-            return Self { bvh: DecodedCwBvh::default(), prims };
+        Self::from_prims(prims)
+    }
+
+    fn from_prims(prims: Vec<AnalyticPrim>) -> Self {
+        if prims.len() <= LINEAR_MAX {
+            let boxes = prims.iter().map(|p| p.aabb()).collect();
+            return Self { bvh: DecodedCwBvh::default(), prims, boxes };
         }
         let bvh = build_cwbvh(&prims, BvhBuildParams::medium_build(), &mut Duration::default());
         let ordered = bvh.primitive_indices.iter().map(|&i| prims[i as usize]).collect();
-        Self { bvh: DecodedCwBvh::new(&bvh), prims: ordered }
+        Self { bvh: DecodedCwBvh::new(&bvh), prims: ordered, boxes: Vec::new() }
     }
 
     /// Number of shapes.
@@ -144,13 +156,82 @@ impl AnalyticShapes {
         if self.prims.is_empty() {
             return None;
         }
-        let (idx, t) = self.bvh.closest(ray, |r, id| self.prims[id].intersect(r))?;
+        let (idx, t) = if self.boxes.is_empty() {
+            self.bvh.closest(ray, |r, id| self.prims[id].intersect(r))?
+        } else {
+            let mut r = *ray;
+            let mut best = None;
+            for (i, (p, b)) in self.prims.iter().zip(&self.boxes).enumerate() {
+                if b.intersect_ray(&r) <= r.tmax {
+                    let t = p.intersect(&r);
+                    if t < r.tmax {
+                        best = Some((i as u32, t));
+                        r.tmax = t;
+                    }
+                }
+            }
+            best?
+        };
         Some(Hit { t, mesh: self.prims[idx as usize].mesh, triangle: 0, b1: 0.0, b2: 0.0 })
     }
 
     /// True when a shape blocks the ray.
     #[inline]
     pub fn any(&self, ray: &Ray) -> bool {
-        !self.prims.is_empty() && self.bvh.any(ray, |r, id| self.prims[id].intersect(r))
+        if self.boxes.is_empty() {
+            return !self.prims.is_empty() && self.bvh.any(ray, |r, id| self.prims[id].intersect(r));
+        }
+        self.prims.iter().zip(&self.boxes).any(|(p, b)| b.intersect_ray(ray) <= ray.tmax && p.intersect(ray) < ray.tmax)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::Sampler;
+
+    /// `n` random spheres and disks in the box [-5, 5]^3 (disk i is mesh i).
+    fn shapes(n: usize, rng: &mut Sampler) -> Vec<AnalyticPrim> {
+        let mut p = |s: f32| (Vec3::new(rng.next_1d(), rng.next_1d(), rng.next_1d()) - 0.5) * s;
+        (0..n)
+            .map(|i| {
+                let kind = if i % 2 == 0 {
+                    Kind::Sphere { center: p(10.0), radius: 0.2 + p(1.0).x.abs() }
+                } else {
+                    let axis = p(1.0).normalize_or(Vec3::Z);
+                    let to_world = Mat4::from_translation(p(10.0))
+                        * Mat4::from_axis_angle(axis, 1.3)
+                        * Mat4::from_scale(Vec3::splat(0.3 + p(1.0).x.abs()));
+                    Kind::Disk { to_object: to_world.inverse(), to_world }
+                };
+                AnalyticPrim { kind, mesh: i as u32 }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn closest_and_any_agree_with_testing_every_shape_with_and_without_the_bvh() {
+        let mut rng = Sampler::new(21, 0, 0);
+        for n in [1, 3, LINEAR_MAX, LINEAR_MAX + 1, 40] {
+            let prims = shapes(n, &mut rng);
+            let set = AnalyticShapes::from_prims(prims.clone());
+            assert_eq!(set.boxes.is_empty(), n > LINEAR_MAX);
+            let mut hits = 0;
+            for _ in 0..3000 {
+                let o = (Vec3::new(rng.next_1d(), rng.next_1d(), rng.next_1d()) - 0.5) * 14.0;
+                // Aimed near a random shape, so that about half the rays hit something.
+                let aim = Vec3::from(prims[(rng.next_1d() * n as f32) as usize % n].aabb().center());
+                let target = aim + (Vec3::new(rng.next_1d(), rng.next_1d(), rng.next_1d()) - 0.5) * 1.2;
+                let tmax = if rng.next_1d() < 0.5 { f32::INFINITY } else { 12.0 * rng.next_1d() };
+                let ray = Ray::new(Vec3A::from(o), Vec3A::from((target - o).normalize()), 1e-3, tmax);
+                let brute = prims.iter().map(|p| (p.intersect(&ray), p.mesh)).min_by(|a, b| a.0.total_cmp(&b.0));
+                let brute = brute.filter(|h| h.0.is_finite());
+                let got = set.closest(&ray).map(|h| (h.t, h.mesh));
+                assert_eq!(got, brute, "{n} shapes, ray from {o} to {target}, tmax {tmax}");
+                assert_eq!(set.any(&ray), brute.is_some());
+                hits += brute.is_some() as usize;
+            }
+            assert!(hits > 600, "{n} shapes: only {hits} of 3000 rays hit, the test checks too little");
+        }
     }
 }

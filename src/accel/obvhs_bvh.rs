@@ -64,10 +64,15 @@ impl ObvhsAccel {
     }
 }
 
-/// The obvhs ray of a segment.
+/// The obvhs ray of a segment: `Ray::new`'s reciprocal direction (components within machine
+/// epsilon of 0 replaced by +-1/epsilon), computed three lanes at once where `Ray::new` calls a
+/// branching scalar function per component that is not inlined across crates.
 #[inline]
 pub fn to_ray(r: &RaySegment) -> Ray {
-    Ray::new(Vec3A::from(r.origin), Vec3A::from(r.dir), r.t_min, r.t_max)
+    let d = Vec3A::from(r.dir);
+    let tiny = d.abs().cmple(Vec3A::splat(f32::EPSILON));
+    let inv_direction = Vec3A::select(tiny, d.signum() / f32::EPSILON, Vec3A::ONE / d);
+    Ray { origin: Vec3A::from(r.origin), direction: d, inv_direction, tmin: r.t_min, tmax: r.t_max }
 }
 
 impl Accel for ObvhsAccel {
@@ -112,6 +117,30 @@ impl Accel for ObvhsAccel {
 mod tests {
     use super::*;
     use glam::Vec3;
+
+    #[test]
+    fn to_ray_is_obvhs_ray_new_bit_for_bit() {
+        let mut rng = crate::sampler::Sampler::new(11, 0, 0);
+        let special = [0.0, -0.0, f32::EPSILON, -f32::EPSILON, 1.5 * f32::EPSILON, 1e-30, -1e-30, 1.0, -1.0];
+        for i in 0..20_000 {
+            let mut c = || {
+                if i % 3 == 0 {
+                    special[(rng.next_1d() * special.len() as f32) as usize % special.len()]
+                } else {
+                    (rng.next_1d() - 0.5) * 10f32.powf(rng.next_1d() * 12.0 - 8.0)
+                }
+            };
+            let dir = Vec3::new(c(), c(), c());
+            let seg = RaySegment { origin: Vec3::new(1.0, -2.0, 3.0), dir, t_min: 0.25, t_max: 7.0 };
+            let (a, b) = (to_ray(&seg), Ray::new(Vec3A::from(seg.origin), Vec3A::from(dir), 0.25, 7.0));
+            let bits = |v: Vec3A| v.to_array().map(f32::to_bits);
+            assert_eq!(bits(a.inv_direction), bits(b.inv_direction), "{dir}");
+            assert_eq!(
+                (bits(a.origin), bits(a.direction), a.tmin, a.tmax),
+                (bits(b.origin), bits(b.direction), b.tmin, b.tmax)
+            );
+        }
+    }
 
     #[test]
     fn barycentrics_reconstruct_the_hit_point() {

@@ -16,12 +16,12 @@ use crate::film::FilmConfig;
 use crate::sampler::SamplerConfig;
 use crate::scene::node::Node;
 use crate::scene::props::Props;
-use glam::{Mat4, Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3};
 
 /// A pinhole camera.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Perspective {
-    /// Camera to world (rigid).
+    /// Camera to world (rigid). Set through [`Self::new`], which checks it for orthonormality.
     pub to_world: Mat4,
     /// tan(fov_x / 2).
     pub tan_half_x: f32,
@@ -35,6 +35,9 @@ pub struct Perspective {
     /// the whole image moves by this much, exactly, as a shifted lens would move it. Not read
     /// from scene files; the dataset generator uses it to place the dog in the frame.
     pub shift: Vec2,
+    /// True when `to_world`'s linear part is orthonormal to within 1e-6, so that it keeps unit
+    /// directions unit (to within about 1e-6) and [`Self::ray`] need not renormalise them.
+    orthonormal: bool,
 }
 
 /// A primary ray.
@@ -80,6 +83,8 @@ impl Perspective {
             "diagonal" => t / (1.0 + 1.0 / (aspect * aspect)).sqrt(),
             _ => t,
         };
+        let r = Mat3::from_mat4(to_world);
+        let orthonormal = (r.transpose() * r - Mat3::IDENTITY).to_cols_array().iter().all(|e| e.abs() < 1e-6);
         Self {
             to_world,
             tan_half_x,
@@ -87,6 +92,7 @@ impl Perspective {
             near_clip: near,
             far_clip: far,
             shift: Vec2::ZERO,
+            orthonormal,
         }
     }
 
@@ -153,7 +159,8 @@ impl Perspective {
         let len = d.length();
         let inv_len = 1.0 / len;
         let local = d * inv_len;
-        let dir = self.to_world.transform_vector3(local).normalize();
+        let dir = self.to_world.transform_vector3(local);
+        let dir = if self.orthonormal { dir } else { dir.normalize() };
         CameraRay {
             origin: self.origin(),
             dir,

@@ -19,11 +19,12 @@ use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::math::distribution::{Distribution2D, bilinear, sample_bilinear};
 use crate::math::rounding::floor;
-use crate::math::trig::{acos_of_unit, atan2, sin_cos_turns};
+use crate::math::trig::{atan2_x4, sin_cos_turns};
 use crate::scene::props::Props;
 use crate::texture::image::load_rgb;
 use glam::{Mat3, Vec2, Vec3};
 use std::f32::consts::PI;
+use wide::f32x4;
 
 /// Reads an environment map's image: linear RGB, at least 2x3 pixels; the error names the file.
 pub fn load_image(path: &std::path::Path) -> Result<crate::texture::image::RgbImage> {
@@ -144,8 +145,11 @@ impl EnvMap {
     #[inline]
     fn grid_coords(&self, d: Vec3) -> (Vec2, f32) {
         let sin_theta = (d.x * d.x + d.z * d.z).sqrt();
-        let u = atan2(d.x, -d.z) * (0.5 / PI) - 0.5 / self.width as f32;
-        let v = acos_of_unit(d.y, sin_theta) / PI;
+        // phi = atan2(d.x, -d.z) and theta = acos(d.y) = atan2(sin_theta, d.y) together.
+        let [phi, theta, ..] =
+            atan2_x4(f32x4::from([d.x, sin_theta, 0.0, 0.0]), f32x4::from([-d.z, d.y, 1.0, 1.0])).to_array();
+        let u = phi * (0.5 / PI) - 0.5 / self.width as f32;
+        let v = theta / PI;
         let x = (u - floor(u)) * self.width as f32;
         (Vec2::new(x.min(self.width as f32), v * (self.height - 1) as f32), sin_theta)
     }

@@ -13,6 +13,7 @@
 
 use super::rounding::floor;
 use std::f32::consts::{FRAC_PI_2, FRAC_PI_4, PI, TAU};
+use wide::f32x4;
 
 /// tan(pi / 8): above it, atan(lo / hi) is computed as pi/4 + atan((lo - hi) / (lo + hi)).
 const TAN_PI_8: f32 = 0.414_213_57;
@@ -40,6 +41,33 @@ pub fn atan2(y: f32, x: f32) -> f32 {
         a = PI - a;
     }
     a.copysign(y)
+}
+
+/// [`atan2`] of four (y, x) pairs at once, branch-free (the octant branches of the scalar form
+/// mispredict on random directions), and bit for bit the scalar results: each lane performs the
+/// same operations in the same order, and the branches become selects.
+#[inline]
+pub fn atan2_x4(y: f32x4, x: f32x4) -> f32x4 {
+    let (ax, ay) = (x.abs(), y.abs());
+    let steep = ay.simd_gt(ax);
+    let (lo, hi) = (steep.select(ax, ay), steep.select(ay, ax));
+    let far = lo.simd_gt(f32x4::splat(TAN_PI_8) * hi);
+    let n = far.select(lo - hi, lo);
+    let d = far.select(lo + hi, hi);
+    let offset = far.select(f32x4::splat(FRAC_PI_4), f32x4::ZERO);
+    let t = n / d;
+    let z = t * t;
+    let c = |v: f32| f32x4::splat(v);
+    let poly =
+        (((c(8.053_744_5e-2) * z - c(1.387_768_6e-1)) * z + c(1.997_771_1e-1)) * z - c(3.333_295e-1)) * z * t + t;
+    let mut a = offset + poly;
+    a = steep.select(c(FRAC_PI_2) - a, a);
+    a = x.simd_lt(f32x4::ZERO).select(c(PI) - a, a);
+    // Both zero: 0 or pi by the sign of x, as libm.
+    let at_origin = x.is_sign_negative().select(c(PI), f32x4::ZERO);
+    a = hi.simd_eq(f32x4::ZERO).select(at_origin, a);
+    // copysign(a, y): a's magnitude (a >= 0 or NaN), y's sign.
+    a.abs() | (y & c(-0.0))
 }
 
 /// acos(y) for a unit vector's component `y`, given the length of its other two, `s` =
@@ -109,6 +137,31 @@ mod tests {
             assert_eq!(ours.to_bits(), libm.to_bits(), "atan2({y}, {x}): {ours} vs {libm}");
         }
         assert!(atan2(f32::NAN, 1.0).is_nan() && atan2(1.0, f32::NAN).is_nan());
+    }
+
+    #[test]
+    fn atan2_x4_is_atan2_bit_for_bit() {
+        let mut rng = Sampler::new(9, 0, 0);
+        let special = [0.0, -0.0, 1.0, -1.0, 1e-30, -1e-30, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, TAN_PI_8];
+        let mut value = |i: usize| match i % 4 {
+            0 => special[(rng.next_1d() * special.len() as f32) as usize % special.len()],
+            _ => (rng.next_1d() - 0.5) * 10f32.powf(rng.next_1d() * 20.0 - 10.0),
+        };
+        for i in 0..100_000 {
+            let y = [value(i), value(i + 1), value(i + 2), value(i + 3)];
+            let x = [value(i + 1), value(i), value(i + 3), value(i + 2)];
+            let got = atan2_x4(f32x4::from(y), f32x4::from(x)).to_array();
+            for k in 0..4 {
+                let want = atan2(y[k], x[k]);
+                assert!(
+                    got[k].to_bits() == want.to_bits() || (got[k].is_nan() && want.is_nan()),
+                    "atan2({}, {}): {} vs {want}",
+                    y[k],
+                    x[k],
+                    got[k]
+                );
+            }
+        }
     }
 
     #[test]

@@ -3,10 +3,11 @@
 use super::alpha::AlphaMask;
 use super::normal_map::NormalMap;
 use crate::bsdf::Bsdf;
-use crate::math::trig::{acos_of_unit, atan2};
+use crate::math::trig::{atan2, atan2_x4};
 use glam::{Mat4, Vec2, Vec3};
 use std::f32::consts::PI;
 use std::sync::Arc;
+use wide::f32x4;
 
 /// Exact surface description kept for shapes that are tessellated for intersection.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -96,11 +97,13 @@ impl Mesh {
                 return SurfacePoint { ng: n, ns: n, uv: Vec2::ZERO };
             }
             let l = to_object.transform_point3(p).normalize_or_zero();
-            let mut phi = atan2(l.y, l.x);
+            // phi = atan2(l.y, l.x) and theta = acos(l.z) = atan2(|l.xy|, l.z) together.
+            let s = (l.x * l.x + l.y * l.y).sqrt();
+            let [mut phi, theta, ..] =
+                atan2_x4(f32x4::from([l.y, s, 0.0, 0.0]), f32x4::from([l.x, l.z, 1.0, 1.0])).to_array();
             if phi < 0.0 {
                 phi += 2.0 * PI;
             }
-            let theta = acos_of_unit(l.z, (l.x * l.x + l.y * l.y).sqrt());
             return SurfacePoint { ng: n, ns: n, uv: Vec2::new(phi / (2.0 * PI), theta / PI) };
         }
         let t = self.triangles[i];
