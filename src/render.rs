@@ -10,7 +10,7 @@ use crate::film::filter::Taps;
 use crate::film::image::{PixelSum, SampleValues};
 use crate::film::splat::Splatter;
 use crate::integrator::path::PathTracer;
-use crate::sampler::{MAX_SPP, Sampler};
+use crate::sampler::{MAX_SPP, PixelStreams};
 use crate::scene::Scene;
 use glam::Vec2;
 use rayon::prelude::*;
@@ -102,9 +102,9 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
         let (ylo, yhi) = (buf.y0.max(0), (buf.y0 + side).min(h as i64));
         for y in y0..(y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {
-                let pixel = (y * w + x) as u64;
+                let streams = PixelStreams::new(seed, (y * w + x) as u64);
                 for s in 0..spp {
-                    let mut sampler = Sampler::new(seed, pixel, s as u64);
+                    let mut sampler = streams.sampler(s as u64);
                     // Uniform in the pixel: the film is sampled inside the image only, as
                     // Mitsuba's (sample_border = false).
                     let corner = Vec2::new(x as f32, y as f32);

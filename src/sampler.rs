@@ -59,13 +59,34 @@ pub fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The part of a pixel's streams that all its samples share (two of the three hashes of
+/// [`Sampler::new`], computed once a pixel instead of once a sample).
+#[derive(Clone, Copy, Debug)]
+pub struct PixelStreams {
+    state: u64,
+    mixed: u64,
+}
+
+impl PixelStreams {
+    /// The streams of pixel `pixel` under `seed`.
+    #[inline]
+    pub fn new(seed: u64, pixel: u64) -> Self {
+        let state = mix64(seed ^ mix64(pixel.wrapping_add(0x9e3779b97f4a7c15)));
+        Self { state, mixed: mix64(state) }
+    }
+
+    /// The stream of sample `sample`: the same as `Sampler::new(seed, pixel, sample)`.
+    #[inline]
+    pub fn sampler(&self, sample: u64) -> Sampler {
+        Sampler { rng: Pcg32::new(self.state, mix64(sample ^ self.mixed)) }
+    }
+}
+
 impl Sampler {
     /// The stream of sample `sample` of pixel `pixel` under `seed`.
     #[inline]
     pub fn new(seed: u64, pixel: u64, sample: u64) -> Self {
-        let state = mix64(seed ^ mix64(pixel.wrapping_add(0x9e3779b97f4a7c15)));
-        let stream = mix64(sample ^ mix64(state));
-        Self { rng: Pcg32::new(state, stream) }
+        PixelStreams::new(seed, pixel).sampler(sample)
     }
 
     /// One uniform number in \[0, 1).
@@ -109,6 +130,17 @@ mod tests {
         assert_ne!(a, c);
         assert_ne!(a, d);
         assert!(a.iter().all(|&x| (0.0..1.0).contains(&x)));
+    }
+
+    #[test]
+    fn pixel_streams_give_the_samplers_of_their_pixel() {
+        for (seed, pixel) in [(0, 0), (7, 12345), (u64::MAX, 3)] {
+            let px = PixelStreams::new(seed, pixel);
+            for sample in [0, 1, 1000] {
+                let (mut a, mut b) = (px.sampler(sample), Sampler::new(seed, pixel, sample));
+                assert!((0..16).all(|_| a.next_1d() == b.next_1d()));
+            }
+        }
     }
 
     #[test]

@@ -149,7 +149,8 @@ impl AreaLight {
         let cos_t = 1.0 - u.y * one_minus_cos;
         let sin_t = (1.0 - cos_t * cos_t).max(0.0).sqrt();
         let (s, c) = crate::math::trig::sin_cos_turns(u.x);
-        let wi = frame.to_world(Vec3::new(sin_t * c, sin_t * s, cos_t)).normalize();
+        // Unit to rounding: a unit local vector in an orthonormal frame.
+        let wi = frame.to_world(Vec3::new(sin_t * c, sin_t * s, cos_t));
         // Distance to the near intersection along wi (clamped onto the tangent at the rim).
         let b = wi.dot(to_c);
         let disc = (r * r - (d2c - b * b)).max(0.0);

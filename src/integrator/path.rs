@@ -287,7 +287,9 @@ impl<'a> PathTracer<'a> {
             }
             throughput *= weight;
             eta *= bs.eta;
-            let d = frame.to_world(bs.wo).normalize();
+            // Unit to rounding (bs.wo is, and the frame is orthonormal), as Mitsuba's spawned
+            // rays are: renormalising cost a sqrt and a division a bounce.
+            let d = frame.to_world(bs.wo);
             ray = RaySegment { origin: offset_origin(p, sp.ng, d), dir: d, t_min: 0.0, t_max: f32::INFINITY };
             prev_pdf = bs.pdf;
             prev_delta = bs.delta;
