@@ -172,7 +172,7 @@ impl AnalyticShapes {
             }
             best?
         };
-        Some(Hit { t, mesh: self.prims[idx as usize].mesh, triangle: 0, b1: 0.0, b2: 0.0 })
+        Some(Hit { t, mesh: self.prims[idx as usize].mesh, triangle: 0, b1: 0.0, b2: 0.0, face_normal: None })
     }
 
     /// True when a shape blocks the ray.

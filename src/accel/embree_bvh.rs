@@ -164,7 +164,7 @@ impl Accel for EmbreeAccel {
         if rh.hit.geomID != INVALID_ID {
             let t = rh.ray.tfar;
             let mesh = self.mesh_of[rh.hit.geomID as usize];
-            best = Some(Hit { t, mesh, triangle: rh.hit.primID, b1: rh.hit.u, b2: rh.hit.v });
+            best = Some(Hit { t, mesh, triangle: rh.hit.primID, b1: rh.hit.u, b2: rh.hit.v, face_normal: None });
             ray.tmax = t;
         }
         self.analytic.closest(&ray).or(best)

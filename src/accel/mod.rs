@@ -42,6 +42,9 @@ pub struct Hit {
     pub b1: f32,
     /// Barycentric coordinate of the triangle's third vertex.
     pub b2: f32,
+    /// The triangle's [`Mesh::face_normal`](crate::shape::Mesh::face_normal), when the
+    /// backend keeps it (`None`: left to `Mesh::surface`).
+    pub face_normal: Option<Vec3>,
 }
 
 /// An acceleration structure over all triangles of a scene.

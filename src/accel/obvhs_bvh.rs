@@ -8,7 +8,7 @@ use super::decoded_cwbvh::{DecodedCwBvh, Leaves};
 use super::triangle_block::{BlockRay, TriangleBlocks};
 use super::{Accel, Hit, RaySegment};
 use crate::shape::Mesh;
-use glam::Vec3A;
+use glam::{Vec3, Vec3A};
 use obvhs::BvhBuildParams;
 use obvhs::cwbvh::builder::build_cwbvh_from_tris;
 use obvhs::ray::Ray;
@@ -16,13 +16,22 @@ use obvhs::rt_triangle::RtTriangle;
 use obvhs::triangle::Triangle;
 use std::time::Duration;
 
+/// What a hit on a primitive reports besides the distance and barycentrics.
+#[derive(Clone, Copy, Debug)]
+struct PrimitiveId {
+    mesh: u32,
+    triangle: u32,
+    normal: Vec3,
+}
+
 /// A CWBVH with its triangles stored in BVH leaf order, and the analytic shapes.
 pub struct ObvhsAccel {
     bvh: DecodedCwBvh,
     /// The triangles, one SIMD block per BVH leaf.
     tris: TriangleBlocks,
-    /// (mesh, triangle) of each primitive in the BVH's leaf order (`bvh.primitive_indices`).
-    ids: Vec<(u32, u32)>,
+    /// Mesh, triangle and unit normal ([`Mesh::face_normal`]) of each primitive in the BVH's
+    /// leaf order (`bvh.primitive_indices`).
+    ids: Vec<PrimitiveId>,
     analytic: AnalyticShapes,
 }
 
@@ -38,7 +47,7 @@ impl ObvhsAccel {
             for (t, _) in mesh.triangles.iter().enumerate() {
                 let [a, b, c] = mesh.corners(t);
                 tris.push(Triangle { v0: a.into(), v1: b.into(), v2: c.into() });
-                ids.push((m as u32, t as u32));
+                ids.push(PrimitiveId { mesh: m as u32, triangle: t as u32, normal: mesh.face_normal(t) });
             }
         }
         let analytic = AnalyticShapes::new(meshes);
@@ -90,8 +99,15 @@ impl Accel for ObvhsAccel {
         let mut hit = None;
         if let Some((leaf, idx, t)) = best {
             let bary = self.tris.triangle(leaf, idx).compute_barycentric(&ray);
-            let (mesh, triangle) = self.ids[idx as usize];
-            hit = Some(Hit { t, mesh, triangle, b1: bary.x, b2: bary.y });
+            let id = self.ids[idx as usize];
+            hit = Some(Hit {
+                t,
+                mesh: id.mesh,
+                triangle: id.triangle,
+                b1: bary.x,
+                b2: bary.y,
+                face_normal: Some(id.normal),
+            });
             ray.tmax = t;
         }
         self.analytic.closest(&ray).or(hit)
@@ -154,6 +170,7 @@ mod tests {
             let [a, b, c] = meshes[0].corners(h.triangle as usize);
             let p = a * (1.0 - h.b1 - h.b2) + b * h.b1 + c * h.b2;
             assert!((p - Vec3::new(x, y, 2.0)).length() < 1e-5, "{p}");
+            assert_eq!(h.face_normal, Some(meshes[0].face_normal(h.triangle as usize)));
             assert!(accel.occluded(&seg));
             let short = RaySegment { t_max: 1.5, ..seg };
             assert!(!accel.occluded(&short) && accel.intersect(&short).is_none());

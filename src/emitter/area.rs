@@ -24,8 +24,8 @@ use std::sync::Arc;
 /// How points on the emitting surface are drawn.
 #[derive(Clone, Debug)]
 enum Surface {
-    /// Triangles by area.
-    Triangles(Distribution1D),
+    /// Triangles by area, with their [`Mesh::face_normal`]s.
+    Triangles { by_area: Distribution1D, normals: Vec<Vec3> },
     /// An analytic sphere.
     Sphere { center: Vec3, radius: f32 },
 }
@@ -82,9 +82,10 @@ impl AreaLight {
             }
             _ => {
                 let areas: Vec<f32> = (0..mesh.triangles.len()).map(|i| mesh.triangle_area(i)).collect();
-                let d = Distribution1D::new(&areas);
-                let total = d.total();
-                (Surface::Triangles(d), total)
+                let by_area = Distribution1D::new(&areas);
+                let total = by_area.total();
+                let normals = (0..mesh.triangles.len()).map(|i| mesh.face_normal(i)).collect();
+                (Surface::Triangles { by_area, normals }, total)
             }
         };
         if !(total > 0.0 && total.is_finite()) {
@@ -108,12 +109,12 @@ impl AreaLight {
 
     /// Draws a point on the surface and returns the direction to it from `p`.
     pub fn sample(&self, mesh: &Mesh, p: Vec3, u: Vec2) -> Option<EmitterSample> {
-        let (q, tri, b) = match &self.surface {
-            Surface::Triangles(triangles) => {
-                let (tri, ux) = triangles.sample_reuse(u.x);
+        let (q, tri, b, ng) = match &self.surface {
+            Surface::Triangles { by_area, normals } => {
+                let (tri, ux) = by_area.sample_reuse(u.x);
                 let b = square_to_uniform_triangle(Vec2::new(ux, u.y));
                 let [a, bb, c] = mesh.corners(tri);
-                (a * (1.0 - b.x - b.y) + bb * b.x + c * b.y, tri, b)
+                (a * (1.0 - b.x - b.y) + bb * b.x + c * b.y, tri, b, Some(normals[tri]))
             }
             &Surface::Sphere { center, radius } => {
                 let to_c = center - p;
@@ -121,10 +122,10 @@ impl AreaLight {
                 if d2c > radius * radius * (1.0 + 1e-4) {
                     return self.sample_sphere_cone(mesh, p, to_c, d2c, radius, u);
                 }
-                (center + radius * square_to_uniform_sphere(u), 0, Vec2::ZERO)
+                (center + radius * square_to_uniform_sphere(u), 0, Vec2::ZERO, None)
             }
         };
-        let sp = mesh.surface(tri, b.x, b.y, q);
+        let sp = mesh.surface_with_normal(tri, b.x, b.y, q, ng);
         let d = q - p;
         let d2 = d.length_squared();
         if d2 <= 0.0 {

@@ -209,7 +209,7 @@ impl<'a> PathTracer<'a> {
             };
             let mesh = &scene.meshes[hit.mesh as usize];
             let p = ray.origin + ray.dir * hit.t;
-            let sp = mesh.surface(hit.triangle as usize, hit.b1, hit.b2, p);
+            let sp = mesh.surface_with_normal(hit.triangle as usize, hit.b1, hit.b2, p, hit.face_normal);
             if depth == 0 && self.catcher == Some(hit.mesh) {
                 // Seen directly, the catcher is transparent (alpha 0, no radiance): it only
                 // records how much light the other shapes take from it.

@@ -86,10 +86,26 @@ impl Mesh {
         [self.positions[t[0] as usize], self.positions[t[1] as usize], self.positions[t[2] as usize]]
     }
 
+    /// The unit geometric normal of triangle `i` (zero for a degenerate triangle), the
+    /// normal of [`Self::surface`].
+    #[inline]
+    pub fn face_normal(&self, i: usize) -> Vec3 {
+        let [p0, p1, p2] = self.corners(i);
+        (p1 - p0).cross(p2 - p0).normalize_or_zero()
+    }
+
     /// Surface data at barycentrics (b1, b2) of triangle `i`, world point `p`. For a sphere
     /// (intersected analytically) only `p` matters.
     #[inline]
     pub fn surface(&self, i: usize, b1: f32, b2: f32, p: Vec3) -> SurfacePoint {
+        self.surface_with_normal(i, b1, b2, p, None)
+    }
+
+    /// [`Self::surface`] given triangle `i`'s [`Self::face_normal`] when the caller has it
+    /// (acceleration structures keep them, which saves loading the corners and a sqrt and a
+    /// division a hit).
+    #[inline]
+    pub fn surface_with_normal(&self, i: usize, b1: f32, b2: f32, p: Vec3, face_normal: Option<Vec3>) -> SurfacePoint {
         if let Some(Analytic::Sphere { center, radius, to_object, flip, uv }) = self.analytic {
             let n = ((p - center) / radius).normalize_or_zero();
             let n = if flip { -n } else { n };
@@ -109,8 +125,7 @@ impl Mesh {
         let t = self.triangles[i];
         let (i0, i1, i2) = (t[0] as usize, t[1] as usize, t[2] as usize);
         let b0 = 1.0 - b1 - b2;
-        let (p0, p1, p2) = (self.positions[i0], self.positions[i1], self.positions[i2]);
-        let ng = (p1 - p0).cross(p2 - p0).normalize_or_zero();
+        let ng = face_normal.unwrap_or_else(|| self.face_normal(i));
         match self.analytic {
             Some(Analytic::Disk { to_object }) => {
                 let l = to_object.transform_point3(p);
