@@ -40,7 +40,10 @@ pub fn load_image(path: &std::path::Path) -> Result<crate::texture::image::RgbIm
 #[derive(Debug)]
 pub struct EnvMap {
     /// Grid values, `(width + 1) x height`, the last column repeating the first.
-    data: Vec<Rgb>,
+    /// Per grid point: linear RGB in lanes 0-2 and the sampling weight (luminance times
+    /// sin(theta) of its row) in lane 3, so that one 4-wide bilinear lookup gives a
+    /// direction's radiance and density.
+    texels: Vec<f32x4>,
     /// Image width (grid has one more column).
     width: usize,
     /// Image height.
@@ -53,8 +56,6 @@ pub struct EnvMap {
     rigid: bool,
     /// Cells in proportion to the mean of their corner weights.
     dist: Distribution2D,
-    /// Per grid point: luminance times sin(theta) of its row, `(width + 1) x height`.
-    weights: Vec<f32>,
     /// Integral of the bilinear weights over \[0,1\]^2 (0: a black map).
     norm: f32,
 }
@@ -103,14 +104,15 @@ impl EnvMap {
         let dist = Distribution2D::new(&cells, cw, ch);
         let to_local = to_world.inverse();
         let rigid = (to_local.transpose() * to_local - Mat3::IDENTITY).to_cols_array().iter().all(|e| e.abs() < 1e-6);
-        Self { data, width, height, scale, to_world, to_local, rigid, dist, weights, norm }
+        let texels = data.iter().zip(&weights).map(|(v, &w)| f32x4::from([v.x, v.y, v.z, w])).collect();
+        Self { texels, width, height, scale, to_world, to_local, rigid, dist, norm }
     }
 
     /// The corner weights of the cell at grid point (xi, yi).
     #[inline]
     fn corners(&self, xi: usize, yi: usize) -> [f32; 4] {
         let (gw, k) = (self.width + 1, yi * (self.width + 1) + xi);
-        [self.weights[k], self.weights[k + 1], self.weights[k + gw], self.weights[k + gw + 1]]
+        [k, k + 1, k + gw, k + gw + 1].map(|k| self.texels[k].as_array()[3])
     }
 
     /// The cell holding grid coordinates (x, y) and the position inside it, as [`Self::lookup`]
@@ -122,15 +124,20 @@ impl EnvMap {
         (xi, yi, x - xi as f32, y - yi as f32)
     }
 
-    /// Bilinear lookup at grid coordinates (x in \[0, width\], y in \[0, height - 1\]).
+    /// Bilinear lookup at grid coordinates (x in \[0, width\], y in \[0, height - 1\]):
+    /// the radiance and the interpolated sampling weight (the same bits as [`bilinear`] of
+    /// [`Self::corners`] gives, lane by lane the same operations).
     #[inline]
-    fn lookup(&self, x: f32, y: f32) -> Rgb {
+    fn lookup(&self, x: f32, y: f32) -> (Rgb, f32) {
         let gw = self.width + 1;
         let (xi, yi, fx, fy) = self.cell_of(x, y);
         let i = yi * gw + xi;
-        let top = self.data[i] * (1.0 - fx) + self.data[i + 1] * fx;
-        let bottom = self.data[i + gw] * (1.0 - fx) + self.data[i + gw + 1] * fx;
-        (top * (1.0 - fy) + bottom * fy) * self.scale
+        let t = &self.texels[i..i + gw + 2];
+        let (fx, gx) = (f32x4::splat(fx), f32x4::splat(1.0 - fx));
+        let top = gx * t[0] + fx * t[1];
+        let bottom = gx * t[gw] + fx * t[gw + 1];
+        let [r, g, b, w] = (f32x4::splat(1.0 - fy) * top + f32x4::splat(fy) * bottom).to_array();
+        (Rgb::new(r, g, b) * self.scale, w)
     }
 
     /// The emitter-space unit direction of world direction `d` (unit, as ray directions are).
@@ -159,7 +166,7 @@ impl EnvMap {
     pub fn eval(&self, d: Vec3) -> Rgb {
         let l = self.local(d);
         let (g, _) = self.grid_coords(l);
-        self.lookup(g.x, g.y)
+        self.lookup(g.x, g.y).0
     }
 
     /// Radiance from world direction `d` and the density of [`Self::sample`] for it, sharing
@@ -168,17 +175,18 @@ impl EnvMap {
     pub fn eval_pdf(&self, d: Vec3) -> (Rgb, f32) {
         let l = self.local(d);
         let (g, sin_theta) = self.grid_coords(l);
-        (self.lookup(g.x, g.y), self.pdf_at(g, sin_theta))
+        let (value, weight) = self.lookup(g.x, g.y);
+        (value, self.pdf_of(weight, sin_theta))
     }
 
-    /// Solid-angle density at the direction with grid coordinates `g` and sin(theta) `st`.
+    /// Solid-angle density at a direction of interpolated sampling weight `weight` and
+    /// sin(theta) `st`.
     #[inline]
-    fn pdf_at(&self, g: Vec2, st: f32) -> f32 {
+    fn pdf_of(&self, weight: f32, st: f32) -> f32 {
         if st <= 1e-7 || self.norm <= 0.0 {
             return 0.0;
         }
-        let (xi, yi, fx, fy) = self.cell_of(g.x, g.y);
-        bilinear(self.corners(xi, yi), fx, fy) / self.norm / (2.0 * PI * PI * st)
+        weight / self.norm / (2.0 * PI * PI * st)
     }
 
     /// Draws a direction in proportion to the environment's brightness.
@@ -202,7 +210,7 @@ impl EnvMap {
         let wi = self.to_world * local;
         let wi = if self.rigid { wi } else { wi.normalize() };
         let pdf = density / (2.0 * PI * PI * st);
-        let value = self.lookup(x, y);
+        let value = self.lookup(x, y).0;
         Some(EmitterSample { wi, dist: f32::INFINITY, value, pdf, delta: false })
     }
 
@@ -210,7 +218,7 @@ impl EnvMap {
     pub fn pdf(&self, d: Vec3) -> f32 {
         let l = self.local(d);
         let (g, sin_theta) = self.grid_coords(l);
-        self.pdf_at(g, sin_theta)
+        self.pdf_of(self.lookup(g.x, g.y).1, sin_theta)
     }
 }
 
