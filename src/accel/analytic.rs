@@ -1,9 +1,10 @@
-//! Spheres and disks intersected exactly, for every backend: a CWBVH over their bounding boxes
-//! (there are few of them) and exact tests, ray-sphere in double precision as Mitsuba's scalar
-//! variants do, and ray-disk in the disk's object space.
+//! Spheres and disks intersected exactly, for every backend: their bounding boxes (tested one
+//! by one for up to 2 shapes, 8 at a time for up to 8, through a CWBVH beyond) and exact tests,
+//! ray-sphere in double precision as Mitsuba's scalar variants do, and ray-disk in the disk's
+//! object space.
 
 use super::Hit;
-use super::decoded_cwbvh::DecodedCwBvh;
+use super::decoded_cwbvh::{DecodedCwBvh, DecodedNode, RayBoxes};
 use crate::shape::{Analytic, Mesh};
 use glam::{DVec3, Mat4, Vec3, Vec3A};
 use obvhs::Boundable;
@@ -12,6 +13,7 @@ use obvhs::aabb::Aabb;
 use obvhs::cwbvh::builder::build_cwbvh;
 use obvhs::ray::Ray;
 use std::time::Duration;
+use wide::f32x8;
 
 /// An analytic primitive and the mesh it belongs to.
 #[derive(Clone, Copy, Debug)]
@@ -100,18 +102,33 @@ fn intersect_sphere(center: Vec3, radius: f32, ray: &Ray) -> f32 {
     }
 }
 
-/// Up to this many shapes are tested one after another (each behind its bounding box) instead
-/// of through the BVH: a handful of slab tests costs less than decoding and ordering a node's
-/// children.
+/// Up to this many shapes sit in one flat node: their boxes are tested together (one 8-wide
+/// slab test, no branch per box) and the shapes entered tested one after another, which costs
+/// less than a BVH's traversal.
 const LINEAR_MAX: usize = 8;
+
+/// Up to this many shapes, each box is tested on its own instead (cheaper than the 8-wide
+/// test for one or two: glass and cbox_depth3, one sphere each, ran 5% slower with it).
+const SINGLE_MAX: usize = 2;
 
 /// The analytic shapes of a scene.
 pub struct AnalyticShapes {
     bvh: DecodedCwBvh,
     /// Shapes in the order of the BVH's primitive indices.
     prims: Vec<AnalyticPrim>,
-    /// Their bounding boxes, when there are at most [`LINEAR_MAX`] (and the BVH is not used).
-    boxes: Vec<Aabb>,
+    /// How the shapes are searched.
+    search: Search,
+}
+
+/// How [`AnalyticShapes`] finds the shapes a ray meets.
+enum Search {
+    /// Through the BVH.
+    Bvh,
+    /// Each shape behind its own box (at most [`SINGLE_MAX`]).
+    Boxes(Vec<Aabb>),
+    /// The shapes' boxes as the child boxes of one node, box i in slot i (at most
+    /// [`LINEAR_MAX`]).
+    Flat(Box<DecodedNode>),
 }
 
 impl AnalyticShapes {
@@ -131,12 +148,16 @@ impl AnalyticShapes {
 
     fn from_prims(prims: Vec<AnalyticPrim>) -> Self {
         if prims.len() <= LINEAR_MAX {
-            let boxes = prims.iter().map(|p| p.aabb()).collect();
-            return Self { bvh: DecodedCwBvh::default(), prims, boxes };
+            let search = if prims.len() <= SINGLE_MAX {
+                Search::Boxes(prims.iter().map(|p| p.aabb()).collect())
+            } else {
+                Search::Flat(Box::new(flat_node(&prims)))
+            };
+            return Self { bvh: DecodedCwBvh::default(), prims, search };
         }
         let bvh = build_cwbvh(&prims, BvhBuildParams::medium_build(), &mut Duration::default());
         let ordered = bvh.primitive_indices.iter().map(|&i| prims[i as usize]).collect();
-        Self { bvh: DecodedCwBvh::new(&bvh), prims: ordered, boxes: Vec::new() }
+        Self { bvh: DecodedCwBvh::new(&bvh), prims: ordered, search: Search::Bvh }
     }
 
     /// Number of shapes.
@@ -156,21 +177,37 @@ impl AnalyticShapes {
         if self.prims.is_empty() {
             return None;
         }
-        let (idx, t) = if self.boxes.is_empty() {
-            self.bvh.closest(ray, |r, id| self.prims[id].intersect(r))?
-        } else {
-            let mut r = *ray;
-            let mut best = None;
-            for (i, (p, b)) in self.prims.iter().zip(&self.boxes).enumerate() {
-                if b.intersect_ray(&r) <= r.tmax {
-                    let t = p.intersect(&r);
+        let (idx, t) = match &self.search {
+            Search::Bvh => self.bvh.closest(ray, |r, id| self.prims[id].intersect(r))?,
+            Search::Boxes(boxes) => {
+                let mut r = *ray;
+                let mut best = None;
+                for (i, (p, b)) in self.prims.iter().zip(boxes).enumerate() {
+                    if b.intersect_ray(&r) <= r.tmax {
+                        let t = p.intersect(&r);
+                        if t < r.tmax {
+                            best = Some((i as u32, t));
+                            r.tmax = t;
+                        }
+                    }
+                }
+                best?
+            }
+            Search::Flat(node) => {
+                let mut r = *ray;
+                let mut best = None;
+                let mut entered = node.hit_children(&RayBoxes::new(ray), ray.tmax);
+                while entered != 0 {
+                    let i = entered.trailing_zeros();
+                    entered &= entered - 1;
+                    let t = self.prims[i as usize].intersect(&r);
                     if t < r.tmax {
-                        best = Some((i as u32, t));
+                        best = Some((i, t));
                         r.tmax = t;
                     }
                 }
+                best?
             }
-            best?
         };
         Some(Hit { t, mesh: self.prims[idx as usize].mesh, triangle: 0, b1: 0.0, b2: 0.0, face_normal: None })
     }
@@ -178,10 +215,48 @@ impl AnalyticShapes {
     /// True when a shape blocks the ray.
     #[inline]
     pub fn any(&self, ray: &Ray) -> bool {
-        if self.boxes.is_empty() {
-            return !self.prims.is_empty() && self.bvh.any(ray, |r, id| self.prims[id].intersect(r));
+        let node = match &self.search {
+            Search::Bvh => return self.bvh.any(ray, |r, id| self.prims[id].intersect(r)),
+            Search::Boxes(boxes) => {
+                return self
+                    .prims
+                    .iter()
+                    .zip(boxes)
+                    .any(|(p, b)| b.intersect_ray(ray) <= ray.tmax && p.intersect(ray) < ray.tmax);
+            }
+            Search::Flat(node) => node,
+        };
+        let mut entered = node.hit_children(&RayBoxes::new(ray), ray.tmax);
+        while entered != 0 {
+            let i = entered.trailing_zeros();
+            entered &= entered - 1;
+            if self.prims[i as usize].intersect(ray) < ray.tmax {
+                return true;
+            }
         }
-        self.prims.iter().zip(&self.boxes).any(|(p, b)| b.intersect_ray(ray) <= ray.tmax && p.intersect(ray) < ray.tmax)
+        false
+    }
+}
+
+/// A node whose child slot i holds the box of `prims[i]` (at most 8), for the node's 8-wide
+/// slab test; it has no children to descend to.
+fn flat_node(prims: &[AnalyticPrim]) -> DecodedNode {
+    let (mut lo, mut hi) = ([[f32::INFINITY; 8]; 3], [[f32::NEG_INFINITY; 8]; 3]);
+    for (i, p) in prims.iter().enumerate() {
+        let b = p.aabb();
+        for a in 0..3 {
+            (lo[a][i], hi[a][i]) = (b.min[a], b.max[a]);
+        }
+    }
+    DecodedNode {
+        lo: lo.map(f32x8::from),
+        hi: hi.map(f32x8::from),
+        child_meta: [0; 8],
+        child_base_idx: 0,
+        primitive_base_idx: 0,
+        imask: 0,
+        leaf_slots: (1u16 << prims.len()).wrapping_sub(1) as u8,
+        first_leaf: 0,
     }
 }
 
@@ -212,10 +287,17 @@ mod tests {
     #[test]
     fn closest_and_any_agree_with_testing_every_shape_with_and_without_the_bvh() {
         let mut rng = Sampler::new(21, 0, 0);
-        for n in [1, 3, LINEAR_MAX, LINEAR_MAX + 1, 40] {
+        for n in [1, 2, 3, LINEAR_MAX, LINEAR_MAX + 1, 40] {
             let prims = shapes(n, &mut rng);
             let set = AnalyticShapes::from_prims(prims.clone());
-            assert_eq!(set.boxes.is_empty(), n > LINEAR_MAX);
+            let expected = if n <= SINGLE_MAX {
+                matches!(set.search, Search::Boxes(_))
+            } else if n <= LINEAR_MAX {
+                matches!(set.search, Search::Flat(_))
+            } else {
+                matches!(set.search, Search::Bvh)
+            };
+            assert!(expected, "{n} shapes searched the wrong way");
             let mut hits = 0;
             for _ in 0..3000 {
                 let o = (Vec3::new(rng.next_1d(), rng.next_1d(), rng.next_1d()) - 0.5) * 14.0;
