@@ -257,6 +257,7 @@ fn flat_node(prims: &[AnalyticPrim]) -> DecodedNode {
         imask: 0,
         leaf_slots: (1u16 << prims.len()).wrapping_sub(1) as u8,
         first_leaf: 0,
+        rank: [0; 8],
     }
 }
 

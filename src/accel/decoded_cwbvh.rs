@@ -38,6 +38,10 @@ pub struct DecodedNode {
     /// Number of the node's first leaf child in the BVH's leaf numbering: leaves are counted
     /// node by node, in slot order.
     pub first_leaf: u32,
+    /// Per slot: how many of the slots before it hold the same kind of child (internal or
+    /// leaf), so that a child's node index or leaf number is one addition (a population count
+    /// is a dozen instructions on baseline x86-64, which has no `popcnt`).
+    pub rank: [u8; 8],
 }
 
 /// The decoded nodes of a CWBVH, in obvhs' order.
@@ -104,6 +108,7 @@ fn decode(n: &CwBvhNode, first_leaf: u32) -> DecodedNode {
         }
     }
     let used = (0..8).filter(|&c| n.child_meta[c] != 0).fold(0u8, |m, c| m | (1 << c));
+    let leaf_slots = used & !n.imask;
     DecodedNode {
         lo: lo.map(f32x8::from),
         hi: hi.map(f32x8::from),
@@ -111,9 +116,18 @@ fn decode(n: &CwBvhNode, first_leaf: u32) -> DecodedNode {
         child_base_idx: n.child_base_idx,
         primitive_base_idx: n.primitive_base_idx,
         imask: n.imask,
-        leaf_slots: used & !n.imask,
+        leaf_slots,
         first_leaf,
+        rank: ranks(n.imask, leaf_slots),
     }
+}
+
+/// [`DecodedNode::rank`] for the given internal and leaf slots.
+fn ranks(imask: u8, leaf_slots: u8) -> [u8; 8] {
+    std::array::from_fn(|c| {
+        let kind = if imask & (1 << c) != 0 { imask } else { leaf_slots };
+        (kind & ((1u16 << c) - 1) as u8).count_ones() as u8
+    })
 }
 
 /// Per-ray constants of the node test.
@@ -173,7 +187,7 @@ impl DecodedNode {
     /// `child_base_idx` on, in slot order.
     #[inline(always)]
     fn inner_child(&self, c: u32) -> u32 {
-        self.child_base_idx + (self.imask as u32 & ((1 << c) - 1)).count_ones()
+        self.child_base_idx + self.rank[c as usize & 7] as u32
     }
 
     /// The hit mask in obvhs' traversal encoding (internal children in the top byte, ordered by
@@ -344,7 +358,8 @@ impl DecodedCwBvh {
             // Leaving out the children the leaves' hits have put out of reach.
             let inner = entered & n.imask as u32 & t_near.simd_le(f32x8::splat(reach)).to_bitmask();
             let t_near = t_near.to_array();
-            match inner.count_ones() {
+            // No children, one, or more (tested without counting them).
+            match (inner != 0) as u32 + (inner & inner.wrapping_sub(1) != 0) as u32 {
                 0 => loop {
                     let Some((next, t)) = stack.pop() else { return };
                     if t <= reach {
@@ -353,9 +368,10 @@ impl DecodedCwBvh {
                     }
                 },
                 1 => node = n.inner_child(inner.trailing_zeros()),
-                count => {
+                _ => {
                     // Sort the entered children by distance (insertion sort of at most 8),
                     // push all but the nearest, farthest first, and go on with the nearest.
+                    let count = inner.count_ones();
                     let mut order = [(0.0f32, 0u32); 8];
                     let mut m = inner;
                     for k in 0..count as usize {
@@ -425,6 +441,21 @@ mod tests {
     use obvhs::cwbvh::builder::build_cwbvh_from_tris;
     use obvhs::triangle::Triangle;
     use std::time::Duration;
+
+    #[test]
+    fn ranks_count_the_earlier_slots_of_the_same_kind() {
+        for imask in 0..=255u8 {
+            for leaves in [0u8, 0xff, 0x5a, 0x81] {
+                let leaves = leaves & !imask;
+                let r = ranks(imask, leaves);
+                for (c, &rank) in r.iter().enumerate() {
+                    let kind = if imask & (1 << c) != 0 { imask } else { leaves };
+                    let below = (0..c).filter(|&k| kind & (1 << k) != 0).count();
+                    assert_eq!(rank as usize, below, "imask {imask:08b}, leaves {leaves:08b}, slot {c}");
+                }
+            }
+        }
+    }
 
     fn tris() -> Vec<Triangle> {
         let mut rng = Sampler::new(7, 0, 0);

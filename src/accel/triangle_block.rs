@@ -160,13 +160,12 @@ impl TriangleBlocks {
 /// The leaf numbers of the leaf children in `slots`.
 #[inline(always)]
 fn leaves_of(node: &DecodedNode, mut slots: u32) -> impl Iterator<Item = u32> {
-    let leaves = node.leaf_slots as u32;
     let first = node.first_leaf;
     std::iter::from_fn(move || {
         (slots != 0).then(|| {
             let c = slots.trailing_zeros();
             slots &= slots - 1;
-            first + (leaves & ((1 << c) - 1)).count_ones()
+            first + node.rank[c as usize & 7] as u32
         })
     })
 }
