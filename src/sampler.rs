@@ -137,8 +137,15 @@ mod tests {
         for (seed, pixel) in [(0, 0), (7, 12345), (u64::MAX, 3)] {
             let px = PixelStreams::new(seed, pixel);
             for sample in [0, 1, 1000] {
+                // The streams as they were defined before PixelStreams, written out: a render
+                // with a given seed stays the same image from version to version.
+                let state = mix64(seed ^ mix64(pixel.wrapping_add(0x9e3779b97f4a7c15)));
+                let mut want = Pcg32::new(state, mix64(sample ^ mix64(state)));
                 let (mut a, mut b) = (px.sampler(sample), Sampler::new(seed, pixel, sample));
-                assert!((0..16).all(|_| a.next_1d() == b.next_1d()));
+                for _ in 0..16 {
+                    let w = (want.next_u32() >> 8) as f32 * (1.0 / 16_777_216.0);
+                    assert_eq!((a.next_1d(), b.next_1d()), (w, w));
+                }
             }
         }
     }

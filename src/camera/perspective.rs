@@ -83,8 +83,7 @@ impl Perspective {
             "diagonal" => t / (1.0 + 1.0 / (aspect * aspect)).sqrt(),
             _ => t,
         };
-        let r = Mat3::from_mat4(to_world);
-        let orthonormal = (r.transpose() * r - Mat3::IDENTITY).to_cols_array().iter().all(|e| e.abs() < 1e-6);
+        let orthonormal = crate::math::is_orthonormal(Mat3::from_mat4(to_world));
         Self {
             to_world,
             tan_half_x,

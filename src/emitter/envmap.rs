@@ -103,7 +103,7 @@ impl EnvMap {
         let norm = (cells.iter().map(|&w| w as f64).sum::<f64>() / (cw * ch) as f64) as f32;
         let dist = Distribution2D::new(&cells, cw, ch);
         let to_local = to_world.inverse();
-        let rigid = (to_local.transpose() * to_local - Mat3::IDENTITY).to_cols_array().iter().all(|e| e.abs() < 1e-6);
+        let rigid = crate::math::is_orthonormal(to_local);
         let texels = data.iter().zip(&weights).map(|(v, &w)| f32x4::from([v.x, v.y, v.z, w])).collect();
         Self { texels, width, height, scale, to_world, to_local, rigid, dist, norm }
     }

@@ -12,10 +12,17 @@ pub mod trig;
 
 pub use frame::Frame;
 
-use glam::Vec3;
+use glam::{Mat3, Vec3};
 
 /// The axis-aligned bounds (min, max) of `points`; (+inf, -inf) when there are none.
 pub fn bounds(points: &[Vec3]) -> (Vec3, Vec3) {
     points.iter().fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), p| (lo.min(*p), hi.max(*p)))
+}
+
+/// True when `m` is orthonormal to within 1e-6 (every entry of m^T m within 1e-6 of the
+/// identity's), so that it keeps unit vectors unit to about that and callers may skip
+/// renormalising the directions it maps.
+pub fn is_orthonormal(m: Mat3) -> bool {
+    (m.transpose() * m - Mat3::IDENTITY).to_cols_array().iter().all(|e| e.abs() < 1e-6)
 }
 pub use spectrum::Rgb;

@@ -22,48 +22,31 @@ const TAN_PI_8: f32 = 0.414_213_57;
 /// `atan2`. NaN in, NaN out.
 #[inline]
 pub fn atan2(y: f32, x: f32) -> f32 {
-    let (ax, ay) = (x.abs(), y.abs());
-    // atan(lo / hi) in [0, pi/4], lo the smaller magnitude ...
-    let (lo, hi) = if ay > ax { (ax, ay) } else { (ay, ax) };
-    if hi == 0.0 {
-        return if x.is_sign_negative() { PI.copysign(y) } else { 0.0f32.copysign(y) };
-    }
-    let (n, d, offset) = if lo > TAN_PI_8 * hi { (lo - hi, lo + hi, FRAC_PI_4) } else { (lo, hi, 0.0) };
-    let t = n / d;
-    let z = t * t;
-    let poly = (((8.053_744_5e-2 * z - 1.387_768_6e-1) * z + 1.997_771_1e-1) * z - 3.333_295e-1) * z * t + t;
-    let mut a = offset + poly;
-    // ... then unfolded into the octant of (x, y).
-    if ay > ax {
-        a = FRAC_PI_2 - a;
-    }
-    if x < 0.0 {
-        a = PI - a;
-    }
-    a.copysign(y)
+    atan2_x4(f32x4::splat(y), f32x4::splat(x)).to_array()[0]
 }
 
-/// [`atan2`] of four (y, x) pairs at once, branch-free (the octant branches of the scalar form
-/// mispredict on random directions), and bit for bit the scalar results: each lane performs the
-/// same operations in the same order, and the branches become selects.
+/// [`atan2`] of four (y, x) pairs at once, branch-free: the octant reduction and unfolding are
+/// selects, which unlike branches do not mispredict on random directions.
 #[inline]
 pub fn atan2_x4(y: f32x4, x: f32x4) -> f32x4 {
+    let c = |v: f32| f32x4::splat(v);
     let (ax, ay) = (x.abs(), y.abs());
+    // atan(lo / hi) in [0, pi/4], lo the smaller magnitude ...
     let steep = ay.simd_gt(ax);
     let (lo, hi) = (steep.select(ax, ay), steep.select(ay, ax));
-    let far = lo.simd_gt(f32x4::splat(TAN_PI_8) * hi);
+    let far = lo.simd_gt(c(TAN_PI_8) * hi);
     let n = far.select(lo - hi, lo);
     let d = far.select(lo + hi, hi);
-    let offset = far.select(f32x4::splat(FRAC_PI_4), f32x4::ZERO);
+    let offset = far.select(c(FRAC_PI_4), f32x4::ZERO);
     let t = n / d;
     let z = t * t;
-    let c = |v: f32| f32x4::splat(v);
     let poly =
         (((c(8.053_744_5e-2) * z - c(1.387_768_6e-1)) * z + c(1.997_771_1e-1)) * z - c(3.333_295e-1)) * z * t + t;
     let mut a = offset + poly;
+    // ... then unfolded into the octant of (x, y).
     a = steep.select(c(FRAC_PI_2) - a, a);
     a = x.simd_lt(f32x4::ZERO).select(c(PI) - a, a);
-    // Both zero: 0 or pi by the sign of x, as libm.
+    // Both zero (where t is NaN): 0 or pi by the sign of x, as libm.
     let at_origin = x.is_sign_negative().select(c(PI), f32x4::ZERO);
     a = hi.simd_eq(f32x4::ZERO).select(at_origin, a);
     // copysign(a, y): a's magnitude (a >= 0 or NaN), y's sign.
@@ -140,7 +123,7 @@ mod tests {
     }
 
     #[test]
-    fn atan2_x4_is_atan2_bit_for_bit() {
+    fn atan2_x4_lanes_are_independent() {
         let mut rng = Sampler::new(9, 0, 0);
         let special = [0.0, -0.0, 1.0, -1.0, 1e-30, -1e-30, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, TAN_PI_8];
         let mut value = |i: usize| match i % 4 {
