@@ -4,7 +4,7 @@
 //! object space.
 
 use super::Hit;
-use super::decoded_cwbvh::{DecodedCwBvh, DecodedNode, RayBoxes};
+use super::decoded_cwbvh::{ChildBoxes, DecodedCwBvh, RayBoxes};
 use crate::shape::{Analytic, Mesh};
 use glam::{DVec3, Mat4, Vec3, Vec3A};
 use obvhs::Boundable;
@@ -13,7 +13,6 @@ use obvhs::aabb::Aabb;
 use obvhs::cwbvh::builder::build_cwbvh;
 use obvhs::ray::Ray;
 use std::time::Duration;
-use wide::f32x8;
 
 /// An analytic primitive and the mesh it belongs to.
 #[derive(Clone, Copy, Debug)]
@@ -126,9 +125,35 @@ enum Search {
     Bvh,
     /// Each shape behind its own box (at most [`SINGLE_MAX`]).
     Boxes(Vec<Aabb>),
-    /// The shapes' boxes as the child boxes of one node, box i in slot i (at most
-    /// [`LINEAR_MAX`]).
-    Flat(Box<DecodedNode>),
+    /// All boxes in one 8-wide slab test, box i in slot i (at most [`LINEAR_MAX`]).
+    Flat(Box<ChildBoxes>),
+}
+
+impl Search {
+    /// Without a BVH: bit i set for each shape whose box the ray enters within its
+    /// \[tmin, tmax\].
+    #[inline]
+    fn entered(&self, ray: &Ray) -> Option<u32> {
+        match self {
+            Search::Bvh => None,
+            Search::Boxes(boxes) => Some(
+                boxes.iter().enumerate().fold(0, |m, (i, b)| m | (((b.intersect_ray(ray) <= ray.tmax) as u32) << i)),
+            ),
+            Search::Flat(boxes) => Some(boxes.hit(&RayBoxes::new(ray), ray.tmax)),
+        }
+    }
+}
+
+/// The indices of the set bits of `mask`, lowest first.
+#[inline]
+fn bits(mut mask: u32) -> impl Iterator<Item = u32> {
+    std::iter::from_fn(move || {
+        (mask != 0).then(|| {
+            let i = mask.trailing_zeros();
+            mask &= mask - 1;
+            i
+        })
+    })
 }
 
 impl AnalyticShapes {
@@ -148,10 +173,11 @@ impl AnalyticShapes {
 
     fn from_prims(prims: Vec<AnalyticPrim>) -> Self {
         if prims.len() <= LINEAR_MAX {
+            let boxes: Vec<Aabb> = prims.iter().map(|p| p.aabb()).collect();
             let search = if prims.len() <= SINGLE_MAX {
-                Search::Boxes(prims.iter().map(|p| p.aabb()).collect())
+                Search::Boxes(boxes)
             } else {
-                Search::Flat(Box::new(flat_node(&prims)))
+                Search::Flat(Box::new(ChildBoxes::new(&boxes)))
             };
             return Self { bvh: DecodedCwBvh::default(), prims, search };
         }
@@ -174,32 +200,12 @@ impl AnalyticShapes {
     /// the shape, so the barycentrics are 0).
     #[inline]
     pub fn closest(&self, ray: &Ray) -> Option<Hit> {
-        if self.prims.is_empty() {
-            return None;
-        }
-        let (idx, t) = match &self.search {
-            Search::Bvh => self.bvh.closest(ray, |r, id| self.prims[id].intersect(r))?,
-            Search::Boxes(boxes) => {
+        let (idx, t) = match self.search.entered(ray) {
+            None => self.bvh.closest(ray, |r, id| self.prims[id].intersect(r))?,
+            Some(entered) => {
                 let mut r = *ray;
                 let mut best = None;
-                for (i, (p, b)) in self.prims.iter().zip(boxes).enumerate() {
-                    if b.intersect_ray(&r) <= r.tmax {
-                        let t = p.intersect(&r);
-                        if t < r.tmax {
-                            best = Some((i as u32, t));
-                            r.tmax = t;
-                        }
-                    }
-                }
-                best?
-            }
-            Search::Flat(node) => {
-                let mut r = *ray;
-                let mut best = None;
-                let mut entered = node.hit_children(&RayBoxes::new(ray), ray.tmax);
-                while entered != 0 {
-                    let i = entered.trailing_zeros();
-                    entered &= entered - 1;
+                for i in bits(entered) {
                     let t = self.prims[i as usize].intersect(&r);
                     if t < r.tmax {
                         best = Some((i, t));
@@ -215,49 +221,10 @@ impl AnalyticShapes {
     /// True when a shape blocks the ray.
     #[inline]
     pub fn any(&self, ray: &Ray) -> bool {
-        let node = match &self.search {
-            Search::Bvh => return self.bvh.any(ray, |r, id| self.prims[id].intersect(r)),
-            Search::Boxes(boxes) => {
-                return self
-                    .prims
-                    .iter()
-                    .zip(boxes)
-                    .any(|(p, b)| b.intersect_ray(ray) <= ray.tmax && p.intersect(ray) < ray.tmax);
-            }
-            Search::Flat(node) => node,
-        };
-        let mut entered = node.hit_children(&RayBoxes::new(ray), ray.tmax);
-        while entered != 0 {
-            let i = entered.trailing_zeros();
-            entered &= entered - 1;
-            if self.prims[i as usize].intersect(ray) < ray.tmax {
-                return true;
-            }
+        match self.search.entered(ray) {
+            None => self.bvh.any(ray, |r, id| self.prims[id].intersect(r)),
+            Some(entered) => bits(entered).any(|i| self.prims[i as usize].intersect(ray) < ray.tmax),
         }
-        false
-    }
-}
-
-/// A node whose child slot i holds the box of `prims[i]` (at most 8), for the node's 8-wide
-/// slab test; it has no children to descend to.
-fn flat_node(prims: &[AnalyticPrim]) -> DecodedNode {
-    let (mut lo, mut hi) = ([[f32::INFINITY; 8]; 3], [[f32::NEG_INFINITY; 8]; 3]);
-    for (i, p) in prims.iter().enumerate() {
-        let b = p.aabb();
-        for a in 0..3 {
-            (lo[a][i], hi[a][i]) = (b.min[a], b.max[a]);
-        }
-    }
-    DecodedNode {
-        lo: lo.map(f32x8::from),
-        hi: hi.map(f32x8::from),
-        child_meta: [0; 8],
-        child_base_idx: 0,
-        primitive_base_idx: 0,
-        imask: 0,
-        leaf_slots: (1u16 << prims.len()).wrapping_sub(1) as u8,
-        first_leaf: 0,
-        rank: [0; 8],
     }
 }
 

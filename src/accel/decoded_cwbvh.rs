@@ -17,14 +17,22 @@ use obvhs::ray::Ray;
 use std::mem::MaybeUninit;
 use wide::f32x8;
 
+/// Eight boxes laid out for one 8-wide slab test (a node's children; also used on its own for
+/// a handful of shapes).
+#[derive(Clone, Copy, Debug)]
+pub struct ChildBoxes {
+    /// Lower corners of the eight boxes, per axis (empty slots: +inf).
+    pub lo: [f32x8; 3],
+    /// Upper corners of the eight boxes, per axis (empty slots: -inf).
+    pub hi: [f32x8; 3],
+}
+
 /// One node: the decoded child boxes and obvhs' child metadata.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub struct DecodedNode {
-    /// Lower corners of the eight child boxes, per axis (empty slots: +inf).
-    pub lo: [f32x8; 3],
-    /// Upper corners of the eight child boxes, per axis (empty slots: -inf).
-    pub hi: [f32x8; 3],
+    /// The child boxes, child c in slot c.
+    pub boxes: ChildBoxes,
     /// obvhs' per-child metadata (leaf primitive ranges, internal slot indices).
     pub child_meta: [u8; 8],
     /// Index of the first child node.
@@ -110,8 +118,7 @@ fn decode(n: &CwBvhNode, first_leaf: u32) -> DecodedNode {
     let used = (0..8).filter(|&c| n.child_meta[c] != 0).fold(0u8, |m, c| m | (1 << c));
     let leaf_slots = used & !n.imask;
     DecodedNode {
-        lo: lo.map(f32x8::from),
-        hi: hi.map(f32x8::from),
+        boxes: ChildBoxes { lo: lo.map(f32x8::from), hi: hi.map(f32x8::from) },
         child_meta: n.child_meta,
         child_base_idx: n.child_base_idx,
         primitive_base_idx: n.primitive_base_idx,
@@ -160,16 +167,28 @@ impl RayBoxes {
     }
 }
 
-impl DecodedNode {
-    /// Bit c set when the ray enters child c's box within \[t_min, t_max\].
-    #[inline(always)]
-    pub fn hit_children(&self, r: &RayBoxes, t_max: f32) -> u32 {
-        self.enter_children(r, t_max).0
+impl ChildBoxes {
+    /// Up to eight boxes, box i in slot i; the other slots empty (no ray enters them).
+    pub fn new(boxes: &[obvhs::aabb::Aabb]) -> Self {
+        assert!(boxes.len() <= 8, "{} boxes for 8 slots", boxes.len());
+        let (mut lo, mut hi) = ([[f32::INFINITY; 8]; 3], [[f32::NEG_INFINITY; 8]; 3]);
+        for (i, b) in boxes.iter().enumerate() {
+            for a in 0..3 {
+                (lo[a][i], hi[a][i]) = (b.min[a], b.max[a]);
+            }
+        }
+        Self { lo: lo.map(f32x8::from), hi: hi.map(f32x8::from) }
     }
 
-    /// [`Self::hit_children`] and the distances at which the ray enters each box.
+    /// Bit c set when the ray enters box c within \[t_min, t_max\].
     #[inline(always)]
-    pub fn enter_children(&self, r: &RayBoxes, t_max: f32) -> (u32, f32x8) {
+    pub fn hit(&self, r: &RayBoxes, t_max: f32) -> u32 {
+        self.enter(r, t_max).0
+    }
+
+    /// [`Self::hit`] and the distances at which the ray enters each box.
+    #[inline(always)]
+    pub fn enter(&self, r: &RayBoxes, t_max: f32) -> (u32, f32x8) {
         let mut t_near = f32x8::splat(r.t_min);
         let mut t_far = f32x8::splat(t_max);
         for a in 0..3 {
@@ -182,7 +201,9 @@ impl DecodedNode {
         }
         (t_near.simd_le(t_far * f32x8::splat(FAR_SLACK)).to_bitmask(), t_near)
     }
+}
 
+impl DecodedNode {
     /// Index of the node in internal child slot `c`: internal children are stored from
     /// `child_base_idx` on, in slot order.
     #[inline(always)]
@@ -319,7 +340,7 @@ impl DecodedCwBvh {
             let slot = (bit - 24) ^ (oct_inv4 & 0xff);
             let index = group.x + (hits & !(u32::MAX << slot)).count_ones();
             let node = &self.nodes[index as usize];
-            let entered = node.hit_children(&rb, t_max);
+            let entered = node.boxes.hit(&rb, t_max);
             let inner = node.traversal_mask(entered & node.imask as u32, oct_inv4);
             group = UVec2::new(node.child_base_idx, inner | node.imask as u32);
             let slots = entered & node.leaf_slots as u32;
@@ -349,7 +370,7 @@ impl DecodedCwBvh {
         let mut node = 0u32;
         loop {
             let n = &self.nodes[node as usize];
-            let (entered, t_near) = n.enter_children(&rb, t_max);
+            let (entered, t_near) = n.boxes.enter(&rb, t_max);
             let slots = entered & n.leaf_slots as u32;
             if slots != 0 {
                 t_max = leaves(n, slots, t_max);
@@ -477,12 +498,12 @@ mod tests {
         for (n, d) in bvh.nodes.iter().zip(&dec.nodes) {
             for c in 0..8 {
                 if n.is_child_empty(c) {
-                    assert!(d.lo[0].to_array()[c] > d.hi[0].to_array()[c]);
+                    assert!(d.boxes.lo[0].to_array()[c] > d.boxes.hi[0].to_array()[c]);
                     continue;
                 }
                 let b = n.child_aabb(c);
                 for a in 0..3 {
-                    let (l, h) = (d.lo[a].to_array()[c], d.hi[a].to_array()[c]);
+                    let (l, h) = (d.boxes.lo[a].to_array()[c], d.boxes.hi[a].to_array()[c]);
                     assert!(l <= b.min[a] && h >= b.max[a]);
                     let ulps = |x: f32, y: f32| (x.to_bits() as i64 - y.to_bits() as i64).abs();
                     assert!(ulps(l, b.min[a]) <= 1 && ulps(h, b.max[a]) <= 1);
@@ -508,7 +529,7 @@ mod tests {
             let ray = Ray::new(o, dir, 0.0, 2.5);
             let rb = RayBoxes::new(&ray);
             for d in &dec.nodes {
-                let mask = d.hit_children(&rb, ray.tmax);
+                let mask = d.boxes.hit(&rb, ray.tmax);
                 for c in 0..8 {
                     if d.child_meta[c] == 0 {
                         assert_eq!(mask & (1 << c), 0, "an empty slot was entered");
@@ -517,7 +538,7 @@ mod tests {
                     let (mut t0, mut t1) = (0.0f64, 2.5f64);
                     for a in 0..3 {
                         let (o, dv) = (o[a] as f64, dir[a] as f64);
-                        let (l, h) = (d.lo[a].to_array()[c] as f64, d.hi[a].to_array()[c] as f64);
+                        let (l, h) = (d.boxes.lo[a].to_array()[c] as f64, d.boxes.hi[a].to_array()[c] as f64);
                         if dv == 0.0 {
                             if o < l || o > h {
                                 t1 = -1.0;

@@ -11,6 +11,7 @@ pub mod statistics;
 pub mod trig;
 
 pub use frame::Frame;
+pub use spectrum::Rgb;
 
 use glam::{Mat3, Vec3};
 
@@ -25,4 +26,3 @@ pub fn bounds(points: &[Vec3]) -> (Vec3, Vec3) {
 pub fn is_orthonormal(m: Mat3) -> bool {
     (m.transpose() * m - Mat3::IDENTITY).to_cols_array().iter().all(|e| e.abs() < 1e-6)
 }
-pub use spectrum::Rgb;

@@ -53,13 +53,6 @@ pub fn atan2_x4(y: f32x4, x: f32x4) -> f32x4 {
     a.abs() | (y & c(-0.0))
 }
 
-/// acos(y) for a unit vector's component `y`, given the length of its other two, `s` =
-/// sqrt(1 - y^2): computed as atan2(s, y), which stays accurate near y = +-1 where acos does not.
-#[inline]
-pub fn acos_of_unit(y: f32, s: f32) -> f32 {
-    atan2(s, y)
-}
-
 /// (sin a, cos a) for |a| <= pi/4 (larger angles lose accuracy: reduce them first).
 #[inline]
 pub fn sin_cos_small(a: f32) -> (f32, f32) {
@@ -148,11 +141,13 @@ mod tests {
     }
 
     #[test]
-    fn acos_of_unit_matches_acos() {
+    fn acos_as_atan2_of_the_other_components_matches_acos() {
+        // acos(y) of a unit vector as atan2(sqrt(1 - y^2), y), as the envmap and the sphere's
+        // uv compute theta: accurate near y = +-1, where acos is not.
         for i in 0..=2000 {
             let y = -1.0 + i as f32 / 1000.0;
             let s = (1.0 - (y as f64) * (y as f64)).max(0.0).sqrt() as f32;
-            let err = (acos_of_unit(y, s) as f64 - (y as f64).acos()).abs();
+            let err = (atan2(s, y) as f64 - (y as f64).acos()).abs();
             assert!(err < 4e-7, "acos({y}): {err}");
         }
     }
