@@ -48,6 +48,11 @@ pub struct EnvMap {
     width: usize,
     /// Image height.
     height: usize,
+    /// `width` and `height - 1` as floats, and half a texel in u (`0.5 / width`): converting
+    /// a usize to f32 takes a branch and several instructions, and these are needed per lookup.
+    width_f: f32,
+    rows_f: f32,
+    half_texel: f32,
     scale: f32,
     to_world: Mat3,
     to_local: Mat3,
@@ -105,7 +110,9 @@ impl EnvMap {
         let to_local = to_world.inverse();
         let rigid = crate::math::is_orthonormal(to_local);
         let texels = data.iter().zip(&weights).map(|(v, &w)| f32x4::from([v.x, v.y, v.z, w])).collect();
-        Self { texels, width, height, scale, to_world, to_local, rigid, dist, norm }
+        let (width_f, rows_f) = (width as f32, (height - 1) as f32);
+        let half_texel = 0.5 / width_f;
+        Self { texels, width, height, width_f, rows_f, half_texel, scale, to_world, to_local, rigid, dist, norm }
     }
 
     /// The corner weights of the cell at grid point (xi, yi).
@@ -119,9 +126,11 @@ impl EnvMap {
     /// splits them.
     #[inline]
     fn cell_of(&self, x: f32, y: f32) -> (usize, usize, f32, f32) {
-        let xi = (x as usize).min(self.width - 1);
-        let yi = (y as usize).min(self.height - 2);
-        (xi, yi, x - xi as f32, y - yi as f32)
+        // Through u32, whose conversions to and from f32 are single instructions (usize's
+        // are not); grid coordinates are far below 2^32 and NaN becomes 0 either way.
+        let xi = (x as u32).min(self.width as u32 - 1);
+        let yi = (y as u32).min(self.height as u32 - 2);
+        (xi as usize, yi as usize, x - xi as f32, y - yi as f32)
     }
 
     /// Bilinear lookup at grid coordinates (x in \[0, width\], y in \[0, height - 1\]):
@@ -155,10 +164,10 @@ impl EnvMap {
         // phi = atan2(d.x, -d.z) and theta = acos(d.y) = atan2(sin_theta, d.y) together.
         let [phi, theta, ..] =
             atan2_x4(f32x4::from([d.x, sin_theta, 0.0, 0.0]), f32x4::from([-d.z, d.y, 1.0, 1.0])).to_array();
-        let u = phi * (0.5 / PI) - 0.5 / self.width as f32;
+        let u = phi * (0.5 / PI) - self.half_texel;
         let v = theta / PI;
-        let x = (u - floor(u)) * self.width as f32;
-        (Vec2::new(x.min(self.width as f32), v * (self.height - 1) as f32), sin_theta)
+        let x = (u - floor(u)) * self.width_f;
+        (Vec2::new(x.min(self.width_f), v * self.rows_f), sin_theta)
     }
 
     /// Radiance arriving from world direction `d` (pointing away from the scene).
@@ -197,9 +206,9 @@ impl EnvMap {
         let ((xi, yi), r) = self.dist.sample_cell(u);
         let corners = self.corners(xi, yi);
         let f = sample_bilinear(r, corners);
-        let (x, y) = (xi as f32 + f.x, yi as f32 + f.y);
-        let uu = x / self.width as f32 + 0.5 / self.width as f32;
-        let v = y / (self.height - 1) as f32;
+        let (x, y) = (xi as u32 as f32 + f.x, yi as u32 as f32 + f.y);
+        let uu = x / self.width_f + self.half_texel;
+        let v = y / self.rows_f;
         let (st, ct) = sin_cos_turns(0.5 * v);
         let (sp, cp) = sin_cos_turns(uu);
         let density = bilinear(corners, f.x, f.y) / self.norm;

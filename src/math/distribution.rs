@@ -13,6 +13,8 @@ const BELOW_ONE: f32 = 1.0 - f32::EPSILON / 2.0;
 #[derive(Clone, Debug)]
 pub struct Distribution1D {
     slots: Vec<AliasSlot>,
+    /// The number of slots as a float (a usize takes several instructions to convert).
+    len_f: f32,
     /// The (unnormalised) sum of all weights.
     total: f64,
 }
@@ -58,7 +60,7 @@ impl Distribution1D {
                 slots[i] = AliasSlot { prob: 0.0, alias: heaviest as u32 };
             }
         }
-        Self { slots, total }
+        Self { len_f: n as f32, slots, total }
     }
 
     /// Number of items.
@@ -91,10 +93,12 @@ impl Distribution1D {
     #[inline]
     pub fn sample_reuse(&self, u: f32) -> (usize, f32) {
         let n = self.slots.len();
-        let x = u * n as f32;
-        let k = (x as usize).min(n - 1);
+        let x = u * self.len_f;
+        // Through u32 (single-instruction conversions): tables hold far fewer than 2^32 slots.
+        let k = (x as u32).min(n as u32 - 1);
         // Below 1 even where u * n rounds up to n, so that a full slot keeps its own item.
         let f = (x - k as f32).min(BELOW_ONE);
+        let k = k as usize;
         let slot = self.slots[k];
         let (i, r) =
             if f < slot.prob { (k, f / slot.prob) } else { (slot.alias as usize, (f - slot.prob) / (1.0 - slot.prob)) };

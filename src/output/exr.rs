@@ -27,7 +27,7 @@ pub fn write_exr(img: &FilmImage, path: &Path) -> Result<()> {
     );
     let image = Image::from_layer(layer);
     super::atomic_write(path, |tmp| {
-        image.write().non_parallel().to_file(tmp).map_err(|e| Error::file(path, format!("cannot write EXR: {e}")))
+        image.write().to_file(tmp).map_err(|e| Error::file(path, format!("cannot write EXR: {e}")))
     })
 }
 
