@@ -605,7 +605,8 @@ fn run(cli: Cli) -> Result<()> {
             let t1 = Instant::now();
             let img = dynadog::render::render(&scene, &opts)?;
             let t_render = t1.elapsed();
-            dynadog::output::exr::write_exr(&img, &output)?;
+            // On every core unless told to keep to one.
+            dynadog::output::exr::write_exr_with(&img, &output, threads != Some(1))?;
             if let Some(p) = &png {
                 dynadog::output::png::write_png(&img.rgb(), img.width, img.height, p, exposure, tonemap)?;
             }

@@ -7,8 +7,15 @@ use exr::prelude::*;
 use std::path::Path;
 
 /// Writes every channel of `img` as 32-bit float to `path`, atomically (temporary name, then
-/// rename), so an existing file is never left half-written.
+/// rename), so an existing file is never left half-written. Compressed on one thread, for
+/// callers that are already parallel (the dataset generator writes one image per thread).
 pub fn write_exr(img: &FilmImage, path: &Path) -> Result<()> {
+    write_exr_with(img, path, false)
+}
+
+/// [`write_exr`], compressing the blocks on all cores when `parallel` (the same bytes: blocks
+/// are written in order whatever finishes first).
+pub fn write_exr_with(img: &FilmImage, path: &Path, parallel: bool) -> Result<()> {
     let size = (img.width as usize, img.height as usize);
     let channels: Vec<AnyChannel<FlatSamples>> = img
         .names
@@ -27,7 +34,8 @@ pub fn write_exr(img: &FilmImage, path: &Path) -> Result<()> {
     );
     let image = Image::from_layer(layer);
     super::atomic_write(path, |tmp| {
-        image.write().to_file(tmp).map_err(|e| Error::file(path, format!("cannot write EXR: {e}")))
+        let writer = if parallel { image.write() } else { image.write().non_parallel() };
+        writer.to_file(tmp).map_err(|e| Error::file(path, format!("cannot write EXR: {e}")))
     })
 }
 
@@ -75,6 +83,30 @@ mod tests {
         assert_eq!(r, img.planes[0].as_slice());
         assert_eq!(back.channel("Z").unwrap()[0], 0.0, "NaN must never be written");
         assert_eq!(back.channel("mask.Y").unwrap(), &[1.0; 6]);
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn parallel_compression_writes_the_same_bytes() {
+        // 70 rows: five blocks of 16 scanlines, compressed on several threads.
+        let (w, h) = (37u32, 70u32);
+        let plane = |k: f32| (0..w * h).map(|i| ((i as f32 * 0.37 + k).sin() * 100.0).round() / 7.0).collect();
+        let img = FilmImage {
+            width: w,
+            height: h,
+            names: vec!["R".into(), "G".into()],
+            planes: vec![plane(0.0), plane(1.0)],
+        };
+        let dir = std::env::temp_dir().join(format!("dynadog-exr-par-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (a, b) = (dir.join("seq.exr"), dir.join("par.exr"));
+        write_exr(&img, &a).unwrap();
+        write_exr_with(&img, &b, true).unwrap();
+        let (x, y) = (std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+        let first = x.iter().zip(&y).position(|(p, q)| p != q);
+        assert_eq!(x, y, "lengths {} {}, first difference at {first:?}", x.len(), y.len());
+        let back = read_exr(&b).unwrap();
+        assert_eq!((back.channel("R").unwrap(), back.channel("G").unwrap()), (&img.planes[0][..], &img.planes[1][..]));
         std::fs::remove_dir_all(&dir).ok();
     }
 }
