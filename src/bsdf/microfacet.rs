@@ -212,6 +212,18 @@ impl Microfacet {
         Vec3::new(-sx, -sy, 1.0).normalize()
     }
 
+    /// The coordinate of the sampling routine's unit square (0: u.x, 1: u.y) whose reflection
+    /// about 1/2 reflects the visible normal drawn for an incident direction in the x-z plane
+    /// across that plane (isotropic roughness): the concentric disk's x for GGX, the slope
+    /// across the incident azimuth for Beckmann. A mean over visible normals of a function
+    /// symmetric about the plane of incidence needs only half of that coordinate's range.
+    pub fn mirror_coordinate(&self) -> usize {
+        match self.kind {
+            MicrofacetType::Ggx => 0,
+            MicrofacetType::Beckmann => 1,
+        }
+    }
+
     /// Calls `f(i, j, m)` with `m = self.sample_normal(wi, Vec2::new(ux[i], uy[j]))` for every
     /// pair, bit for bit, but cheaper: Beckmann's visible slopes separate into an x part that
     /// depends only on `ux[i]` (a Newton solve) and a y part that depends only on `uy[j]`, so

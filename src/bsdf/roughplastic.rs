@@ -125,15 +125,23 @@ fn quadrature_nodes(eta: f32) -> &'static [(f64, f64)] {
 }
 
 /// Mean over visible normals of `f(m)`, by tensor Gauss-Legendre quadrature of the sampling
-/// routine's unit square.
+/// routine's unit square. `wi` lies in the x-z plane and `f` is symmetric about it (it is for
+/// the coating's Fresnel and shadowing terms, the distribution being isotropic), so the nodes
+/// of [`Microfacet::mirror_coordinate`] above 1/2 stand for their mirror images too: half the
+/// evaluations for the same quadrature (the node sets are symmetric about 0).
 fn visible_normal_mean(distr: &Microfacet, wi: Vec3, eta: f32, f: impl Fn(Vec3) -> f32) -> f32 {
+    assert!(wi.y == 0.0 && distr.is_isotropic(), "the mirror symmetry needs wi in the x-z plane");
     let nodes = quadrature_nodes(eta);
-    let us: Vec<f32> = nodes.iter().map(|&(x, _)| (0.5 * x + 0.5) as f32).collect();
+    let full: Vec<(f32, f64)> = nodes.iter().map(|&(x, w)| ((0.5 * x + 0.5) as f32, w)).collect();
+    // Gauss-Legendre nodes come in descending order: the first half lies above 1/2.
+    let half: Vec<(f32, f64)> = full[..full.len() / 2].iter().map(|&(u, w)| (u, 2.0 * w)).collect();
+    let (xs, ys) = if distr.mirror_coordinate() == 0 { (&half, &full) } else { (&full, &half) };
+    let us = |v: &[(f32, f64)]| v.iter().map(|&(u, _)| u).collect::<Vec<f32>>();
     // Summed row by row in u.y whatever order the normals come in, so the rounding of the
     // sum does not depend on how they are sampled.
-    let mut terms = vec![0.0f64; nodes.len() * nodes.len()];
-    distr.for_each_sampled_normal(wi, &us, &us, |i, j, m| {
-        terms[j * nodes.len() + i] = f(m) as f64 * nodes[i].1 * nodes[j].1;
+    let mut terms = vec![0.0f64; xs.len() * ys.len()];
+    distr.for_each_sampled_normal(wi, &us(xs), &us(ys), |i, j, m| {
+        terms[j * xs.len() + i] = f(m) as f64 * xs[i].1 * ys[j].1;
     });
     (terms.iter().sum::<f64>() * 0.25) as f32
 }
@@ -280,6 +288,74 @@ mod tests {
             let k = 2 * n as i32 - 2;
             let s: f64 = nodes.iter().map(|&(x, w)| w * x.powi(k)).sum();
             assert!((s - 2.0 / (k as f64 + 1.0)).abs() < 1e-10, "{n}: {s}");
+        }
+    }
+
+    #[test]
+    fn gauss_legendre_nodes_descend_in_mirror_pairs() {
+        for n in [32usize, 128] {
+            let nodes = gauss_legendre(n);
+            assert!(nodes.windows(2).all(|p| p[0].0 > p[1].0), "{n}: not descending");
+            for i in 0..n / 2 {
+                let (a, b) = (nodes[i], nodes[n - 1 - i]);
+                assert!((a.0 + b.0).abs() < 1e-14 && (a.1 - b.1).abs() < 1e-14, "{n}, {i}: {a:?} {b:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn mirroring_the_mirror_coordinate_mirrors_the_visible_normal() {
+        for kind in [MicrofacetType::Beckmann, MicrofacetType::Ggx] {
+            for alpha in [0.05f32, 0.3, 1.0] {
+                let d = Microfacet::new(kind, alpha, alpha, true);
+                let k = d.mirror_coordinate();
+                for mu in [0.02f32, 0.4, 0.95] {
+                    let wi = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
+                    for (a, b) in [(0.1f32, 0.3f32), (0.7, 0.2), (0.93, 0.6), (0.35, 0.88)] {
+                        let u = Vec2::new(a, b);
+                        let mut v = u;
+                        v[k] = 1.0 - u[k];
+                        let (m, n) = (d.sample_normal(wi, u), d.sample_normal(wi, v));
+                        let mirrored = Vec3::new(m.x, -m.y, m.z);
+                        assert!((n - mirrored).length() < 2e-5, "{kind:?} {alpha} {mu} {u}: {m} vs {n}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn half_of_the_mirror_coordinate_gives_the_whole_quadrature() {
+        // The whole square, every node, as the tables were first computed.
+        let whole = |d: &Microfacet, wi: Vec3, eta: f32, f: &dyn Fn(Vec3) -> f32| {
+            let nodes = quadrature_nodes(eta);
+            let us: Vec<f32> = nodes.iter().map(|&(x, _)| (0.5 * x + 0.5) as f32).collect();
+            let mut sum = 0.0f64;
+            d.for_each_sampled_normal(wi, &us, &us, |i, j, m| sum += f(m) as f64 * nodes[i].1 * nodes[j].1);
+            (sum * 0.25) as f32
+        };
+        for kind in [MicrofacetType::Beckmann, MicrofacetType::Ggx] {
+            for alpha in [0.05f32, 0.3, 1.0] {
+                let d = Microfacet::new(kind, alpha, alpha, true);
+                for mu in [1e-6f32, 0.2, 0.7, 1.0] {
+                    let wi = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
+                    for eta in [1.5f32, 1.0 / 1.5] {
+                        let t = |m: Vec3| {
+                            let fr = fresnel::dielectric(wi.dot(m), eta);
+                            let wo = refract_about(wi, m, fr.cos_theta_t, fr.eta_ti);
+                            if wo.z * wi.z >= 0.0 { 0.0 } else { d.smith_g1(wo, m) * (1.0 - fr.f) }
+                        };
+                        let (a, b) = (rough_transmittance(&d, wi, eta), whole(&d, wi, eta, &t));
+                        assert!((a - b).abs() <= 1e-6 * b.abs().max(1e-3), "T {kind:?} {alpha} {mu} {eta}: {a} {b}");
+                        let r = |m: Vec3| {
+                            let wo = reflect_about(wi, m);
+                            if wo.z <= 0.0 { 0.0 } else { d.smith_g1(wo, m) * fresnel::dielectric(wi.dot(m), eta).f }
+                        };
+                        let (a, b) = (rough_reflectance(&d, wi, eta), whole(&d, wi, eta, &r));
+                        assert!((a - b).abs() <= 1e-6 * b.abs().max(1e-3), "R {kind:?} {alpha} {mu} {eta}: {a} {b}");
+                    }
+                }
+            }
         }
     }
 
