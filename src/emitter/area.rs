@@ -4,7 +4,9 @@
 //! points to (Mitsuba's `cos_theta(si.wi) > 0`).
 //!
 //! Sampling a mesh picks a triangle in proportion to its area and a uniform point on it, so the
-//! density is 1 / (total area) over the surface, converted to solid angle. An analytic sphere
+//! density is 1 / (total area) over the surface, converted to solid angle; an untextured
+//! parallelogram of two triangles (a `rectangle`) is sampled directly, with the same density.
+//! An analytic sphere
 //! seen from outside is sampled uniformly in the cone of directions it subtends (as Mitsuba
 //! does); from inside, uniformly over its area.
 
@@ -24,10 +26,49 @@ use std::sync::Arc;
 /// How points on the emitting surface are drawn.
 #[derive(Clone, Debug)]
 enum Surface {
-    /// Triangles by area, with their [`Mesh::face_normal`]s.
-    Triangles { by_area: Distribution1D, normals: Vec<Vec3> },
+    /// Triangles by area, with their [`Mesh::face_normal`]s, and the parallelogram they form
+    /// when they are two halves of one.
+    Triangles { by_area: Distribution1D, normals: Vec<Vec3>, parallelogram: Option<Parallelogram> },
     /// An analytic sphere.
     Sphere { center: Vec3, radius: f32 },
+}
+
+/// A mesh of two triangles that make a parallelogram (a `rectangle`, a quad) and carries no
+/// shading normals: sampled as `origin + u.x e1 + u.y e2`, uniform over the same surface as
+/// picking a triangle by area and a point in it, without the pick, the square root of the
+/// triangle warp and the lookup of the corners (Mitsuba samples its rectangle so too).
+#[derive(Clone, Copy, Debug)]
+struct Parallelogram {
+    origin: Vec3,
+    e1: Vec3,
+    e2: Vec3,
+    /// The triangles' (common) face normal.
+    normal: Vec3,
+}
+
+impl Parallelogram {
+    /// The parallelogram `mesh` is, if it is one: two triangles sharing an edge, whose other
+    /// corners sum with it to the same point (to rounding), facing the same way, and no
+    /// vertex normals or normal map to vary the shading normal over it.
+    fn of(mesh: &Mesh) -> Option<Self> {
+        if mesh.triangles.len() != 2 || !mesh.normals.is_empty() || mesh.normal_map.is_some() {
+            return None;
+        }
+        let [t0, t1] = [mesh.triangles[0], mesh.triangles[1]];
+        // t0's corner not in t1, and t1's not in t0; the other two are the shared diagonal.
+        let lone = |a: [u32; 3], b: [u32; 3]| {
+            let mut it = a.into_iter().filter(|i| !b.contains(i));
+            (it.next(), it.next())
+        };
+        let ((Some(o0), None), (Some(o1), None)) = (lone(t0, t1), lone(t1, t0)) else { return None };
+        let mut diagonal = t0.iter().filter(|&&i| i != o0).map(|&i| mesh.positions[i as usize]);
+        let (x, y) = (diagonal.next()?, diagonal.next()?);
+        let (a, b) = (mesh.positions[o0 as usize], mesh.positions[o1 as usize]);
+        let scale = (x - a).abs().max(y - a).max_element().max((b - a).abs().max_element());
+        let (n0, n1) = (mesh.face_normal(0), mesh.face_normal(1));
+        let flat = (x + y - a - b).abs().max_element() <= 1e-6 * scale && n0.dot(n1) >= 1.0 - 1e-6;
+        (flat && scale > 0.0).then_some(Self { origin: a, e1: x - a, e2: y - a, normal: n0 })
+    }
 }
 
 /// cos and 1 - cos of the half-angle of the cone a sphere of radius `r` subtends at squared
@@ -85,7 +126,7 @@ impl AreaLight {
                 let by_area = Distribution1D::new(&areas);
                 let total = by_area.total();
                 let normals = (0..mesh.triangles.len()).map(|i| mesh.face_normal(i)).collect();
-                (Surface::Triangles { by_area, normals }, total)
+                (Surface::Triangles { by_area, normals, parallelogram: Parallelogram::of(mesh) }, total)
             }
         };
         if !(total > 0.0 && total.is_finite()) {
@@ -110,7 +151,12 @@ impl AreaLight {
     /// Draws a point on the surface and returns the direction to it from `p`.
     pub fn sample(&self, mesh: &Mesh, p: Vec3, u: Vec2) -> Option<EmitterSample> {
         let (q, tri, b, ng) = match &self.surface {
-            Surface::Triangles { by_area, normals } => {
+            // Untextured, so the radiance needs no uv, and flat: the shading normal is the
+            // face normal.
+            Surface::Triangles { parallelogram: Some(pg), .. } if self.texture.is_none() => {
+                return self.towards(p, pg.origin + pg.e1 * u.x + pg.e2 * u.y, pg.normal, pg.normal, Vec2::ZERO);
+            }
+            Surface::Triangles { by_area, normals, .. } => {
                 let (tri, ux) = by_area.sample_reuse(u.x);
                 let b = square_to_uniform_triangle(Vec2::new(ux, u.y));
                 let [a, bb, c] = mesh.corners(tri);
@@ -126,6 +172,13 @@ impl AreaLight {
             }
         };
         let sp = mesh.surface_with_normal(tri, b.x, b.y, q, ng);
+        self.towards(p, q, sp.ng, sp.ns, sp.uv)
+    }
+
+    /// The sample at surface point `q` (normals `ng`, `ns`, texture coordinates `uv`) of a
+    /// density uniform over the surface, seen from `p`.
+    #[inline]
+    fn towards(&self, p: Vec3, q: Vec3, ng: Vec3, ns: Vec3, uv: Vec2) -> Option<EmitterSample> {
         let d = q - p;
         let d2 = d.length_squared();
         if d2 <= 0.0 {
@@ -133,8 +186,8 @@ impl AreaLight {
         }
         let dist = d2.sqrt();
         let wi = d / dist;
-        let cos_light = sp.ng.dot(wi).abs();
-        let value = self.eval(sp.ns, wi, sp.uv);
+        let cos_light = ng.dot(wi).abs();
+        let value = self.eval(ns, wi, uv);
         if cos_light <= 0.0 || value == Rgb::ZERO {
             return None;
         }
@@ -213,5 +266,79 @@ mod tests {
         // Seen along a ray, the same texel.
         assert_eq!(light.eval(Vec3::Z, Vec3::NEG_Z, Vec2::new(0.2, 0.5)), Rgb::ONE);
         assert_eq!(light.eval(Vec3::Z, Vec3::Z, Vec2::new(0.2, 0.5)), Rgb::ZERO, "one-sided");
+    }
+
+    /// A sheared, rotated and moved copy of the test quad with the given triangles.
+    fn skewed_quad(triangles: Vec<[u32; 3]>) -> Mesh {
+        let m = glam::Mat4::from_translation(Vec3::new(0.3, -0.2, 1.0))
+            * glam::Mat4::from_rotation_x(0.4)
+            * glam::Mat4::from_cols_array(&[
+                1.5, 0.0, 0.0, 0.0, 0.6, 0.8, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+            ]);
+        let mut mesh = crate::accel::testing::quad_mesh(0.0);
+        mesh.positions.iter_mut().for_each(|p| *p = m.transform_point3(*p));
+        mesh.triangles = triangles;
+        mesh
+    }
+
+    #[test]
+    fn quads_are_sampled_as_parallelograms_with_the_density_of_their_triangles() {
+        // The layouts of quad_mesh, of `rectangle` and a rotated one.
+        for layout in [[[0, 1, 2], [0, 2, 3]], [[0, 1, 2], [2, 3, 0]], [[1, 2, 3], [3, 0, 1]]] {
+            let mesh = skewed_quad(layout.to_vec());
+            let light = AreaLight::new(Rgb::ONE, 0, &mesh).unwrap();
+            let Surface::Triangles { parallelogram: Some(pg), .. } = light.surface.clone() else {
+                panic!("{layout:?}: not taken for a parallelogram")
+            };
+            let mut by_triangles = light.clone();
+            if let Surface::Triangles { parallelogram, .. } = &mut by_triangles.surface {
+                *parallelogram = None;
+            }
+            let p = Vec3::new(0.1, 0.4, 4.0);
+            let (mut solid_angle, mut solid_angle_tri) = (0.0f64, 0.0f64);
+            let n = 96;
+            for i in 0..n * n {
+                let u = Vec2::new(((i % n) as f32 + 0.5) / n as f32, ((i / n) as f32 + 0.5) / n as f32);
+                let (s, t) = (light.sample(&mesh, p, u), by_triangles.sample(&mesh, p, u));
+                let (s, t) = (s.expect("the quad faces p"), t.expect("the quad faces p"));
+                solid_angle += 1.0 / (s.pdf as f64 * (n * n) as f64);
+                solid_angle_tri += 1.0 / (t.pdf as f64 * (n * n) as f64);
+                // On the quad: in its plane, inside its edges.
+                let q = p + s.wi * s.dist - pg.origin;
+                assert!(q.dot(pg.normal).abs() < 1e-5, "{layout:?}: off the plane");
+                let (e1, e2) = (pg.e1, pg.e2);
+                let det = e1.cross(e2).dot(pg.normal);
+                let (a, b) = (q.cross(e2).dot(pg.normal) / det, e1.cross(q).dot(pg.normal) / det);
+                assert!((-1e-5..=1.0 + 1e-5).contains(&a) && (-1e-5..=1.0 + 1e-5).contains(&b), "{a} {b}");
+                // The density of the same point as the triangle path gives it.
+                let d2 = s.dist * s.dist;
+                assert!((s.pdf - light.inv_area * d2 / pg.normal.dot(s.wi).abs()).abs() <= 1e-5 * s.pdf);
+                assert_eq!(s.value, Rgb::ONE);
+            }
+            assert!((solid_angle / solid_angle_tri - 1.0).abs() < 1e-3, "{layout:?}: {solid_angle} {solid_angle_tri}");
+        }
+    }
+
+    #[test]
+    fn other_two_triangle_meshes_are_sampled_by_triangle() {
+        let not = |mesh: &Mesh| {
+            let light = AreaLight::new(Rgb::ONE, 0, mesh).unwrap();
+            matches!(light.surface, Surface::Triangles { parallelogram: None, .. })
+        };
+        let mut kite = skewed_quad(vec![[0, 1, 2], [0, 2, 3]]);
+        kite.positions[3] += Vec3::new(0.05, 0.0, 0.0);
+        let mut folded = skewed_quad(vec![[0, 1, 2], [0, 2, 3]]);
+        folded.positions[3] += kite.face_normal(0) * 0.05;
+        let mut apart = skewed_quad(vec![[0, 1, 2], [0, 2, 3]]);
+        apart.positions.push(Vec3::new(3.0, 3.0, 3.0));
+        apart.triangles[1] = [0, 4, 3];
+        let mut shaded = skewed_quad(vec![[0, 1, 2], [0, 2, 3]]);
+        shaded.normals = vec![Vec3::Z; 4];
+        for (name, mesh) in [("kite", &kite), ("folded", &folded), ("apart", &apart), ("shaded", &shaded)] {
+            assert!(not(mesh), "{name} taken for a parallelogram");
+        }
+        let mut tri = skewed_quad(vec![[0, 1, 2]]);
+        tri.positions.truncate(3);
+        assert!(not(&tri));
     }
 }
