@@ -92,23 +92,22 @@ impl Accel for ObvhsAccel {
         self.bvh.traverse_nearest(&ray, |node, slots, t_max| match self.tris.closest(&br, node, slots, t_max) {
             Some(hit) => {
                 best = Some(hit);
-                hit.2
+                hit.t
             }
             None => t_max,
         });
         let mut hit = None;
-        if let Some((leaf, idx, t)) = best {
-            let bary = self.tris.triangle(leaf, idx).compute_barycentric(&ray);
-            let id = self.ids[idx as usize];
+        if let Some(h) = best {
+            let id = self.ids[h.primitive as usize];
             hit = Some(Hit {
-                t,
+                t: h.t,
                 mesh: id.mesh,
                 triangle: id.triangle,
-                b1: bary.x,
-                b2: bary.y,
+                b1: h.b1,
+                b2: h.b2,
                 face_normal: Some(id.normal),
             });
-            ray.tmax = t;
+            ray.tmax = h.t;
         }
         self.analytic.closest(&ray).or(hit)
     }

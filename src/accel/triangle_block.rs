@@ -72,15 +72,18 @@ impl LeafBlock {
         Self { v0: lane(&|t| t.v0), e1: lane(&|t| t.e1), e2: lane(&|t| t.e2), ng: lane(&|t| t.ng) }
     }
 
+    #[cfg(test)]
     fn triangle(&self, i: usize) -> RtTriangle {
         let get = |c: &[f32x4; 3]| Vec3A::new(c[0].to_array()[i], c[1].to_array()[i], c[2].to_array()[i]);
         RtTriangle { v0: get(&self.v0), e1: get(&self.e1), e2: get(&self.e2), ng: get(&self.ng) }
     }
 
     /// Distances to the triangles of the first `count` lanes that the ray meets within
-    /// \[t_min, t_max) (infinity in every other lane), and the bits of those lanes.
+    /// \[t_min, t_max), and the bits of those lanes; with the barycentrics of the second and
+    /// third corners (the values of obvhs' `RtTriangle::compute_barycentric`, to rounding:
+    /// it divides where this multiplies by the reciprocal). Lanes without a bit hold garbage.
     #[inline(always)]
-    fn hits(&self, r: &BlockRay, t_max: f32, count: u32) -> (f32x4, u32) {
+    fn hits(&self, r: &BlockRay, t_max: f32, count: u32) -> (f32x4, u32, [f32x4; 2]) {
         let c = [self.v0[0] - r.o[0], self.v0[1] - r.o[1], self.v0[2] - r.o[2]];
         let rr = cross(&r.d, &c);
         let inv_det = f32x4::ONE / dot(&self.ng, &r.d);
@@ -93,8 +96,21 @@ impl LeafBlock {
         let inside = (u | v | w).is_sign_positive();
         let ok = inside & inv_det.simd_ne(f32x4::ZERO) & t.simd_ge(r.t_min) & t.simd_lt(f32x4::splat(t_max));
         let bits = ok.to_bitmask() & ((1 << count) - 1);
-        (t, bits)
+        (t, bits, [u, v])
     }
+}
+
+/// A triangle a ray meets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LeafHit {
+    /// The triangle, in the BVH's leaf order.
+    pub primitive: u32,
+    /// Distance along the ray.
+    pub t: f32,
+    /// Barycentric coordinate of the triangle's second corner.
+    pub b1: f32,
+    /// Barycentric coordinate of the third.
+    pub b2: f32,
 }
 
 /// The triangles of a scene in the BVH's leaf numbering ([`DecodedCwBvh::leaves`]), one
@@ -116,29 +132,31 @@ impl TriangleBlocks {
     }
 
     /// The scalar triangle of primitive `p` (in the BVH's leaf order) of leaf `leaf`.
-    pub fn triangle(&self, leaf: u32, p: u32) -> RtTriangle {
+    #[cfg(test)]
+    fn triangle(&self, leaf: u32, p: u32) -> RtTriangle {
         let (first, _) = self.prims[leaf as usize];
         self.blocks[leaf as usize].triangle((p - first) as usize)
     }
 
-    /// The nearest triangle closer than `t_max` in the leaves `slots` of `node`: (leaf,
-    /// primitive, t). Among equal distances the highest primitive wins, as in a scalar loop
-    /// over the node's primitives from the highest down that keeps only strictly closer hits.
+    /// The nearest triangle closer than `t_max` in the leaves `slots` of `node`. Among equal
+    /// distances the highest primitive wins, as in a scalar loop over the node's primitives
+    /// from the highest down that keeps only strictly closer hits.
     #[inline(always)]
-    pub fn closest(&self, r: &BlockRay, node: &DecodedNode, slots: u32, t_max: f32) -> Option<(u32, u32, f32)> {
-        let mut best: Option<(u32, u32, f32)> = None;
+    pub fn closest(&self, r: &BlockRay, node: &DecodedNode, slots: u32, t_max: f32) -> Option<LeafHit> {
+        let mut best: Option<LeafHit> = None;
         let mut limit = t_max;
         for leaf in leaves_of(node, slots) {
             let (first, n) = self.prims[leaf as usize];
-            let (t, mut bits) = self.blocks[leaf as usize].hits(r, limit, n);
+            let (t, mut bits, [u, v]) = self.blocks[leaf as usize].hits(r, limit, n);
             let t = t.to_array();
             while bits != 0 {
-                let lane = bits.trailing_zeros();
+                let lane = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                let (p, tl) = (first + lane, t[lane as usize]);
+                let (p, tl) = (first + lane as u32, t[lane]);
                 // Strictly closer, or as close and a higher primitive.
-                if best.is_none_or(|b| tl < b.2 || (tl == b.2 && p > b.1)) {
-                    best = Some((leaf, p, tl));
+                if best.is_none_or(|b| tl < b.t || (tl == b.t && p > b.primitive)) {
+                    let (b1, b2) = (u.as_array()[lane], v.as_array()[lane]);
+                    best = Some(LeafHit { primitive: p, t: tl, b1, b2 });
                     // Later leaves may tie with this hit and win it by a higher index.
                     limit = tl.next_up();
                 }
@@ -230,9 +248,12 @@ mod tests {
                         tested += 1;
                     }
                     let got = blocks.closest(&br, node, slots, ray.tmax);
-                    assert_eq!(got.map(|g| (g.1, g.2.to_bits())), expect.map(|e| (e.0, e.1.to_bits())));
-                    if let Some((leaf, p, _)) = got {
-                        assert!(blocks.triangle(leaf, p) == ordered[p as usize]);
+                    assert_eq!(got.map(|g| (g.primitive, g.t.to_bits())), expect.map(|e| (e.0, e.1.to_bits())));
+                    if let Some(g) = got {
+                        // obvhs' barycentrics, up to its division against this multiplication.
+                        let b = ordered[g.primitive as usize].compute_barycentric(&ray);
+                        let close = |x: f32, y: f32| (x - y).abs() <= 4.0 * f32::EPSILON * x.abs().max(1.0);
+                        assert!(close(g.b1, b.x) && close(g.b2, b.y), "{g:?} vs {b}");
                     }
                     assert_eq!(blocks.any(&br, node, slots, ray.tmax), any);
                     hits += got.is_some() as u32;
