@@ -18,7 +18,6 @@ use super::EmitterSample;
 use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::math::distribution::{Distribution2D, bilinear, sample_bilinear};
-use crate::math::rounding::floor;
 use crate::math::trig::{atan2_x4, sin_cos_turns};
 use crate::scene::props::Props;
 use crate::texture::image::load_rgb;
@@ -166,7 +165,9 @@ impl EnvMap {
             atan2_x4(f32x4::from([d.x, sin_theta, 0.0, 0.0]), f32x4::from([-d.z, d.y, 1.0, 1.0])).to_array();
         let u = phi * (0.5 / PI) - self.half_texel;
         let v = theta / PI;
-        let x = (u - floor(u)) * self.width_f;
+        // u - floor(u): u is in [-1/2 - half a texel, 1/2), so that is u or u + 1 (the same
+        // IEEE operation as u - (-1)), without a floor.
+        let x = if u < 0.0 { u + 1.0 } else { u } * self.width_f;
         (Vec2::new(x.min(self.width_f), v * self.rows_f), sin_theta)
     }
 
