@@ -6,9 +6,8 @@
 //! Sampling a mesh picks a triangle in proportion to its area and a uniform point on it, so the
 //! density is 1 / (total area) over the surface, converted to solid angle; an untextured
 //! parallelogram of two triangles (a `rectangle`) is sampled directly, with the same density.
-//! An analytic sphere
-//! seen from outside is sampled uniformly in the cone of directions it subtends (as Mitsuba
-//! does); from inside, uniformly over its area.
+//! An analytic sphere seen from outside is sampled uniformly in the cone of directions it
+//! subtends (as Mitsuba does); from inside, uniformly over its area.
 
 use super::{EmitterSample, emission_param};
 use crate::error::{Error, Result};
@@ -64,7 +63,7 @@ impl Parallelogram {
         let mut diagonal = t0.iter().filter(|&&i| i != o0).map(|&i| mesh.positions[i as usize]);
         let (x, y) = (diagonal.next()?, diagonal.next()?);
         let (a, b) = (mesh.positions[o0 as usize], mesh.positions[o1 as usize]);
-        let scale = (x - a).abs().max(y - a).max_element().max((b - a).abs().max_element());
+        let scale = (x - a).abs().max((y - a).abs()).max((b - a).abs()).max_element();
         let (n0, n1) = (mesh.face_normal(0), mesh.face_normal(1));
         let flat = (x + y - a - b).abs().max_element() <= 1e-6 * scale && n0.dot(n1) >= 1.0 - 1e-6;
         (flat && scale > 0.0).then_some(Self { origin: a, e1: x - a, e2: y - a, normal: n0 })

@@ -47,8 +47,8 @@ pub struct EnvMap {
     width: usize,
     /// Image height.
     height: usize,
-    /// `width` and `height - 1` as floats, and half a texel in u (`0.5 / width`): converting
-    /// a usize to f32 takes a branch and several instructions, and these are needed per lookup.
+    /// `width` and `height - 1` as floats, and half a texel in u (`0.5 / width`), needed per
+    /// lookup: converting a usize to f32 takes a branch and several instructions.
     width_f: f32,
     rows_f: f32,
     half_texel: f32,
@@ -125,8 +125,9 @@ impl EnvMap {
     /// splits them.
     #[inline]
     fn cell_of(&self, x: f32, y: f32) -> (usize, usize, f32, f32) {
-        // Through u32, whose conversions to and from f32 are single instructions (usize's
-        // are not); grid coordinates are far below 2^32 and NaN becomes 0 either way.
+        // Through u32, whose conversions to and from f32 take fewer instructions than usize's
+        // (which need a branch for values beyond 2^63); grid coordinates are far below 2^32,
+        // and NaN becomes 0 either way.
         let xi = (x as u32).min(self.width as u32 - 1);
         let yi = (y as u32).min(self.height as u32 - 2);
         (xi as usize, yi as usize, x - xi as f32, y - yi as f32)

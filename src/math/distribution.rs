@@ -94,7 +94,8 @@ impl Distribution1D {
     pub fn sample_reuse(&self, u: f32) -> (usize, f32) {
         let n = self.slots.len();
         let x = u * self.len_f;
-        // Through u32 (single-instruction conversions): tables hold far fewer than 2^32 slots.
+        // Through u32, cheaper to convert to and from f32 than usize: the alias indices are
+        // u32 already, so tables hold fewer than 2^32 slots.
         let k = (x as u32).min(n as u32 - 1);
         // Below 1 even where u * n rounds up to n, so that a full slot keeps its own item.
         let f = (x - k as f32).min(BELOW_ONE);
