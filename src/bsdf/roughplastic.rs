@@ -148,19 +148,30 @@ fn visible_normal_mean(distr: &Microfacet, wi: Vec3, eta: f32, f: impl Fn(Vec3) 
 
 /// Fraction of light from `wi` that the rough interface (relative index `eta`) transmits.
 fn rough_transmittance(distr: &Microfacet, wi: Vec3, eta: f32) -> f32 {
-    visible_normal_mean(distr, wi, eta, |m| {
-        let fr = fresnel::dielectric(wi.dot(m), eta);
-        let wo = refract_about(wi, m, fr.cos_theta_t, fr.eta_ti);
-        if wo.z * wi.z >= 0.0 { 0.0 } else { distr.smith_g1(wo, m) * (1.0 - fr.f) }
-    })
+    visible_normal_mean(distr, wi, eta, transmitted(distr, wi, eta))
 }
 
 /// Fraction of light from `wi` that the rough interface (relative index `eta`) reflects.
 fn rough_reflectance(distr: &Microfacet, wi: Vec3, eta: f32) -> f32 {
-    visible_normal_mean(distr, wi, eta, |m| {
+    visible_normal_mean(distr, wi, eta, reflected(distr, wi, eta))
+}
+
+/// The share of light from `wi` that a microfacet of normal `m` transmits and that leaves
+/// unshadowed: the integrand of [`rough_transmittance`].
+fn transmitted(distr: &Microfacet, wi: Vec3, eta: f32) -> impl Fn(Vec3) -> f32 + '_ {
+    move |m| {
+        let fr = fresnel::dielectric(wi.dot(m), eta);
+        let wo = refract_about(wi, m, fr.cos_theta_t, fr.eta_ti);
+        if wo.z * wi.z >= 0.0 { 0.0 } else { distr.smith_g1(wo, m) * (1.0 - fr.f) }
+    }
+}
+
+/// The same for reflection: the integrand of [`rough_reflectance`].
+fn reflected(distr: &Microfacet, wi: Vec3, eta: f32) -> impl Fn(Vec3) -> f32 + '_ {
+    move |m| {
         let wo = reflect_about(wi, m);
         if wo.z <= 0.0 || wi.z <= 0.0 { 0.0 } else { distr.smith_g1(wo, m) * fresnel::dielectric(wi.dot(m), eta).f }
-    })
+    }
 }
 
 /// The `roughplastic` BSDF.
@@ -340,18 +351,9 @@ mod tests {
                 for mu in [1e-6f32, 0.2, 0.7, 1.0] {
                     let wi = Vec3::new((1.0 - mu * mu).sqrt(), 0.0, mu);
                     for eta in [1.5f32, 1.0 / 1.5] {
-                        let t = |m: Vec3| {
-                            let fr = fresnel::dielectric(wi.dot(m), eta);
-                            let wo = refract_about(wi, m, fr.cos_theta_t, fr.eta_ti);
-                            if wo.z * wi.z >= 0.0 { 0.0 } else { d.smith_g1(wo, m) * (1.0 - fr.f) }
-                        };
-                        let (a, b) = (rough_transmittance(&d, wi, eta), whole(&d, wi, eta, &t));
+                        let (a, b) = (rough_transmittance(&d, wi, eta), whole(&d, wi, eta, &transmitted(&d, wi, eta)));
                         assert!((a - b).abs() <= 1e-6 * b.abs().max(1e-3), "T {kind:?} {alpha} {mu} {eta}: {a} {b}");
-                        let r = |m: Vec3| {
-                            let wo = reflect_about(wi, m);
-                            if wo.z <= 0.0 { 0.0 } else { d.smith_g1(wo, m) * fresnel::dielectric(wi.dot(m), eta).f }
-                        };
-                        let (a, b) = (rough_reflectance(&d, wi, eta), whole(&d, wi, eta, &r));
+                        let (a, b) = (rough_reflectance(&d, wi, eta), whole(&d, wi, eta, &reflected(&d, wi, eta)));
                         assert!((a - b).abs() <= 1e-6 * b.abs().max(1e-3), "R {kind:?} {alpha} {mu} {eta}: {a} {b}");
                     }
                 }
