@@ -4,7 +4,7 @@
 //! object space.
 
 use super::Hit;
-use super::decoded_cwbvh::{ChildBoxes, DecodedCwBvh, RayBoxes};
+use super::decoded_cwbvh::{ChildBoxes, DecodedCwBvh, RayBoxes, set_bits};
 use crate::shape::{Analytic, Mesh};
 use glam::{DVec3, Mat4, Vec3, Vec3A};
 use obvhs::Boundable;
@@ -144,18 +144,6 @@ impl Search {
     }
 }
 
-/// The indices of the set bits of `mask`, lowest first.
-#[inline]
-fn bits(mut mask: u32) -> impl Iterator<Item = u32> {
-    std::iter::from_fn(move || {
-        (mask != 0).then(|| {
-            let i = mask.trailing_zeros();
-            mask &= mask - 1;
-            i
-        })
-    })
-}
-
 impl AnalyticShapes {
     /// The spheres and disks among `meshes` (the meshes with an exact shape).
     pub fn new(meshes: &[Mesh]) -> Self {
@@ -205,7 +193,7 @@ impl AnalyticShapes {
             Some(entered) => {
                 let mut r = *ray;
                 let mut best = None;
-                for i in bits(entered) {
+                for i in set_bits(entered) {
                     let t = self.prims[i as usize].intersect(&r);
                     if t < r.tmax {
                         best = Some((i, t));
@@ -223,7 +211,7 @@ impl AnalyticShapes {
     pub fn any(&self, ray: &Ray) -> bool {
         match self.search.entered(ray) {
             None => self.bvh.any(ray, |r, id| self.prims[id].intersect(r)),
-            Some(entered) => bits(entered).any(|i| self.prims[i as usize].intersect(ray) < ray.tmax),
+            Some(entered) => set_bits(entered).any(|i| self.prims[i as usize].intersect(ray) < ray.tmax),
         }
     }
 }

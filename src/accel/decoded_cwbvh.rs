@@ -17,6 +17,19 @@ use obvhs::ray::Ray;
 use std::mem::MaybeUninit;
 use wide::f32x8;
 
+/// The indices of the set bits of `mask`, lowest first: the children, leaves, lanes or shapes
+/// a bit mask selects.
+#[inline(always)]
+pub fn set_bits(mut mask: u32) -> impl Iterator<Item = u32> {
+    std::iter::from_fn(move || {
+        (mask != 0).then(|| {
+            let i = mask.trailing_zeros();
+            mask &= mask - 1;
+            i
+        })
+    })
+}
+
 /// Eight boxes laid out for one 8-wide slab test (a node's children; also used on its own for
 /// a handful of shapes).
 #[derive(Clone, Copy, Debug)]
@@ -214,12 +227,10 @@ impl DecodedNode {
     /// The hit mask in obvhs' traversal encoding (internal children in the top byte, ordered by
     /// the ray octant; leaf primitives in the low 24 bits) for the children in `mask`.
     #[inline(always)]
-    pub fn traversal_mask(&self, mut mask: u32, oct_inv4: u32) -> u32 {
+    pub fn traversal_mask(&self, mask: u32, oct_inv4: u32) -> u32 {
         let (child_bits8, bit_index8) = self.child_and_index_bits(oct_inv4);
         let mut hits = 0u32;
-        while mask != 0 {
-            let c = mask.trailing_zeros();
-            mask &= mask - 1;
+        for c in set_bits(mask) {
             let child_bits = ((child_bits8 >> (c * 8)) & 0xff) as u32;
             let bit_index = ((bit_index8 >> (c * 8)) & 0xff) as u32;
             hits |= child_bits << bit_index;
@@ -394,10 +405,7 @@ impl DecodedCwBvh {
                     // push all but the nearest, farthest first, and go on with the nearest.
                     let count = inner.count_ones();
                     let mut order = [(0.0f32, 0u32); 8];
-                    let mut m = inner;
-                    for k in 0..count as usize {
-                        let c = m.trailing_zeros();
-                        m &= m - 1;
+                    for (k, c) in set_bits(inner).enumerate() {
                         let entry = (t_near[c as usize], n.inner_child(c));
                         let mut j = k;
                         while j > 0 && order[j - 1].0 < entry.0 {

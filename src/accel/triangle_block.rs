@@ -5,7 +5,7 @@
 //! the same products, sums and division in the same order), lane by lane, so a leaf reports
 //! bit for bit the distances the scalar test gives: images do not change, only their cost.
 
-use super::decoded_cwbvh::{DecodedCwBvh, DecodedNode};
+use super::decoded_cwbvh::{DecodedCwBvh, DecodedNode, set_bits};
 use glam::Vec3A;
 use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
@@ -147,11 +147,10 @@ impl TriangleBlocks {
         let mut limit = t_max;
         for leaf in leaves_of(node, slots) {
             let (first, n) = self.prims[leaf as usize];
-            let (t, mut bits, [u, v]) = self.blocks[leaf as usize].hits(r, limit, n);
+            let (t, bits, [u, v]) = self.blocks[leaf as usize].hits(r, limit, n);
             let t = t.to_array();
-            while bits != 0 {
-                let lane = bits.trailing_zeros() as usize;
-                bits &= bits - 1;
+            for lane in set_bits(bits) {
+                let lane = lane as usize;
                 let (p, tl) = (first + lane as u32, t[lane]);
                 // Strictly closer, or as close and a higher primitive.
                 if best.is_none_or(|b| tl < b.t || (tl == b.t && p > b.primitive)) {
@@ -177,15 +176,8 @@ impl TriangleBlocks {
 
 /// The leaf numbers of the leaf children in `slots`.
 #[inline(always)]
-fn leaves_of(node: &DecodedNode, mut slots: u32) -> impl Iterator<Item = u32> {
-    let first = node.first_leaf;
-    std::iter::from_fn(move || {
-        (slots != 0).then(|| {
-            let c = slots.trailing_zeros();
-            slots &= slots - 1;
-            first + node.rank[c as usize & 7] as u32
-        })
-    })
+fn leaves_of(node: &DecodedNode, slots: u32) -> impl Iterator<Item = u32> {
+    set_bits(slots).map(|c| node.first_leaf + node.rank[c as usize & 7] as u32)
 }
 
 #[cfg(test)]
