@@ -3,6 +3,7 @@
 //! leave spheres and disks to the same exact tests ([`analytic`]).
 
 pub mod analytic;
+pub mod clusters;
 pub mod cutout;
 pub mod decoded_cwbvh;
 #[cfg(feature = "embree")]

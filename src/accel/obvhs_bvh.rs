@@ -1,20 +1,18 @@
-//! The obvhs backend: an 8-wide compressed BVH (CWBVH) over every triangle of the scene, built
-//! with PLOC (`BvhBuildParams::medium_build`), traversed on the CPU (closest hits nearest child
-//! first) with each leaf's triangles (at most 3) in one 4-wide SIMD test. Analytic spheres and
-//! disks are left to [`AnalyticShapes`].
+//! The obvhs backend: an 8-wide compressed BVH (CWBVH) over clusters of up to four triangles,
+//! built by obvhs (PLOC, `BvhBuildParams::medium_build`; see [`super::clusters`]), traversed on
+//! the CPU (closest hits nearest child first) with each cluster's triangles in one 4-wide SIMD
+//! test. Analytic spheres and disks are left to [`AnalyticShapes`].
 
 use super::analytic::AnalyticShapes;
+use super::clusters::ClusteredBvh;
 use super::decoded_cwbvh::{DecodedCwBvh, Leaves};
 use super::triangle_block::{BlockRay, TriangleBlocks};
 use super::{Accel, Hit, RaySegment};
 use crate::shape::Mesh;
 use glam::{Vec3, Vec3A};
-use obvhs::BvhBuildParams;
-use obvhs::cwbvh::builder::build_cwbvh_from_tris;
 use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
 use obvhs::triangle::Triangle;
-use std::time::Duration;
 
 /// What a hit on a primitive reports besides the distance and barycentrics.
 #[derive(Clone, Copy, Debug)]
@@ -24,13 +22,14 @@ struct PrimitiveId {
     normal: Vec3,
 }
 
-/// A CWBVH with its triangles stored in BVH leaf order, and the analytic shapes.
+/// A CWBVH with its triangles stored cluster by cluster in BVH leaf order, and the analytic
+/// shapes.
 pub struct ObvhsAccel {
     bvh: DecodedCwBvh,
-    /// The triangles, one SIMD block per BVH leaf.
+    /// The triangles, one SIMD block per cluster.
     tris: TriangleBlocks,
-    /// Mesh, triangle and unit normal ([`Mesh::face_normal`]) of each primitive in the BVH's
-    /// leaf order (`bvh.primitive_indices`).
+    /// Mesh, triangle and unit normal ([`Mesh::face_normal`]) of each triangle, in the
+    /// clusters' order ([`ClusteredBvh::triangles`]).
     ids: Vec<PrimitiveId>,
     analytic: AnalyticShapes,
 }
@@ -54,12 +53,12 @@ impl ObvhsAccel {
         if tris.is_empty() {
             return Self { bvh: DecodedCwBvh::default(), tris: TriangleBlocks::default(), ids: Vec::new(), analytic };
         }
-        let bvh = build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
+        let clustered = ClusteredBvh::new(&tris);
         let ordered: Vec<RtTriangle> =
-            bvh.primitive_indices.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
-        let ordered_ids = bvh.primitive_indices.iter().map(|&i| ids[i as usize]).collect();
-        let bvh = DecodedCwBvh::new(&bvh);
-        Self { tris: TriangleBlocks::new(&bvh, &ordered), bvh, ids: ordered_ids, analytic }
+            clustered.triangles.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
+        let ordered_ids = clustered.triangles.iter().map(|&i| ids[i as usize]).collect();
+        let bvh = DecodedCwBvh::new(&clustered.bvh);
+        Self { tris: TriangleBlocks::new(&bvh, &clustered.clusters, &ordered), bvh, ids: ordered_ids, analytic }
     }
 
     /// Number of primitives (triangles and analytic shapes).

@@ -1,5 +1,6 @@
-//! The triangles of a BVH leaf stored side by side, structure-of-arrays, so that one ray is
-//! tested against a whole leaf (at most 3 triangles in a CWBVH) in one 4-wide SIMD test.
+//! The triangles of a cluster ([`super::clusters`]) stored side by side, structure-of-arrays,
+//! so that one ray is tested against the whole cluster (at most 4 triangles) in one 4-wide
+//! SIMD test; a BVH leaf holds one to three clusters.
 //!
 //! The arithmetic is obvhs' `RtTriangle::intersect` (e1 = v0 - v1, e2 = v2 - v0, ng = e1 x e2,
 //! the same products, sums and division in the same order), lane by lane, so a leaf reports
@@ -11,10 +12,10 @@ use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
 use wide::f32x4;
 
-/// Triangles per leaf block (a CWBVH leaf holds at most 3).
+/// Triangles per block: a cluster's most.
 pub const LANES: usize = 4;
 
-/// A leaf's triangles, per component: v0, the edges and the unnormalised normal; unused
+/// A cluster's triangles, per component: v0, the edges and the unnormalised normal; unused
 /// lanes are degenerate and never reported.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(16))]
@@ -103,7 +104,7 @@ impl LeafBlock {
 /// A triangle a ray meets.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LeafHit {
-    /// The triangle, in the BVH's leaf order.
+    /// The triangle, in the clusters' triangle order.
     pub primitive: u32,
     /// Distance along the ray.
     pub t: f32,
@@ -113,50 +114,65 @@ pub struct LeafHit {
     pub b2: f32,
 }
 
-/// The triangles of a scene in the BVH's leaf numbering ([`DecodedCwBvh::leaves`]), one
-/// block per leaf.
+/// The triangles of a scene, one block per cluster, with the BVH's leaves (each one to three
+/// clusters, in the leaf numbering of [`DecodedCwBvh::leaves`]).
 #[derive(Debug, Default)]
 pub struct TriangleBlocks {
     blocks: Vec<LeafBlock>,
-    /// Per leaf: its first primitive (in the BVH's leaf order) and how many it holds.
-    prims: Vec<(u32, u32)>,
+    /// Per cluster (block): its first triangle, in the clusters' triangle order, and how many
+    /// it holds.
+    clusters: Vec<(u32, u32)>,
+    /// Per leaf: its first cluster and how many it holds.
+    leaves: Vec<(u32, u32)>,
 }
 
 impl TriangleBlocks {
-    /// Packs `tris` (in the BVH's leaf order) leaf by leaf.
-    pub fn new(bvh: &DecodedCwBvh, tris: &[RtTriangle]) -> Self {
-        let prims: Vec<(u32, u32)> = bvh.leaves().collect();
+    /// Packs `tris` (cluster after cluster, as `clusters` lists them) into one block per
+    /// cluster; the clusters are the primitives of `bvh`.
+    pub fn new(bvh: &DecodedCwBvh, clusters: &[(u32, u32)], tris: &[RtTriangle]) -> Self {
         let blocks =
-            prims.iter().map(|&(first, n)| LeafBlock::pack(&tris[first as usize..(first + n) as usize])).collect();
-        Self { blocks, prims }
+            clusters.iter().map(|&(first, n)| LeafBlock::pack(&tris[first as usize..(first + n) as usize])).collect();
+        Self { blocks, clusters: clusters.to_vec(), leaves: bvh.leaves().collect() }
     }
 
-    /// The scalar triangle of primitive `p` (in the BVH's leaf order) of leaf `leaf`.
+    /// The scalar triangle `t` (in the clusters' triangle order) of cluster `c`.
     #[cfg(test)]
-    fn triangle(&self, leaf: u32, p: u32) -> RtTriangle {
-        let (first, _) = self.prims[leaf as usize];
-        self.blocks[leaf as usize].triangle((p - first) as usize)
+    fn triangle(&self, c: u32, t: u32) -> RtTriangle {
+        let (first, _) = self.clusters[c as usize];
+        self.blocks[c as usize].triangle((t - first) as usize)
+    }
+
+    /// The clusters of the leaves `slots` of `node`, with their blocks.
+    #[inline(always)]
+    fn clusters_of<'a>(
+        &'a self,
+        node: &'a DecodedNode,
+        slots: u32,
+    ) -> impl Iterator<Item = (&'a LeafBlock, (u32, u32))> + 'a {
+        leaves_of(node, slots).flat_map(move |leaf| {
+            let (first, n) = self.leaves[leaf as usize];
+            (first..first + n).map(move |c| (&self.blocks[c as usize], self.clusters[c as usize]))
+        })
     }
 
     /// The nearest triangle closer than `t_max` in the leaves `slots` of `node`. Among equal
-    /// distances the highest primitive wins, as in a scalar loop over the node's primitives
-    /// from the highest down that keeps only strictly closer hits.
+    /// distances the highest triangle (in the clusters' order) wins, whatever order the
+    /// leaves' blocks are tested in.
     #[inline(always)]
     pub fn closest(&self, r: &BlockRay, node: &DecodedNode, slots: u32, t_max: f32) -> Option<LeafHit> {
         let mut best: Option<LeafHit> = None;
         let mut limit = t_max;
-        for leaf in leaves_of(node, slots) {
-            let (first, n) = self.prims[leaf as usize];
-            let (t, bits, [u, v]) = self.blocks[leaf as usize].hits(r, limit, n);
+        for (block, (first, n)) in self.clusters_of(node, slots) {
+            let (t, bits, [u, v]) = block.hits(r, limit, n);
             let t = t.to_array();
             for lane in set_bits(bits) {
                 let lane = lane as usize;
                 let (p, tl) = (first + lane as u32, t[lane]);
-                // Strictly closer, or as close and a higher primitive.
+                // Strictly closer, or as close and a higher triangle.
                 if best.is_none_or(|b| tl < b.t || (tl == b.t && p > b.primitive)) {
                     let (b1, b2) = (u.as_array()[lane], v.as_array()[lane]);
                     best = Some(LeafHit { primitive: p, t: tl, b1, b2 });
-                    // Later leaves may tie with this hit and win it by a higher index.
+                    // Later clusters may tie with this hit and win it by a higher index.
                     limit = tl.next_up();
                 }
             }
@@ -167,10 +183,7 @@ impl TriangleBlocks {
     /// True when a triangle in the leaves `slots` of `node` is met closer than `t_max`.
     #[inline(always)]
     pub fn any(&self, r: &BlockRay, node: &DecodedNode, slots: u32, t_max: f32) -> bool {
-        leaves_of(node, slots).any(|leaf| {
-            let (_, n) = self.prims[leaf as usize];
-            self.blocks[leaf as usize].hits(r, t_max, n).1 != 0
-        })
+        self.clusters_of(node, slots).any(|(block, (_, n))| block.hits(r, t_max, n).1 != 0)
     }
 }
 
@@ -182,11 +195,9 @@ fn leaves_of(node: &DecodedNode, slots: u32) -> impl Iterator<Item = u32> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::clusters::ClusteredBvh;
     use super::*;
-    use obvhs::BvhBuildParams;
-    use obvhs::cwbvh::builder::build_cwbvh_from_tris;
     use obvhs::triangle::Triangle;
-    use std::time::Duration;
 
     #[test]
     fn leaves_report_exactly_what_the_scalar_loop_finds() {
@@ -199,20 +210,20 @@ mod tests {
             let e2 = Vec3A::new(next(), next(), next()) * 0.3;
             let t = Triangle { v0: c, v1: c + e1, v2: c + e2 };
             tris.push(t);
-            // Every fifth triangle twice: equal distances, where the order of the scalar loop
-            // decides which one is reported.
+            // Every fifth triangle twice: equal distances, where the tie rule decides which
+            // one is reported.
             if tris.len().is_multiple_of(5) {
                 tris.push(t);
             }
         }
-        let bvh = build_cwbvh_from_tris(&tris, BvhBuildParams::medium_build(), &mut Duration::default());
+        let clustered = ClusteredBvh::new(&tris);
         let ordered: Vec<RtTriangle> =
-            bvh.primitive_indices.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
-        let dec = DecodedCwBvh::new(&bvh);
-        let blocks = TriangleBlocks::new(&dec, &ordered);
-        for (leaf, &(first, n)) in blocks.prims.iter().enumerate() {
-            for p in first..first + n {
-                assert!(blocks.triangle(leaf as u32, p) == ordered[p as usize]);
+            clustered.triangles.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
+        let dec = DecodedCwBvh::new(&clustered.bvh);
+        let blocks = TriangleBlocks::new(&dec, &clustered.clusters, &ordered);
+        for (c, &(first, n)) in blocks.clusters.iter().enumerate() {
+            for t in first..first + n {
+                assert!(blocks.triangle(c as u32, t) == ordered[t as usize]);
             }
         }
         let (mut tested, mut hits, mut ties) = (0, 0, 0);
@@ -226,18 +237,20 @@ mod tests {
             for node in &dec.nodes {
                 let subset = node.leaf_slots as u32 & ((next().abs() * 256.0) as u32);
                 for slots in [node.leaf_slots as u32, subset] {
-                    let (base, mut mask) = (node.primitive_base_idx, node.traversal_mask(slots, 0));
                     let (mut expect, mut any): (Option<(u32, f32)>, bool) = (None, false);
-                    while mask != 0 {
-                        let k = 31 - mask.leading_zeros();
-                        mask &= !(1 << k);
-                        let t = ordered[(base + k) as usize].intersect(&ray);
-                        any |= t < ray.tmax;
-                        ties += (t < ray.tmax && expect.is_some_and(|e| e.1 == t)) as u32;
-                        if t < expect.map_or(ray.tmax, |e| e.1) {
-                            expect = Some((base + k, t));
+                    for leaf in leaves_of(node, slots) {
+                        let (fc, nc) = blocks.leaves[leaf as usize];
+                        for &(first, n) in &blocks.clusters[fc as usize..(fc + nc) as usize] {
+                            for p in first..first + n {
+                                let t = ordered[p as usize].intersect(&ray);
+                                any |= t < ray.tmax;
+                                ties += (t < ray.tmax && expect.is_some_and(|e| e.1 == t)) as u32;
+                                if t < ray.tmax && expect.is_none_or(|e| t < e.1 || (t == e.1 && p > e.0)) {
+                                    expect = Some((p, t));
+                                }
+                                tested += 1;
+                            }
                         }
-                        tested += 1;
                     }
                     let got = blocks.closest(&br, node, slots, ray.tmax);
                     assert_eq!(got.map(|g| (g.primitive, g.t.to_bits())), expect.map(|e| (e.0, e.1.to_bits())));
