@@ -5,10 +5,11 @@
 //! Decoding them once (rounded outwards, so every box still contains its child) makes a node
 //! test a few SIMD multiply-adds and compares. Topology, child order and leaf layout stay
 //! exactly obvhs'. Two traversals: [`DecodedCwBvh::traverse`] in obvhs' order (that of its
-//! `traverse!` macro, children by the ray's octant), for shadow rays and the analytic shapes;
-//! and [`DecodedCwBvh::traverse_nearest`], nearest child first, for closest hits. Both hand a
-//! node's entered leaves over together, so that each leaf's triangles are tested in one SIMD
-//! test ([`super::triangle_block`]).
+//! `traverse!` macro, children by the ray's octant), for the analytic shapes; and
+//! [`DecodedCwBvh::traverse_nearest`], nearest child first, for the triangles' closest hits and
+//! shadow rays (which, near first, meet a blocker sooner: cbox renders 1.13x faster than in
+//! obvhs' order). Both hand a node's entered leaves over together, so that their triangles are
+//! tested a SIMD block at a time ([`super::triangle_block`]).
 
 use glam::UVec2;
 use obvhs::cwbvh::CwBvh;
@@ -364,11 +365,12 @@ impl DecodedCwBvh {
         }
     }
 
-    /// Visits the nodes `ray` enters nearest first, for closest-hit queries: at each node
-    /// `leaves(node, slots, t_max)` is called for the leaf children the ray enters (bit c of
-    /// `slots` for child c) and returns the far distance from then on; the internal children
-    /// are then visited in the order the ray enters their boxes, and a node whose box starts
-    /// beyond the far distance is skipped when it comes off the stack.
+    /// Visits the nodes `ray` enters nearest first: at each node `leaves(node, slots, t_max)`
+    /// is called for the leaf children the ray enters (bit c of `slots` for child c) and
+    /// returns the far distance from then on (a negative one ends the traversal: the query is
+    /// answered); the internal children are then visited in the order the ray enters their
+    /// boxes, and a node whose box starts beyond the far distance is skipped when it comes off
+    /// the stack.
     #[inline(always)]
     pub fn traverse_nearest(&self, ray: &Ray, mut leaves: impl FnMut(&DecodedNode, u32, f32) -> f32) {
         if self.nodes.is_empty() {
@@ -385,6 +387,9 @@ impl DecodedCwBvh {
             let slots = entered & n.leaf_slots as u32;
             if slots != 0 {
                 t_max = leaves(n, slots, t_max);
+                if t_max < 0.0 {
+                    return;
+                }
             }
             let reach = t_max * FAR_SLACK;
             // Leaving out the children the leaves' hits have put out of reach.

@@ -1,11 +1,12 @@
 //! The obvhs backend: an 8-wide compressed BVH (CWBVH) over clusters of up to four triangles,
 //! built by obvhs (PLOC, `BvhBuildParams::medium_build`; see [`super::clusters`]), traversed on
-//! the CPU (closest hits nearest child first) with each cluster's triangles in one 4-wide SIMD
-//! test. Analytic spheres and disks are left to [`AnalyticShapes`].
+//! the CPU nearest child first (closest hits and shadow rays alike) with each cluster's
+//! triangles in one 4-wide SIMD test. Analytic spheres and disks are left to
+//! [`AnalyticShapes`].
 
 use super::analytic::AnalyticShapes;
 use super::clusters::ClusteredBvh;
-use super::decoded_cwbvh::{DecodedCwBvh, Leaves};
+use super::decoded_cwbvh::DecodedCwBvh;
 use super::triangle_block::{BlockRay, TriangleBlocks};
 use super::{Accel, Hit, RaySegment};
 use crate::shape::Mesh;
@@ -115,12 +116,12 @@ impl Accel for ObvhsAccel {
         let ray = to_ray(seg);
         let br = BlockRay::new(&ray);
         let mut blocked = false;
-        self.bvh.traverse(&ray, |node, slots, t_max| {
+        self.bvh.traverse_nearest(&ray, |node, slots, t_max| {
             if self.tris.any(&br, node, slots, ray.tmax) {
                 blocked = true;
-                Leaves::Stop
+                -1.0 // answered: stop
             } else {
-                Leaves::Continue(t_max)
+                t_max
             }
         });
         blocked || self.analytic.any(&ray)
