@@ -2,10 +2,11 @@
 //! triangles, each tested in one 4-wide SIMD block ([`super::triangle_block`]).
 //!
 //! A CWBVH built over single triangles (obvhs' `build_cwbvh_from_tris`) keeps at most three
-//! in a leaf, and its collapse prices a triangle at a third of a node test, so its leaves
-//! average 1.5 triangles: most of a 4-wide test is wasted, and the tree has twice the nodes
-//! and leaves it needs (on a 500,000-triangle mesh, 335,000 leaves where Embree's BVH8 has
-//! 125,000 of four triangles). So the build runs obvhs' steps in two stages:
+//! in a leaf, and its collapse prices a triangle at 0.3 of a node test, so its leaves average
+//! 1.5 triangles: most of a 4-wide test is wasted, and rays visit more nodes than they need
+//! (on a 500,000-triangle mesh: 335,454 leaves; over clusters 113,864 leaves of 4.4 triangles
+//! in 17,492 nodes, near Embree's BVH8 with 125,240 leaves of four). So the build runs obvhs'
+//! steps in two stages:
 //!
 //! 1. obvhs' BVH2 over the triangles (`build_bvh2_from_tris`: PLOC, reinsertion, and its SAH
 //!    leaf collapse with at most four primitives per leaf, then reinsertion again);
@@ -84,7 +85,7 @@ mod tests {
     use glam::Vec3A;
 
     #[test]
-    fn every_triangle_is_in_exactly_one_cluster_and_clusters_are_full() {
+    fn every_triangle_is_in_exactly_one_cluster_of_at_most_four() {
         let mut rng = Sampler::new(21, 0, 0);
         let mut next = || rng.next_1d() * 2.0 - 1.0;
         for count in [1usize, 2, 3, 5, 9, 40, 2000] {
