@@ -45,7 +45,7 @@ impl ClusteredBvh {
     pub fn new(tris: &[Triangle]) -> Self {
         let params = BvhBuildParams { max_prims_per_leaf: CLUSTER_SIZE, ..BvhBuildParams::medium_build() };
         let bvh2 = build_bvh2_from_tris(tris, params, &mut Duration::default());
-        let (over_clusters, members) = clusters_of(&bvh2);
+        let (over_clusters, members) = one_cluster_per_leaf(&bvh2);
         let bvh = bvh2_to_cwbvh(&over_clusters, CLUSTERS_PER_LEAF, true, false);
         let mut clusters = Vec::with_capacity(members.len());
         let mut triangles = Vec::with_capacity(tris.len());
@@ -60,7 +60,7 @@ impl ClusteredBvh {
 
 /// The BVH2 with each leaf holding one primitive, its cluster (numbered in the order leaves
 /// are reached from the root), and per cluster the range of `bvh2.primitive_indices` it holds.
-fn clusters_of(bvh2: &Bvh2) -> (Bvh2, Vec<(u32, u32)>) {
+fn one_cluster_per_leaf(bvh2: &Bvh2) -> (Bvh2, Vec<(u32, u32)>) {
     let mut nodes = bvh2.nodes.clone();
     let mut members = Vec::new();
     let mut stack = vec![0usize];

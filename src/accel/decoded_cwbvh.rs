@@ -4,14 +4,13 @@
 //! floats at every visit, which its own notes call the most expensive part of the node test.
 //! Decoding them once (rounded outwards, so every box still contains its child) makes a node
 //! test a few SIMD multiply-adds and compares. Topology, child order and leaf layout stay
-//! exactly obvhs'. Two traversals: [`DecodedCwBvh::traverse`] in obvhs' order (that of its
-//! `traverse!` macro, children by the ray's octant), for the analytic shapes; and
-//! [`DecodedCwBvh::traverse_nearest`], nearest child first, for the triangles' closest hits and
-//! shadow rays (which, near first, meet a blocker sooner: cbox renders 1.13x faster than in
-//! obvhs' order). Both hand a node's entered leaves over together, so that their triangles are
-//! tested a SIMD block at a time ([`super::triangle_block`]).
+//! exactly obvhs' (the CWBVH of Ylitie, Karras and Laine, "Efficient incoherent ray traversal
+//! on GPUs through compressed wide BVHs", HPG 2017). One traversal,
+//! [`DecodedCwBvh::traverse_nearest`], nearest child first, serves closest hits and shadow rays
+//! alike (near first, a shadow ray meets its blocker sooner: cbox renders 1.13x faster than in
+//! obvhs' octant order). It hands a node's entered leaves over together, so that their
+//! triangles are tested a SIMD block at a time ([`super::triangle_block`]).
 
-use glam::UVec2;
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::ray::Ray;
@@ -310,69 +309,13 @@ pub enum Leaves {
 }
 
 impl DecodedCwBvh {
-    /// Visits the nodes `ray` enters in obvhs' order (children by the ray's octant, a node's
-    /// leaves before its internal children), calling `leaves(node, slots, t_max)` for each
-    /// node with leaf children the ray enters (bit c of `slots` for child c). The far
-    /// distance it returns bounds later node tests.
-    ///
-    /// The CWBVH traversal of Ylitie, Karras and Laine ("Efficient incoherent ray traversal
-    /// on GPUs through compressed wide BVHs", HPG 2017): a node group is (first child index,
-    /// hit bits of internal children in the top byte | imask in the low byte), and a child's
-    /// index is the number of internal siblings stored before its slot.
-    #[inline(always)]
-    pub fn traverse(&self, ray: &Ray, mut leaves: impl FnMut(&DecodedNode, u32, f32) -> Leaves) {
-        if self.nodes.is_empty() {
-            return;
-        }
-        let rb = RayBoxes::new(ray);
-        let d = ray.direction;
-        // The inverted ray octant in every byte, as obvhs orders children by it.
-        let oct_inv4 = (if d.x < 0.0 { 0 } else { 0x0404_0404 })
-            | (if d.y < 0.0 { 0 } else { 0x0202_0202 })
-            | (if d.z < 0.0 { 0 } else { 0x0101_0101 });
-        let mut t_max = ray.tmax;
-        // At most one group is pushed per level.
-        let mut stack = Stack::<UVec2, STACK_SIZE>::new();
-        // The root as the only hit child of a group based at node 0.
-        let mut group = UVec2::new(0, 0x8000_0000);
-        loop {
-            if group.y & 0xff00_0000 == 0 {
-                match stack.pop() {
-                    Some(g) => group = g,
-                    None => return,
-                }
-                continue;
-            }
-            let hits = group.y;
-            let bit = 31 - hits.leading_zeros();
-            group.y &= !(1u32 << bit);
-            if group.y & 0xff00_0000 != 0 {
-                stack.push(group);
-            }
-            let slot = (bit - 24) ^ (oct_inv4 & 0xff);
-            let index = group.x + (hits & !(u32::MAX << slot)).count_ones();
-            let node = &self.nodes[index as usize];
-            let entered = node.boxes.hit(&rb, t_max);
-            let inner = node.traversal_mask(entered & node.imask as u32, oct_inv4);
-            group = UVec2::new(node.child_base_idx, inner | node.imask as u32);
-            let slots = entered & node.leaf_slots as u32;
-            if slots != 0 {
-                match leaves(node, slots, t_max) {
-                    Leaves::Continue(t) => t_max = t,
-                    Leaves::Stop => return,
-                }
-            }
-        }
-    }
-
     /// Visits the nodes `ray` enters nearest first: at each node `leaves(node, slots, t_max)`
-    /// is called for the leaf children the ray enters (bit c of `slots` for child c) and
-    /// returns the far distance from then on (a negative one ends the traversal: the query is
-    /// answered); the internal children are then visited in the order the ray enters their
-    /// boxes, and a node whose box starts beyond the far distance is skipped when it comes off
-    /// the stack.
+    /// is called for the leaf children the ray enters (bit c of `slots` for child c) and says
+    /// whether to go on, with what far distance; the internal children are then visited in
+    /// the order the ray enters their boxes, and a node whose box starts beyond the far
+    /// distance is skipped when it comes off the stack.
     #[inline(always)]
-    pub fn traverse_nearest(&self, ray: &Ray, mut leaves: impl FnMut(&DecodedNode, u32, f32) -> f32) {
+    pub fn traverse_nearest(&self, ray: &Ray, mut leaves: impl FnMut(&DecodedNode, u32, f32) -> Leaves) {
         if self.nodes.is_empty() {
             return;
         }
@@ -386,9 +329,9 @@ impl DecodedCwBvh {
             let (entered, t_near) = n.boxes.enter(&rb, t_max);
             let slots = entered & n.leaf_slots as u32;
             if slots != 0 {
-                t_max = leaves(n, slots, t_max);
-                if t_max < 0.0 {
-                    return;
+                match leaves(n, slots, t_max) {
+                    Leaves::Continue(t) => t_max = t,
+                    Leaves::Stop => return,
                 }
             }
             let reach = t_max * FAR_SLACK;
@@ -431,13 +374,13 @@ impl DecodedCwBvh {
 
     /// The closest primitive along `ray`: `(primitive, t)` where `primitive` indexes the BVH's
     /// leaf order. `hit(ray, primitive)` returns the distance to that primitive within the
-    /// ray's \[tmin, tmax\], or infinity. A group's primitives are tried from the highest
+    /// ray's \[tmin, tmax\], or infinity. A node's leaf primitives are tried from the highest
     /// index down, and only strictly closer hits replace the best.
     #[inline(always)]
     pub fn closest<F: FnMut(&Ray, usize) -> f32>(&self, ray: &Ray, mut hit: F) -> Option<(u32, f32)> {
         let mut r = *ray;
         let mut best = None;
-        self.traverse(ray, |node, slots, _| {
+        self.traverse_nearest(ray, |node, slots, _| {
             for p in node.primitives_desc(slots) {
                 let t = hit(&r, p as usize);
                 if t < r.tmax {
@@ -454,7 +397,7 @@ impl DecodedCwBvh {
     #[inline(always)]
     pub fn any<F: FnMut(&Ray, usize) -> f32>(&self, ray: &Ray, mut hit: F) -> bool {
         let mut blocked = false;
-        self.traverse(ray, |node, slots, t_max| {
+        self.traverse_nearest(ray, |node, slots, t_max| {
             if node.primitives_desc(slots).any(|p| hit(ray, p as usize) < ray.tmax) {
                 blocked = true;
                 Leaves::Stop

@@ -6,7 +6,7 @@
 
 use super::analytic::AnalyticShapes;
 use super::clusters::ClusteredBvh;
-use super::decoded_cwbvh::DecodedCwBvh;
+use super::decoded_cwbvh::{DecodedCwBvh, Leaves};
 use super::triangle_block::{BlockRay, TriangleBlocks};
 use super::{Accel, Hit, RaySegment};
 use crate::shape::Mesh;
@@ -59,7 +59,7 @@ impl ObvhsAccel {
             clustered.triangles.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
         let ordered_ids = clustered.triangles.iter().map(|&i| ids[i as usize]).collect();
         let bvh = DecodedCwBvh::new(&clustered.bvh);
-        Self { tris: TriangleBlocks::new(&bvh, &clustered.clusters, &ordered), bvh, ids: ordered_ids, analytic }
+        Self { tris: TriangleBlocks::new(&bvh, clustered.clusters, &ordered), bvh, ids: ordered_ids, analytic }
     }
 
     /// Number of primitives (triangles and analytic shapes).
@@ -92,9 +92,9 @@ impl Accel for ObvhsAccel {
         self.bvh.traverse_nearest(&ray, |node, slots, t_max| match self.tris.closest(&br, node, slots, t_max) {
             Some(hit) => {
                 best = Some(hit);
-                hit.t
+                Leaves::Continue(hit.t)
             }
-            None => t_max,
+            None => Leaves::Continue(t_max),
         });
         let mut hit = None;
         if let Some(h) = best {
@@ -119,9 +119,9 @@ impl Accel for ObvhsAccel {
         self.bvh.traverse_nearest(&ray, |node, slots, t_max| {
             if self.tris.any(&br, node, slots, ray.tmax) {
                 blocked = true;
-                -1.0 // answered: stop
+                Leaves::Stop
             } else {
-                t_max
+                Leaves::Continue(t_max)
             }
         });
         blocked || self.analytic.any(&ray)

@@ -129,10 +129,10 @@ pub struct TriangleBlocks {
 impl TriangleBlocks {
     /// Packs `tris` (cluster after cluster, as `clusters` lists them) into one block per
     /// cluster; the clusters are the primitives of `bvh`.
-    pub fn new(bvh: &DecodedCwBvh, clusters: &[(u32, u32)], tris: &[RtTriangle]) -> Self {
+    pub fn new(bvh: &DecodedCwBvh, clusters: Vec<(u32, u32)>, tris: &[RtTriangle]) -> Self {
         let blocks =
             clusters.iter().map(|&(first, n)| LeafBlock::pack(&tris[first as usize..(first + n) as usize])).collect();
-        Self { blocks, clusters: clusters.to_vec(), leaves: bvh.leaves().collect() }
+        Self { blocks, clusters, leaves: bvh.leaves().collect() }
     }
 
     /// The scalar triangle `t` (in the clusters' triangle order) of cluster `c`.
@@ -220,7 +220,7 @@ mod tests {
         let ordered: Vec<RtTriangle> =
             clustered.triangles.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
         let dec = DecodedCwBvh::new(&clustered.bvh);
-        let blocks = TriangleBlocks::new(&dec, &clustered.clusters, &ordered);
+        let blocks = TriangleBlocks::new(&dec, clustered.clusters, &ordered);
         for (c, &(first, n)) in blocks.clusters.iter().enumerate() {
             for t in first..first + n {
                 assert!(blocks.triangle(c as u32, t) == ordered[t as usize]);
