@@ -15,7 +15,7 @@ use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::ray::Ray;
 use std::mem::MaybeUninit;
-use wide::f32x8;
+use wide::{f32x8, i32x8};
 
 /// The indices of the set bits of `mask`, lowest first: the children, leaves, lanes or shapes
 /// a bit mask selects.
@@ -265,6 +265,40 @@ impl DecodedNode {
     }
 }
 
+/// Population counts of bytes (baseline x86-64 has no `popcnt`).
+const POPCOUNT8: [u8; 256] = {
+    let mut t = [0u8; 256];
+    let mut i = 0;
+    while i < 256 {
+        t[i] = (i as u32).count_ones() as u8;
+        i += 1;
+    }
+    t
+};
+/// Bit c in lane c, and c in lane c.
+const LANE_BITS: i32x8 = i32x8::new([1, 2, 4, 8, 16, 32, 64, 128]);
+const LANE_INDEX: i32x8 = i32x8::new([0, 1, 2, 3, 4, 5, 6, 7]);
+
+/// Each entered child's place (0 = farthest) among the children entered (bits of `entered`)
+/// at distances `t_near`, the others' the count entered: without a branch, each place is the
+/// number of entered children with a greater key. A key is the distance's bits, ordered as
+/// the distances are for t >= 0 (the sign of a -0.0 cleared), with the slot in the low three
+/// bits so that no two keys tie; a child not entered has key -1, below all. The places of the
+/// entered children are therefore always 0..count, whatever the distances (even a negative
+/// one would only misorder); distances within 8 ulps go by slot.
+#[inline(always)]
+fn ranks_far_to_near(t_near: f32x8, entered: u32) -> [i32; 8] {
+    let lanes = (i32x8::splat(entered as i32) & LANE_BITS).simd_ne(i32x8::ZERO);
+    let bits: i32x8 = bytemuck::cast(t_near);
+    let keys = (lanes & ((bits & i32x8::splat(0x7fff_fff8)) | LANE_INDEX)) | !lanes;
+    let mut rank = i32x8::ZERO;
+    for key in keys.to_array() {
+        // Lanes whose key is below `key` move one place nearer (a true compare is -1).
+        rank -= i32x8::splat(key).simd_gt(keys);
+    }
+    rank.to_array()
+}
+
 /// Depth bound of obvhs' CWBVHs (`CwBvh::validate` asserts it), hence of the traversal
 /// stacks.
 const STACK_SIZE: usize = 32;
@@ -282,11 +316,27 @@ impl<T: Copy, const N: usize> Stack<T, N> {
         Self { data: [const { MaybeUninit::uninit() }; N], len: 0 }
     }
 
+    /// Pushes `entries` in the order of `places` (entry i to place `places[i]`, place 0
+    /// deepest) up to place `count - 1` (1 to 8), which would be the top and is returned
+    /// instead; entries at places from `count` on are dropped. Places 0..count must all be
+    /// given (a panic otherwise).
     #[inline(always)]
-    fn push(&mut self, v: T) {
-        // Bounds-checked: a deeper BVH than obvhs allows panics instead of corrupting memory.
-        self.data[self.len].write(v);
-        self.len += 1;
+    fn push_placed(&mut self, entries: [T; 8], places: [i32; 8], count: usize) -> T {
+        let base = self.len;
+        let mut written = 0u32;
+        for (v, p) in entries.into_iter().zip(places) {
+            let p = p as usize & 7;
+            // Bounds-checked: a deeper BVH than obvhs allows panics instead of corrupting
+            // memory.
+            self.data[base + p].write(v);
+            written |= 1 << p;
+        }
+        let want = (1u32 << count) - 1;
+        assert!(count >= 1 && written & want == want, "places {places:?} do not cover 0..{count}");
+        self.len = base + count - 1;
+        // SAFETY: every place from 0 to count - 1 was written just now (checked above), so
+        // are all entries up to the new top and the one returned.
+        unsafe { self.data[base + count - 1].assume_init() }
     }
 
     #[inline(always)]
@@ -295,7 +345,7 @@ impl<T: Copy, const N: usize> Stack<T, N> {
             return None;
         }
         self.len -= 1;
-        // SAFETY: every entry below `len` was written by `push`, and `len` only grows there.
+        // SAFETY: every entry below `len` was written by `push_placed`, and `len` only grows there.
         Some(unsafe { self.data[self.len].assume_init() })
     }
 }
@@ -322,7 +372,7 @@ impl DecodedCwBvh {
         let rb = RayBoxes::new(ray);
         let mut t_max = ray.tmax;
         // A node pushes at most 7 entries per level.
-        let mut stack = Stack::<(u32, f32), { 7 * STACK_SIZE }>::new();
+        let mut stack = Stack::<(u32, f32), { 7 * STACK_SIZE + 8 }>::new();
         let mut node = 0u32;
         loop {
             let n = &self.nodes[node as usize];
@@ -337,6 +387,7 @@ impl DecodedCwBvh {
             let reach = t_max * FAR_SLACK;
             // Leaving out the children the leaves' hits have put out of reach.
             let inner = entered & n.imask as u32 & t_near.simd_le(f32x8::splat(reach)).to_bitmask();
+            let t_near_v = t_near;
             let t_near = t_near.to_array();
             // No children, one, or more (tested without counting them).
             match (inner != 0) as u32 + (inner & inner.wrapping_sub(1) != 0) as u32 {
@@ -349,24 +400,12 @@ impl DecodedCwBvh {
                 },
                 1 => node = n.inner_child(inner.trailing_zeros()),
                 _ => {
-                    // Sort the entered children by distance (insertion sort of at most 8),
-                    // push all but the nearest, farthest first, and go on with the nearest.
-                    let count = inner.count_ones();
-                    let mut order = [(0.0f32, 0u32); 8];
-                    for (k, c) in set_bits(inner).enumerate() {
-                        let entry = (t_near[c as usize], n.inner_child(c));
-                        let mut j = k;
-                        while j > 0 && order[j - 1].0 < entry.0 {
-                            order[j] = order[j - 1];
-                            j -= 1;
-                        }
-                        order[j] = entry;
-                    }
-                    // `order` runs from the farthest to the nearest.
-                    for &(t, child) in &order[..count as usize - 1] {
-                        stack.push((child, t));
-                    }
-                    node = order[count as usize - 1].1;
+                    // Pushed farthest first, without a sort's branches; the nearest (the top)
+                    // is visited now instead.
+                    let count = POPCOUNT8[inner as usize & 0xff] as usize;
+                    let places = ranks_far_to_near(t_near_v, inner);
+                    let entries = std::array::from_fn(|c| (n.inner_child(c as u32), t_near[c]));
+                    node = stack.push_placed(entries, places, count).0;
                 }
             }
         }
@@ -432,6 +471,51 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn children_are_placed_farthest_first_and_ties_get_distinct_places() {
+        let mut s = Sampler::new(5, 0, 0);
+        for trial in 0..20_000 {
+            let entered = 1 + (s.next_1d() * 255.0) as u32;
+            // Few distinct distances (ties, zeros, a -0.0 now and then) or spread ones.
+            let t: [f32; 8] = std::array::from_fn(|_| match trial % 3 {
+                0 => (s.next_1d() * 3.0).floor(),
+                1 => {
+                    if s.next_1d() < 0.5 {
+                        -0.0
+                    } else {
+                        0.0
+                    }
+                }
+                _ => s.next_1d() * 100.0,
+            });
+            let places = ranks_far_to_near(f32x8::from(t), entered);
+            let count = entered.count_ones() as i32;
+            let mut seen = 0u32;
+            for c in 0..8 {
+                if entered & (1 << c) == 0 {
+                    assert_eq!(places[c], count, "a child not entered is dropped");
+                    continue;
+                }
+                assert!((0..count).contains(&places[c]));
+                seen |= 1 << places[c];
+                for d in 0..8 {
+                    // Farther (by more than the keys' 8 ulps) means deeper.
+                    if entered & (1 << d) != 0 && t[d] > t[c] * (1.0 + 1e-5) {
+                        assert!(places[d] < places[c], "{t:?} {entered:08b} {places:?}");
+                    }
+                }
+            }
+            assert_eq!(seen, (1 << count) - 1, "{t:?} {entered:08b} {places:?}");
+        }
+    }
+
+    #[test]
+    #[should_panic(expected = "do not cover")]
+    fn pushing_with_a_missing_place_panics_instead_of_reading_garbage() {
+        let mut stack = Stack::<u32, 16>::new();
+        stack.push_placed([10, 11, 12, 13, 14, 15, 16, 17], [0, 0, 1, 3, 3, 3, 3, 3], 3);
     }
 
     fn tris() -> Vec<Triangle> {
