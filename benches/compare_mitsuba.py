@@ -11,7 +11,8 @@ Not a test: a measurement to run by hand, on an otherwise idle machine.
 For every scene in tests/scenes/ it renders, at the same spp, on the same cores:
 
   * dynadog:  target/release/dynadog render SCENE -o OUT.exr --spp N --seed S -D spp=N
-    (wall-clock time of the whole process: parse, build, render, write);
+    (wall-clock time of the whole process: parse, build, render, write; and the load and
+    render times it prints);
   * Mitsuba, per variant, in a fresh Python process: mi.load_file + mi.render (wall-clock of
     load + render, the import of mitsuba excluded), output kept as float32.
 
@@ -34,6 +35,11 @@ mean of both halves, rendered at thousands of spp by tests/reference/render_refe
            times drift by 10-20% between runs (2026-12-17: filter_box's Mitsuba mean 0.30 s in
            one run, 0.23 s in the next, with dynadog's unchanged), and other work only ever adds
            time, so minima drift less.
+  eff l+r  eff with dynadog's own load + render time (it prints both to the millisecond)
+           instead of its whole process: Mitsuba is timed for load_file + render only, after
+           the import and without writing its image, while the whole-process time also holds
+           dynadog's start-up (about 3 ms) and its EXR write (ZIP, 13 channels: 3-5 ms on the
+           test scenes). Both columns are printed; the plain eff is the conservative one.
 
 Both renderers splat every sample into the pixels its filter reaches (the same tabulated
 gaussian) and sample only inside the image, so per-pixel MSE compares like with like.
@@ -50,6 +56,7 @@ that cannot be loaded are reported and skipped.
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -144,16 +151,24 @@ def run_mitsuba(variant, scene_path, spp, seed, out, warmup):
     return t["load"] + t["render"], None
 
 
+STAGES = re.compile(r"loaded in ([0-9.]+) s, rendered in ([0-9.]+) s")
+
+
 def run_dynadog(exe, scene_path, spp, seed, out, backend="obvhs"):
+    """Wall-clock time of the whole process, and the load + render time dynadog reports (the
+    stages Mitsuba is timed for), or None and an error."""
     cmd = [exe, "render", scene_path, "-o", out, "--spp", str(spp), "--seed", str(seed), "-D", f"spp={spp}"]
-    cmd += ["--backend", backend, "--quiet"]
+    cmd += ["--backend", backend]
     t0 = time.perf_counter()
     p = subprocess.run(cmd, capture_output=True, text=True)
     dt = time.perf_counter() - t0
     if p.returncode != 0:
         msg = (p.stderr.strip() or p.stdout.strip() or f"exit {p.returncode}").splitlines()[-1]
         return None, msg
-    return dt, None
+    m = STAGES.search(p.stderr)
+    if not m:
+        return None, f"no stage times in dynadog's output: {p.stderr.strip()[-200:]}"
+    return (dt, float(m.group(1)) + float(m.group(2))), None
 
 
 def main():
@@ -192,7 +207,7 @@ def main():
     tmp = tempfile.mkdtemp(prefix="dynadog-bench-")
     head = f"{'scene':18s} {'dynadog s':>9s} {'MSE':>9s}"
     for v in args.variants:
-        head += f" | {v + ' s':>16s} {'MSE':>9s} {'eff':>7s} {'90% CI':>12s} {'eff min t':>9s}"
+        head += f" | {v + ' s':>16s} {'MSE':>9s} {'eff':>7s} {'90% CI':>12s} {'eff min t':>9s} {'eff l+r':>7s}"
     print(head)
     print("-" * len(head))
     for scene in scenes:
@@ -203,16 +218,19 @@ def main():
         seeds = [args.seed + k for k in range(max(1, args.seeds))]
 
         def measure(render, name):
-            """Mean time and MSE over the seeds, or the first error."""
-            times, mses = [], []
+            """Mean time and MSE over the seeds, or the first error. `render` returns a time,
+            or (time, time of load + render only)."""
+            times, stage_times, mses = [], [], []
             for sd in seeds:
                 out = os.path.join(tmp, f"{scene}.{name}.{sd}.exr")
                 t, err = render(out, sd)
                 if err:
                     return None, None, err
+                t, t_stages = t if isinstance(t, tuple) else (t, t)
                 times.append(t)
+                stage_times.append(t_stages)
                 mses.append(mse(read_rgb(out), ref, ref_var))
-            row[f"{name}_times"], row[f"{name}_mses"] = times, mses
+            row[f"{name}_times"], row[f"{name}_stage_times"], row[f"{name}_mses"] = times, stage_times, mses
             return float(np.mean(times)), float(np.mean(mses)), None
 
         if have_dynadog:
@@ -229,10 +247,10 @@ def main():
             t, m, err = measure(lambda out, sd: run_mitsuba(v, path, args.spp, sd, out, args.warmup), v)
             if err:
                 row[f"{v}_error"] = err
-                line += f" | {'unavailable':>16s} {'':>9s} {'':>7s} {'':>12s} {'':>9s}"
+                line += f" | {'unavailable':>16s} {'':>9s} {'':>7s} {'':>12s} {'':>9s} {'':>7s}"
                 continue
             row[f"{v}_time"], row[f"{v}_mse"] = t, m
-            eff, ci, eff_min = "", "", ""
+            eff, ci, eff_min, eff_lr = "", "", "", ""
             if "dynadog_time" in row:
                 row[f"{v}_eff"] = (t * m) / (row["dynadog_time"] * row["dynadog_mse"])
                 eff = f"{row[f'{v}_eff']:7.2f}"
@@ -245,7 +263,12 @@ def main():
                 t_min = min(row[f"{v}_times"]) / min(row["dynadog_times"])
                 row[f"{v}_eff_min_time"] = t_min * m / row["dynadog_mse"]
                 eff_min = f"{row[f'{v}_eff_min_time']:9.2f}"
-            line += f" | {t:16.2f} {m:9.2e} {eff:>7s} {ci:>12s} {eff_min:>9s}"
+                # Like for like: dynadog's load + render, without process start-up and the
+                # EXR write, as Mitsuba is timed (load_file + render, after the import).
+                t_lr = float(np.mean(row["dynadog_stage_times"]))
+                row[f"{v}_eff_load_render"] = (t * m) / (t_lr * row["dynadog_mse"])
+                eff_lr = f"{row[f'{v}_eff_load_render']:7.2f}"
+            line += f" | {t:16.2f} {m:9.2e} {eff:>7s} {ci:>12s} {eff_min:>9s} {eff_lr:>7s}"
         print(line, flush=True)
         results.append(row)
 
@@ -253,10 +276,11 @@ def main():
         effs = [r[f"{v}_eff"] for r in results if f"{v}_eff" in r]
         if effs:
             mins = [r[f"{v}_eff_min_time"] for r in results if f"{v}_eff" in r]
+            lrs = [r[f"{v}_eff_load_render"] for r in results if f"{v}_eff" in r]
             geo = lambda xs: float(np.exp(np.mean(np.log(xs))))  # noqa: E731
             print(
                 f"geometric mean efficiency vs {v}: {geo(effs):.2f} over {len(effs)} scenes "
-                f"({geo(mins):.2f} from the fastest renders)"
+                f"({geo(mins):.2f} from the fastest renders, {geo(lrs):.2f} from load + render)"
             )
         errs = {r["scene"]: r[f"{v}_error"] for r in results if f"{v}_error" in r}
         if errs:
@@ -267,7 +291,9 @@ def main():
     print(
         f"times and MSEs are means over {max(1, args.seeds)} seeds; 90% CI: bootstrap over the seeds; "
         "eff min t: with each renderer's fastest render as its time (the CI covers seeds, not the machine). "
-        "eff = (t_mitsuba * MSE_mitsuba) / (t_dynadog * MSE_dynadog), > 1: dynadog more efficient. "
+        "eff = (t_mitsuba * MSE_mitsuba) / (t_dynadog * MSE_dynadog), > 1: dynadog more efficient; "
+        "t_dynadog is the whole process (start-up, load, render, EXR write), except in eff l+r, which "
+        "takes dynadog's own load + render times, the stages Mitsuba is timed for. "
         "JIT variants include compilation unless --warmup."
     )
     if args.json:

@@ -612,7 +612,7 @@ fn run(cli: Cli) -> Result<()> {
             }
             if !quiet {
                 eprintln!(
-                    "{}x{} at {} spp: loaded in {:.2} s, rendered in {:.2} s -> {}",
+                    "{}x{} at {} spp: loaded in {:.3} s, rendered in {:.3} s -> {}",
                     img.width,
                     img.height,
                     spp.unwrap_or(scene.sampler.spp),
