@@ -279,9 +279,9 @@ const POPCOUNT8: [u8; 256] = {
 const LANE_BITS: i32x8 = i32x8::new([1, 2, 4, 8, 16, 32, 64, 128]);
 const LANE_INDEX: i32x8 = i32x8::new([0, 1, 2, 3, 4, 5, 6, 7]);
 
-/// Each entered child's place (0 = farthest) among the children entered (bits of `entered`)
-/// at distances `t_near`, the others' the count entered: without a branch, each place is the
-/// number of entered children with a greater key. A key is the distance's bits, ordered as
+/// Per slot, the child's place (0 = farthest) among the children entered (the bits of
+/// `entered`) at distances `t_near`; slots not entered get the count entered. Without a
+/// branch: a child's place is the number of entered children with a greater key. A key is the distance's bits, ordered as
 /// the distances are for t >= 0 (the sign of a -0.0 cleared), with the slot in the low three
 /// bits so that no two keys tie; a child not entered has key -1, below all. The places of the
 /// entered children are therefore always 0..count, whatever the distances (even a negative
@@ -345,7 +345,7 @@ impl<T: Copy, const N: usize> Stack<T, N> {
             return None;
         }
         self.len -= 1;
-        // SAFETY: every entry below `len` was written by `push_placed`, and `len` only grows there.
+        // SAFETY: every entry below `len` was written by `push_placed`, which checks it.
         Some(unsafe { self.data[self.len].assume_init() })
     }
 }
@@ -387,8 +387,7 @@ impl DecodedCwBvh {
             let reach = t_max * FAR_SLACK;
             // Leaving out the children the leaves' hits have put out of reach.
             let inner = entered & n.imask as u32 & t_near.simd_le(f32x8::splat(reach)).to_bitmask();
-            let t_near_v = t_near;
-            let t_near = t_near.to_array();
+            let near = t_near.to_array();
             // No children, one, or more (tested without counting them).
             match (inner != 0) as u32 + (inner & inner.wrapping_sub(1) != 0) as u32 {
                 0 => loop {
@@ -403,8 +402,8 @@ impl DecodedCwBvh {
                     // Pushed farthest first, without a sort's branches; the nearest (the top)
                     // is visited now instead.
                     let count = POPCOUNT8[inner as usize & 0xff] as usize;
-                    let places = ranks_far_to_near(t_near_v, inner);
-                    let entries = std::array::from_fn(|c| (n.inner_child(c as u32), t_near[c]));
+                    let places = ranks_far_to_near(t_near, inner);
+                    let entries = std::array::from_fn(|c| (n.inner_child(c as u32), near[c]));
                     node = stack.push_placed(entries, places, count).0;
                 }
             }
