@@ -31,11 +31,12 @@ from compare_mitsuba import SCENES, run_dynadog
 
 
 def render(exe, scene, spp, out):
-    """Wall-clock seconds of one render (seed 0); exits with the renderer's error if it fails."""
-    dt, err = run_dynadog(exe, os.path.join(SCENES, scene + ".xml"), spp, 0, out)
+    """Wall-clock seconds of one whole render process (seed 0); exits with the renderer's error
+    if it fails."""
+    times, err = run_dynadog(exe, os.path.join(SCENES, scene + ".xml"), spp, 0, out)
     if err:
         sys.exit(f"{exe} failed on {scene}: {err}")
-    return dt
+    return times[0]
 
 
 def main():
