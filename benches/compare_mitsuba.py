@@ -148,7 +148,8 @@ def run_mitsuba(variant, scene_path, spp, seed, out, warmup):
     if p.returncode != 0:
         return None, p.stderr.strip().splitlines()[-1] if p.stderr.strip() else f"exit {p.returncode}"
     t = json.loads(p.stdout.strip().splitlines()[-1])
-    return t["load"] + t["render"], None
+    # Mitsuba is timed for load + render only: both of run_dynadog's times are that.
+    return (t["load"] + t["render"],) * 2, None
 
 
 STAGES = re.compile(r"loaded in ([0-9.]+) s, rendered in ([0-9.]+) s")
@@ -218,15 +219,15 @@ def main():
         seeds = [args.seed + k for k in range(max(1, args.seeds))]
 
         def measure(render, name):
-            """Mean time and MSE over the seeds, or the first error. `render` returns a time,
-            or (time, time of load + render only)."""
+            """Mean time and MSE over the seeds, or the first error. `render` returns (time,
+            time of load + render only)."""
             times, stage_times, mses = [], [], []
             for sd in seeds:
                 out = os.path.join(tmp, f"{scene}.{name}.{sd}.exr")
                 t, err = render(out, sd)
                 if err:
                     return None, None, err
-                t, t_stages = t if isinstance(t, tuple) else (t, t)
+                t, t_stages = t
                 times.append(t)
                 stage_times.append(t_stages)
                 mses.append(mse(read_rgb(out), ref, ref_var))

@@ -104,9 +104,9 @@ impl DecodedCwBvh {
     /// primitives indexing the BVH's leaf order.
     pub fn leaves(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
         self.nodes.iter().flat_map(|n| {
-            (0..8).filter(move |&c| n.leaf_slots & (1 << c) != 0).map(move |c| {
-                let meta = n.child_meta[c];
-                (n.primitive_base_idx + (meta & 0x1f) as u32, (meta >> 5).count_ones())
+            set_bits(n.leaf_slots as u32).map(move |c| {
+                let bits = n.leaf_bits(c);
+                (n.primitive_base_idx + bits.trailing_zeros(), bits.count_ones())
             })
         })
     }
@@ -224,24 +224,20 @@ impl DecodedNode {
         self.child_base_idx + self.rank[c as usize & 7] as u32
     }
 
-    /// The hit mask in obvhs' traversal encoding (internal children in the top byte, ordered by
-    /// the ray octant; leaf primitives in the low 24 bits) for the children in `mask`.
+    /// The primitives of the leaf in slot `c`, as bits above `primitive_base_idx`: obvhs'
+    /// metadata holds a leaf's offset in its low five bits and its count, in unary, in the
+    /// top three.
     #[inline(always)]
-    pub fn traversal_mask(&self, mask: u32, oct_inv4: u32) -> u32 {
-        let (child_bits8, bit_index8) = self.child_and_index_bits(oct_inv4);
-        let mut hits = 0u32;
-        for c in set_bits(mask) {
-            let child_bits = ((child_bits8 >> (c * 8)) & 0xff) as u32;
-            let bit_index = ((bit_index8 >> (c * 8)) & 0xff) as u32;
-            hits |= child_bits << bit_index;
-        }
-        hits
+    fn leaf_bits(&self, c: u32) -> u32 {
+        let meta = self.child_meta[c as usize & 7] as u32;
+        (meta >> 5) << (meta & 0x1f)
     }
 
     /// The primitives of the leaves in `slots`, highest first (the order of obvhs' loop).
     #[inline(always)]
     fn primitives_desc(&self, slots: u32) -> impl Iterator<Item = u32> {
-        let (base, mut mask) = (self.primitive_base_idx, self.traversal_mask(slots, 0));
+        let base = self.primitive_base_idx;
+        let mut mask = set_bits(slots).fold(0, |m, c| m | self.leaf_bits(c));
         std::iter::from_fn(move || {
             (mask != 0).then(|| {
                 let k = 31 - mask.leading_zeros();
@@ -249,19 +245,6 @@ impl DecodedNode {
                 base + k
             })
         })
-    }
-
-    /// obvhs' `CwBvhNode::get_child_and_index_bits`, on the copied metadata.
-    #[inline(always)]
-    fn child_and_index_bits(&self, oct_inv4: u32) -> (u64, u64) {
-        let oct_inv8 = (oct_inv4 as u64) | ((oct_inv4 as u64) << 32);
-        let meta8 = u64::from_le_bytes(self.child_meta);
-        // Internal children have meta in [24, 32): bits 3 and 4 both set, never so for leaves.
-        let is_inner8 = (meta8 & (meta8 << 1)) & 0x1010_1010_1010_1010;
-        let inner_mask8 = (is_inner8 >> 4) * 0xff;
-        let bit_index8 = (meta8 ^ (oct_inv8 & inner_mask8)) & 0x1f1f_1f1f_1f1f_1f1f;
-        let child_bits8 = (meta8 >> 5) & 0x0707_0707_0707_0707;
-        (child_bits8, bit_index8)
     }
 }
 
@@ -281,11 +264,12 @@ const LANE_INDEX: i32x8 = i32x8::new([0, 1, 2, 3, 4, 5, 6, 7]);
 
 /// Per slot, the child's place (0 = farthest) among the children entered (the bits of
 /// `entered`) at distances `t_near`; slots not entered get the count entered. Without a
-/// branch: a child's place is the number of entered children with a greater key. A key is the distance's bits, ordered as
-/// the distances are for t >= 0 (the sign of a -0.0 cleared), with the slot in the low three
-/// bits so that no two keys tie; a child not entered has key -1, below all. The places of the
-/// entered children are therefore always 0..count, whatever the distances (even a negative
-/// one would only misorder); distances within 8 ulps go by slot.
+/// branch: a child's place is the number of entered children with a greater key. A key is
+/// the distance's bits, ordered as the distances are for t >= 0 (the sign of a -0.0 cleared),
+/// with the slot in the low three bits so that no two keys tie; a child not entered has key
+/// -1, below all. The places of the entered children are therefore always 0..count, whatever
+/// the distances (even a negative one would only misorder); distances within 8 ulps go by
+/// slot.
 #[inline(always)]
 fn ranks_far_to_near(t_near: f32x8, entered: u32) -> [i32; 8] {
     let lanes = (i32x8::splat(entered as i32) & LANE_BITS).simd_ne(i32x8::ZERO);
@@ -371,7 +355,8 @@ impl DecodedCwBvh {
         }
         let rb = RayBoxes::new(ray);
         let mut t_max = ray.tmax;
-        // A node pushes at most 7 entries per level.
+        // A node pushes at most 7 entries per level, and `push_placed` writes up to 8 above
+        // the top.
         let mut stack = Stack::<(u32, f32), { 7 * STACK_SIZE + 8 }>::new();
         let mut node = 0u32;
         loop {
@@ -548,9 +533,12 @@ mod tests {
                     assert!(ulps(l, b.min[a]) <= 1 && ulps(h, b.max[a]) <= 1);
                 }
             }
-            for oct in 0..8u32 {
-                let oct_inv4 = (7 - oct) * 0x0101_0101;
-                assert_eq!(d.child_and_index_bits(oct_inv4), n.get_child_and_index_bits(oct_inv4));
+            // A leaf's primitives as obvhs' traversal finds them (child bits shifted by their
+            // bit index; the octant only reorders internal children).
+            let (child_bits8, bit_index8) = n.get_child_and_index_bits(0);
+            for c in set_bits(d.leaf_slots as u32) {
+                let (bits, index) = ((child_bits8 >> (8 * c)) & 0xff, (bit_index8 >> (8 * c)) & 0xff);
+                assert_eq!(d.leaf_bits(c), (bits << index) as u32);
             }
         }
     }
