@@ -1,7 +1,8 @@
-//! Spheres and disks intersected exactly, for every backend: their bounding boxes (tested one
-//! by one for up to 2 shapes, 8 at a time for up to 8, through a CWBVH beyond) and exact tests,
-//! ray-sphere in double precision as Mitsuba's scalar variants do, and ray-disk in the disk's
-//! object space.
+//! Spheres, disks and rectangles intersected exactly, for every backend: their bounding boxes
+//! (tested one by one for up to 2 shapes, 8 at a time for up to 8, through a CWBVH beyond) and
+//! exact tests, ray-sphere in double precision as Mitsuba's scalar variants do, ray-disk and
+//! ray-rectangle in the shape's object space. A rectangle's two triangles would cost a BVH of
+//! their own in scenes of a few rectangles and spheres, which then need no triangle BVH at all.
 
 use super::Hit;
 use super::decoded_cwbvh::{ChildBoxes, DecodedCwBvh, RayBoxes, set_bits};
@@ -32,6 +33,11 @@ enum Kind {
         to_object: Mat4,
         to_world: Mat4,
     },
+    /// The square \[-1, 1\]^2 at z = 0 of an object space.
+    Rectangle {
+        to_object: Mat4,
+        to_world: Mat4,
+    },
 }
 
 impl Boundable for AnalyticPrim {
@@ -41,11 +47,11 @@ impl Boundable for AnalyticPrim {
                 let r = Vec3A::splat(radius * (1.0 + 1e-5));
                 Aabb::new(Vec3A::from(center) - r, Vec3A::from(center) + r)
             }
-            Kind::Disk { to_world, .. } => {
+            Kind::Disk { to_world, .. } | Kind::Rectangle { to_world, .. } => {
                 let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
                     .map(|(x, y)| Vec3A::from(to_world.transform_point3(Vec3::new(x, y, 0.0))));
                 let b = Aabb::from_points(&corners);
-                // Pad so that a disk in an axis plane still has a volume.
+                // Pad so that a shape in an axis plane still has a volume.
                 let pad = Vec3A::splat(1e-5 * (1.0 + b.max.abs().max_element().max(b.min.abs().max_element())));
                 Aabb::new(b.min - pad, b.max + pad)
             }
@@ -59,19 +65,27 @@ impl AnalyticPrim {
     fn intersect(&self, ray: &Ray) -> f32 {
         match self.kind {
             Kind::Sphere { center, radius } => intersect_sphere(center, radius, ray),
-            Kind::Disk { to_object, .. } => {
-                // An affine map keeps the ray parameter: solve z = 0 in object space.
-                let o = to_object.transform_point3(Vec3::from(ray.origin));
-                let d = to_object.transform_vector3(Vec3::from(ray.direction));
-                if d.z == 0.0 {
-                    return f32::INFINITY;
-                }
-                let t = -o.z / d.z;
-                let (x, y) = (o.x + t * d.x, o.y + t * d.y);
-                if t >= ray.tmin && t <= ray.tmax && x * x + y * y <= 1.0 { t } else { f32::INFINITY }
+            Kind::Disk { to_object, .. } => intersect_planar(&to_object, ray, |x, y| x * x + y * y <= 1.0),
+            Kind::Rectangle { to_object, .. } => {
+                intersect_planar(&to_object, ray, |x, y| x.abs() <= 1.0 && y.abs() <= 1.0)
             }
         }
     }
+}
+
+/// Distance along `ray`, within its \[tmin, tmax\], to the point of the plane z = 0 of the
+/// object space `to_object` maps the world into where `inside(x, y)`; infinity if none.
+#[inline]
+fn intersect_planar(to_object: &Mat4, ray: &Ray, inside: impl Fn(f32, f32) -> bool) -> f32 {
+    // An affine map keeps the ray parameter: solve z = 0 in object space.
+    let o = to_object.transform_point3(Vec3::from(ray.origin));
+    let d = to_object.transform_vector3(Vec3::from(ray.direction));
+    if d.z == 0.0 {
+        return f32::INFINITY;
+    }
+    let t = -o.z / d.z;
+    let (x, y) = (o.x + t * d.x, o.y + t * d.y);
+    if t >= ray.tmin && t <= ray.tmax && inside(x, y) { t } else { f32::INFINITY }
 }
 
 /// Ray-sphere distance, solved in double precision with the numerically stable form of the
@@ -145,13 +159,14 @@ impl Search {
 }
 
 impl AnalyticShapes {
-    /// The spheres and disks among `meshes` (the meshes with an exact shape).
+    /// The spheres, disks and rectangles among `meshes` (the meshes with an exact shape).
     pub fn new(meshes: &[Mesh]) -> Self {
         let mut prims = Vec::new();
         for (m, mesh) in meshes.iter().enumerate() {
             let kind = match mesh.analytic {
                 Some(Analytic::Sphere { center, radius, .. }) => Kind::Sphere { center, radius },
                 Some(Analytic::Disk { to_object }) => Kind::Disk { to_object, to_world: to_object.inverse() },
+                Some(Analytic::Rectangle { to_object }) => Kind::Rectangle { to_object, to_world: to_object.inverse() },
                 None => continue,
             };
             prims.push(AnalyticPrim { kind, mesh: m as u32 });
@@ -221,23 +236,95 @@ mod tests {
     use super::*;
     use crate::sampler::Sampler;
 
-    /// `n` random spheres and disks in the box [-5, 5]^3 (disk i is mesh i).
+    /// `n` random spheres, disks and rectangles in the box [-5, 5]^3 (shape i is mesh i).
     fn shapes(n: usize, rng: &mut Sampler) -> Vec<AnalyticPrim> {
         let mut p = |s: f32| (Vec3::new(rng.next_1d(), rng.next_1d(), rng.next_1d()) - 0.5) * s;
         (0..n)
             .map(|i| {
-                let kind = if i % 2 == 0 {
+                let kind = if i % 3 == 0 {
                     Kind::Sphere { center: p(10.0), radius: 0.2 + p(1.0).x.abs() }
                 } else {
                     let axis = p(1.0).normalize_or(Vec3::Z);
-                    let to_world = Mat4::from_translation(p(10.0))
-                        * Mat4::from_axis_angle(axis, 1.3)
-                        * Mat4::from_scale(Vec3::splat(0.3 + p(1.0).x.abs()));
-                    Kind::Disk { to_object: to_world.inverse(), to_world }
+                    // Disks scaled uniformly, rectangles by axis.
+                    let scale =
+                        if i % 3 == 1 { Vec3::splat(0.3 + p(1.0).x.abs()) } else { Vec3::splat(0.3) + p(1.0).abs() };
+                    let to_world =
+                        Mat4::from_translation(p(10.0)) * Mat4::from_axis_angle(axis, 1.3) * Mat4::from_scale(scale);
+                    let to_object = to_world.inverse();
+                    if i % 3 == 1 {
+                        Kind::Disk { to_object, to_world }
+                    } else {
+                        Kind::Rectangle { to_object, to_world }
+                    }
                 };
                 AnalyticPrim { kind, mesh: i as u32 }
             })
             .collect()
+    }
+
+    /// Distance along `ray` to triangle `v` (Moller-Trumbore in double precision), if within
+    /// its \[tmin, tmax\].
+    fn triangle_distance(v: [Vec3; 3], ray: &Ray) -> Option<f64> {
+        let [a, b, c] = v.map(|p| p.as_dvec3());
+        let (o, d) = (Vec3::from(ray.origin).as_dvec3(), Vec3::from(ray.direction).as_dvec3());
+        let (e1, e2) = (b - a, c - a);
+        let pv = d.cross(e2);
+        let det = e1.dot(pv);
+        if det.abs() < 1e-12 {
+            return None;
+        }
+        let tv = o - a;
+        let u = tv.dot(pv) / det;
+        let qv = tv.cross(e1);
+        let w = d.dot(qv) / det;
+        let t = e2.dot(qv) / det;
+        (u >= 0.0 && w >= 0.0 && u + w <= 1.0 && t >= ray.tmin as f64 && t <= ray.tmax as f64).then_some(t)
+    }
+
+    #[test]
+    fn a_rectangle_is_hit_where_its_two_triangles_are() {
+        let mut rng = Sampler::new(5, 0, 0);
+        let to_world = Mat4::from_translation(Vec3::new(0.4, -1.0, 2.0))
+            * Mat4::from_axis_angle(Vec3::new(1.0, 2.0, -0.5).normalize(), 0.9)
+            * Mat4::from_scale(Vec3::new(1.5, 0.6, 1.0));
+        let rect = AnalyticPrim { kind: Kind::Rectangle { to_object: to_world.inverse(), to_world }, mesh: 0 };
+        let square = crate::shape::primitives::rectangle();
+        let corners: Vec<Vec3> = square.positions.iter().map(|&p| to_world.transform_point3(p)).collect();
+        let normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize();
+        let tris: Vec<[Vec3; 3]> = square.triangles.iter().map(|t| t.map(|i| corners[i as usize])).collect();
+        let (mut hits, mut edge) = (0, 0);
+        for _ in 0..20_000 {
+            let mut u = || rng.next_1d();
+            let o = Vec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 12.0;
+            let target = to_world.transform_point3(Vec3::new(2.4 * u() - 1.2, 2.4 * u() - 1.2, 0.0));
+            let tmax = if u() < 0.8 { f32::INFINITY } else { 10.0 * u() };
+            let ray = Ray::new(Vec3A::from(o), Vec3A::from((target - o).normalize()), 0.0, tmax);
+            let exact = tris.iter().filter_map(|&v| triangle_distance(v, &ray)).reduce(f64::min);
+            let t = rect.intersect(&ray);
+            // Hit and miss agree but within a hair of the outline or of tmax.
+            let local = to_world.inverse().transform_point3(target);
+            let near_edge = (local.x.abs().max(local.y.abs()) - 1.0).abs() < 1e-4;
+            // Rounding in the object-space origin's height above the plane (a few ulps of
+            // its distance) moves the hit along the ray in proportion to 1 / cos.
+            let cos = ray.direction.dot(Vec3A::from(normal)).abs() as f64;
+            match exact {
+                Some(te) => {
+                    if t.is_finite() {
+                        let tol = 1e-6 * (1.0 + o.length() as f64) / cos;
+                        assert!((t as f64 - te).abs() <= tol, "t {t} against {te} (cos {cos})");
+                        hits += 1;
+                    } else {
+                        assert!(near_edge || (te - tmax as f64).abs() < 1e-4, "missed at {te}: {ray:?}");
+                        edge += 1;
+                    }
+                }
+                None => assert!(t.is_infinite() || near_edge, "hit at {t} what the triangles miss: {ray:?}"),
+            }
+        }
+        assert!(hits > 8_000 && edge < 20, "{hits} hits, {edge} misses at an edge");
+        // Its box holds it.
+        let b = rect.aabb();
+        assert!(corners.iter().all(|&c| b.contains_point(Vec3A::from(c))));
     }
 
     #[test]

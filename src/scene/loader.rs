@@ -232,6 +232,33 @@ mod tests {
     }
 
     #[test]
+    fn rectangles_are_analytic_with_the_uv_and_normal_of_their_triangles() {
+        let s = load(&format!(
+            r#"{SENSOR}
+            <shape type="rectangle"><transform name="to_world"><scale x="2" y="0.5"/>
+                <rotate x="1" y="1" angle="40"/><translate x="1" z="-3"/></transform></shape>
+            <shape type="rectangle"><boolean name="flip_normals" value="true"/></shape>"#
+        ))
+        .unwrap();
+        for m in &s.meshes {
+            assert!(matches!(m.analytic, Some(Analytic::Rectangle { .. })));
+            for (i, t) in m.triangles.iter().enumerate() {
+                let [a, b, c] = t.map(|v| v as usize);
+                for (b1, b2) in [(0.2, 0.3), (0.7, 0.1), (0.0, 1.0)] {
+                    let b0 = 1.0 - b1 - b2;
+                    let p = m.positions[a] * b0 + m.positions[b] * b1 + m.positions[c] * b2;
+                    let uv = m.uvs[a] * b0 + m.uvs[b] * b1 + m.uvs[c] * b2;
+                    // What an analytic hit gets (triangle 0, no barycentrics) is the triangle's.
+                    let sp = m.surface(0, 0.0, 0.0, p);
+                    assert!((sp.uv - uv).length() < 1e-5, "uv {} against {uv}", sp.uv);
+                    assert!((sp.ng - m.face_normal(i)).length() < 1e-6 && sp.ns == sp.ng);
+                }
+            }
+        }
+        assert!((s.meshes[1].surface(0, 0.0, 0.0, glam::Vec3::ZERO).ng + glam::Vec3::Z).length() < 1e-6);
+    }
+
+    #[test]
     fn spheres_compute_uv_only_when_something_uses_it() {
         let s = load(&format!(
             r#"{SENSOR}

@@ -33,6 +33,12 @@ pub enum Analytic {
         /// World to object space (object space: unit disk at z = 0).
         to_object: Mat4,
     },
+    /// A rectangle, intersected as a plane (as Mitsuba's `rectangle`; its two triangles serve
+    /// sampling): uv = ((x + 1) / 2, (y + 1) / 2) in object space.
+    Rectangle {
+        /// World to object space (object space: the square \[-1, 1\]^2 at z = 0).
+        to_object: Mat4,
+    },
 }
 
 /// A triangle mesh in world space with its material and (optional) area emitter.
@@ -52,7 +58,7 @@ pub struct Mesh {
     pub bsdf: Arc<dyn Bsdf>,
     /// Index of this shape's area emitter in `Scene::emitters`.
     pub emitter: Option<usize>,
-    /// Exact shape, for spheres and disks.
+    /// Exact shape, for spheres, disks and rectangles.
     pub analytic: Option<Analytic>,
     /// A tangent-space normal map (glTF's normalTexture), applied where the mesh has normals
     /// and uvs.
@@ -135,6 +141,10 @@ impl Mesh {
                     phi += 2.0 * PI;
                 }
                 SurfacePoint { ng, ns: ng, uv: Vec2::new(r, phi / (2.0 * PI)) }
+            }
+            Some(Analytic::Rectangle { to_object }) => {
+                let l = to_object.transform_point3(p);
+                SurfacePoint { ng, ns: ng, uv: Vec2::new(0.5 * l.x + 0.5, 0.5 * l.y + 0.5) }
             }
             // Plain meshes (spheres returned above).
             _ => {

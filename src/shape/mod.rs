@@ -1,5 +1,5 @@
-//! Shapes. Every shape becomes a triangle [`Mesh`] in world space; spheres and disks keep their
-//! analytic description so that shading normals and (u, v) are exact.
+//! Shapes. Every shape becomes a triangle [`Mesh`] in world space; spheres, disks and
+//! rectangles keep their analytic description so that hits, shading normals and (u, v) are exact.
 
 pub mod alpha;
 pub mod mesh;

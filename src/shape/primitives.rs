@@ -229,6 +229,7 @@ fn build_geometry(g: Geometry, to_world: &Mat4, flip: bool) -> std::result::Resu
         Geometry::Rectangle => {
             let mut w = planar_to_world(rectangle(), to_world, flip ^ (det < 0.0));
             w.normals.clear();
+            w.analytic = Some(Analytic::Rectangle { to_object: to_world.inverse() });
             w
         }
         Geometry::Disk => {
