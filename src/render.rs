@@ -103,19 +103,28 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
         for y in y0..(y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {
                 let streams = PixelStreams::new(seed, (y * w + x) as u64);
-                for s in 0..spp {
+                let corner = Vec2::new(x as f32, y as f32);
+                // x + u can round up to x + 1 in f32; keep the sample inside its pixel.
+                let far = Vec2::new((x as f32 + 1.0).next_down(), (y as f32 + 1.0).next_down());
+                // A sample's stream, film position (uniform in the pixel: the film is sampled
+                // inside the image only, as Mitsuba's, sample_border = false) and camera ray.
+                let begin = |s: u32| {
                     let mut sampler = streams.sampler(s as u64);
-                    // Uniform in the pixel: the film is sampled inside the image only, as
-                    // Mitsuba's (sample_border = false).
-                    let corner = Vec2::new(x as f32, y as f32);
-                    // x + u can round up to x + 1 in f32; keep the sample inside its pixel.
-                    let far = Vec2::new((x as f32 + 1.0).next_down(), (y as f32 + 1.0).next_down());
                     let pos = (corner + sampler.next_2d()).min(far);
-                    let ray = scene.camera.ray(pos * inv);
-                    let (l, aov) = tracer.li(&ray, &mut sampler);
-                    let values = SampleValues::new(l, &aov);
+                    (sampler, pos, scene.camera.ray(pos * inv))
+                };
+                let mut next = begin(0);
+                for s in 0..spp {
+                    // The next sample's camera ray (a sqrt and a division after its random
+                    // numbers) and this one's filter taps are computed before this path is
+                    // traced, so that they run alongside it rather than stall the start of
+                    // the next sample (the same operations on the same streams: same bits).
+                    let (mut sampler, pos, ray) =
+                        if s + 1 < spp { std::mem::replace(&mut next, begin(s + 1)) } else { next.clone() };
                     filter.taps(pos.x, &mut fx);
                     filter.taps(pos.y, &mut fy);
+                    let (l, aov) = tracer.li(&ray, &mut sampler);
+                    let values = SampleValues::new(l, &aov);
                     let (px, wxs) = fx.clipped(xlo, xhi);
                     let (py, wys) = fy.clipped(ylo, yhi);
                     let start = (py - buf.y0) * side + px - buf.x0;
