@@ -113,14 +113,14 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
                     let pos = (corner + sampler.next_2d()).min(far);
                     (sampler, pos, scene.camera.ray(pos * inv))
                 };
-                let mut next = begin(0);
-                for s in 0..spp {
+                let mut samples = (0..spp).map(begin);
+                let mut next = samples.next();
+                while let Some((mut sampler, pos, ray)) = next {
                     // The next sample's camera ray (a sqrt and a division after its random
                     // numbers) and this one's filter taps are computed before this path is
                     // traced, so that they run alongside it rather than stall the start of
                     // the next sample (the same operations on the same streams: same bits).
-                    let (mut sampler, pos, ray) =
-                        if s + 1 < spp { std::mem::replace(&mut next, begin(s + 1)) } else { next.clone() };
+                    next = samples.next();
                     filter.taps(pos.x, &mut fx);
                     filter.taps(pos.y, &mut fy);
                     let (l, aov) = tracer.li(&ray, &mut sampler);

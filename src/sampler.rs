@@ -47,7 +47,6 @@ impl SamplerConfig {
 }
 
 /// A stream of uniform numbers in \[0, 1).
-#[derive(Clone)]
 pub struct Sampler {
     rng: Pcg32,
 }

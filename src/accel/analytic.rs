@@ -287,7 +287,8 @@ mod tests {
         let to_world = Mat4::from_translation(Vec3::new(0.4, -1.0, 2.0))
             * Mat4::from_axis_angle(Vec3::new(1.0, 2.0, -0.5).normalize(), 0.9)
             * Mat4::from_scale(Vec3::new(1.5, 0.6, 1.0));
-        let rect = AnalyticPrim { kind: Kind::Rectangle { to_object: to_world.inverse(), to_world }, mesh: 0 };
+        let to_object = to_world.inverse();
+        let rect = AnalyticPrim { kind: Kind::Rectangle { to_object, to_world }, mesh: 0 };
         let square = crate::shape::primitives::rectangle();
         let corners: Vec<Vec3> = square.positions.iter().map(|&p| to_world.transform_point3(p)).collect();
         let normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize();
@@ -302,7 +303,7 @@ mod tests {
             let exact = tris.iter().filter_map(|&v| triangle_distance(v, &ray)).reduce(f64::min);
             let t = rect.intersect(&ray);
             // Hit and miss agree but within a hair of the outline or of tmax.
-            let local = to_world.inverse().transform_point3(target);
+            let local = to_object.transform_point3(target);
             let near_edge = (local.x.abs().max(local.y.abs()) - 1.0).abs() < 1e-4;
             // Rounding in the object-space origin's height above the plane (a few ulps of
             // its distance) moves the hit along the ray in proportion to 1 / cos.
