@@ -65,12 +65,33 @@ impl Splatter {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 unsafe fn splat_avx(sums: &mut [PixelSum], start: usize, stride: usize, wxs: &[f32], wys: &[f32], v: &SampleValues) {
-    use std::arch::x86_64::{_mm256_add_ps, _mm256_loadu_ps, _mm256_mul_ps, _mm256_set1_ps, _mm256_storeu_ps};
+    use std::arch::x86_64::{
+        _mm256_add_ps, _mm256_broadcast_ss, _mm256_loadu_ps, _mm256_mul_ps, _mm256_set1_ps, _mm256_storeu_ps,
+    };
     let v: &[f32; 16] = v.lanes();
     // SAFETY (all the intrinsics below): AVX is enabled on this function and its caller
     // checked the CPU has it; every pointer is into a [f32; 16] and reads or writes 8 floats
     // at offset 0 or 8 of it.
     let (v0, v1) = unsafe { (_mm256_loadu_ps(v.as_ptr()), _mm256_loadu_ps(v.as_ptr().add(8))) };
+    // Four taps across, the default gaussian's footprint for nearly every sample: the row is
+    // unrolled and each pixel's weight broadcast from memory, 7 instructions a pixel instead
+    // of 14 (the loop's counters and a register broadcast). The same products wx * wy, so the
+    // same bits as the general loop.
+    if let Ok(wx4) = <&[f32; 4]>::try_from(wxs) {
+        for (dy, &wy) in wys.iter().enumerate() {
+            let row: &mut [PixelSum; 4] = (&mut sums[start + dy * stride..][..4]).try_into().unwrap();
+            let w = wx4.map(|wx| wx * wy);
+            for (sum, w) in row.iter_mut().zip(&w) {
+                let p = sum.lanes_mut().as_mut_ptr();
+                unsafe {
+                    let w = _mm256_broadcast_ss(w);
+                    _mm256_storeu_ps(p, _mm256_add_ps(_mm256_loadu_ps(p), _mm256_mul_ps(w, v0)));
+                    _mm256_storeu_ps(p.add(8), _mm256_add_ps(_mm256_loadu_ps(p.add(8)), _mm256_mul_ps(w, v1)));
+                }
+            }
+        }
+        return;
+    }
     for (dy, &wy) in wys.iter().enumerate() {
         let row = &mut sums[start + dy * stride..][..wxs.len()];
         for (sum, &wx) in row.iter_mut().zip(wxs) {
