@@ -92,19 +92,26 @@ impl Distribution1D {
     /// given the item (u's remainder, rescaled; not monotonic in u).
     #[inline]
     pub fn sample_reuse(&self, u: f32) -> (usize, f32) {
-        let n = self.slots.len();
-        let x = u * self.len_f;
-        // Through u32, cheaper to convert to and from f32 than usize: the alias indices are
-        // u32 already, so tables hold fewer than 2^32 slots.
-        let k = (x as u32).min(n as u32 - 1);
-        // Below 1 even where u * n rounds up to n, so that a full slot keeps its own item.
-        let f = (x - k as f32).min(BELOW_ONE);
-        let k = k as usize;
-        let slot = self.slots[k];
-        let (i, r) =
-            if f < slot.prob { (k, f / slot.prob) } else { (slot.alias as usize, (f - slot.prob) / (1.0 - slot.prob)) };
-        (i, r.clamp(0.0, BELOW_ONE))
+        pick(&self.slots, self.len_f, u)
     }
+}
+
+/// Picks an item of the alias table `slots` (`len_f` of them, as a float) for `u`, as
+/// [`Distribution1D::sample_reuse`] describes.
+#[inline]
+fn pick(slots: &[AliasSlot], len_f: f32, u: f32) -> (usize, f32) {
+    let n = slots.len();
+    let x = u * len_f;
+    // Through u32, cheaper to convert to and from f32 than usize: the alias indices are u32
+    // already, so tables hold fewer than 2^32 slots.
+    let k = (x as u32).min(n as u32 - 1);
+    // Below 1 even where u * n rounds up to n, so that a full slot keeps its own item.
+    let f = (x - k as f32).min(BELOW_ONE);
+    let k = k as usize;
+    let slot = slots[k];
+    let (i, r) =
+        if f < slot.prob { (k, f / slot.prob) } else { (slot.alias as usize, (f - slot.prob) / (1.0 - slot.prob)) };
+    (i, r.clamp(0.0, BELOW_ONE))
 }
 
 /// A discrete distribution over the cells of a `width x height` grid (rows are `v`): a row
@@ -112,23 +119,28 @@ impl Distribution1D {
 #[derive(Clone, Debug)]
 pub struct Distribution2D {
     marginal: Distribution1D,
-    conditional: Vec<Distribution1D>,
+    /// Each row's alias table, row after row in one allocation (`width` slots a row), so that
+    /// a sample's second lookup depends on one load, not also on a per-row table's address.
+    rows: Vec<AliasSlot>,
+    width: usize,
+    width_f: f32,
 }
 
 impl Distribution2D {
     /// From row-major weights, `weights[y * width + x]`.
     pub fn new(weights: &[f32], width: usize, height: usize) -> Self {
-        assert_eq!(weights.len(), width * height);
+        assert!(width > 0 && weights.len() == width * height);
         let conditional: Vec<_> = weights.chunks(width).map(Distribution1D::new).collect();
         let row_sums: Vec<f32> = conditional.iter().map(|d| d.total() as f32).collect();
-        Self { marginal: Distribution1D::new(&row_sums), conditional }
+        let rows = conditional.iter().flat_map(|d| d.slots.iter().copied()).collect();
+        Self { marginal: Distribution1D::new(&row_sums), rows, width, width_f: width as f32 }
     }
 
     /// Picks a cell for `u`: its (column, row) and `u` rescaled to \[0,1)^2 within it.
     #[inline]
     pub fn sample_cell(&self, u: Vec2) -> ((usize, usize), Vec2) {
         let (y, ry) = self.marginal.sample_reuse(u.y);
-        let (x, rx) = self.conditional[y].sample_reuse(u.x);
+        let (x, rx) = pick(&self.rows[y * self.width..][..self.width], self.width_f, u.x);
         ((x, y), Vec2::new(rx, ry))
     }
 }
