@@ -242,3 +242,43 @@ fn cli_refuses_bad_scenes_with_code_2() {
     cli_fails(&fixture("bad_index_obj.xml"), &fixture("bad_index.obj"), 5);
     cli_fails(&fixture("bad_index_ply.xml"), &fixture("bad_index.ply"), 13);
 }
+
+#[test]
+fn absurdly_distant_vertices_are_refused() {
+    // Finite but huge: the fuzzed PLY that once panicked inside the BVH build (its surface-area
+    // costs overflowed), and an OBJ whose to_world scale carries it out of range.
+    let dir = temp_dir("distant");
+    let mesh = dir.join("far.ply");
+    let mut data = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        .to_vec();
+    for v in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 3.4e38, 0.0] {
+        data.extend(v.to_le_bytes());
+    }
+    data.push(3);
+    for i in 0..3i32 {
+        data.extend(i.to_le_bytes());
+    }
+    std::fs::write(&mesh, &data).unwrap();
+    let msg = load_err(&scene_with_mesh(&dir, "ply", "far.ply"));
+    assert!(msg.starts_with(&format!("{}: ", mesh.display())) && msg.contains("vertex 2"), "{msg}");
+    assert!(msg.contains("beyond 1e12"), "{msg}");
+
+    std::fs::write(dir.join("big.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    let xml = "<scene version=\"3.0.0\">\n    <sensor type=\"perspective\"/>\n    <shape type=\"obj\">\n        \
+               <string name=\"filename\" value=\"big.obj\"/>\n        <transform name=\"to_world\">\n            \
+               <scale value=\"1e13\"/>\n        </transform>\n    </shape>\n</scene>\n";
+    let scene = dir.join("big.xml");
+    std::fs::write(&scene, xml).unwrap();
+    let msg = load_err(&scene);
+    assert!(msg.starts_with(&format!("{}: ", dir.join("big.obj").display())) && msg.contains("vertex 1"), "{msg}");
+
+    // An analytic shape out of range is named by its declaration's line.
+    let xml = "<scene version=\"3.0.0\">\n    <sensor type=\"perspective\"/>\n    <shape type=\"sphere\">\n        \
+               <point name=\"center\" value=\"0, 2e12, 0\"/>\n    </shape>\n</scene>\n";
+    let scene = dir.join("far_sphere.xml");
+    std::fs::write(&scene, xml).unwrap();
+    assert_at(&load_err(&scene), &scene, 3, "beyond 1e12");
+    cli_fails(&scene, &scene, 3);
+    std::fs::remove_dir_all(&dir).ok();
+}

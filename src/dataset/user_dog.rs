@@ -196,6 +196,13 @@ impl UserDog {
             for v in &mut mesh.positions {
                 *v = to_world.transform_point3(*v);
             }
+            if let Some(v) = crate::shape::mesh::first_out_of_range(&mesh.positions) {
+                return Err(self.doc.error(format!(
+                    "dog vertex {v} has a coordinate of {:.3e} once scaled, beyond {:e}",
+                    crate::shape::mesh::largest(mesh.positions[v]),
+                    crate::shape::mesh::MAX_COORDINATE
+                )));
+            }
             for n in &mut mesh.normals {
                 *n = (turn * glam::Vec3A::from(*n)).normalize_or_zero().into();
             }

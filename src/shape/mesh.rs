@@ -9,6 +9,23 @@ use std::f32::consts::PI;
 use std::sync::Arc;
 use wide::f32x4;
 
+/// The largest world-space coordinate a vertex may have. Beyond it a scene is refused as
+/// absurd: f32 positions there lie 2^16 units apart, and a BVH's surface-area costs (box
+/// areas times primitive counts) would overflow f32 not far beyond (at about 1e16 for a
+/// million triangles), which breaks the build.
+pub const MAX_COORDINATE: f32 = 1e12;
+
+/// The first of `positions` outside the box of [`MAX_COORDINATE`] (or not finite), if any.
+pub fn first_out_of_range(positions: &[Vec3]) -> Option<usize> {
+    positions.iter().position(|p| !(largest(*p) <= MAX_COORDINATE))
+}
+
+/// The largest coordinate of `p` in magnitude (NaN if one is NaN), for range checks and
+/// their messages.
+pub fn largest(p: Vec3) -> f32 {
+    if p.is_nan() { f32::NAN } else { p.abs().max_element() }
+}
+
 /// Exact surface description kept for shapes that are tessellated for intersection.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Analytic {

@@ -15,7 +15,7 @@
 //! disk have normal `normalize(inverse_transpose(to_world) * +Z)` whatever the determinant's
 //! sign, so their winding is chosen to produce it; a mirrored sphere has its normals flipped.
 
-use super::mesh::{Analytic, Mesh};
+use super::mesh::{Analytic, MAX_COORDINATE, Mesh, first_out_of_range, largest};
 use super::{obj, ply};
 use crate::error::{Error, Result};
 use crate::scene::LoadContext;
@@ -212,7 +212,7 @@ struct WorldGeometry {
 
 fn build_geometry(g: Geometry, to_world: &Mat4, flip: bool) -> std::result::Result<WorldGeometry, GeoError> {
     let det = Mat3::from_mat4(*to_world).determinant();
-    Ok(match g {
+    let w = match g {
         Geometry::File { ply, path, loc, face_normals, flip_tex } => {
             let bytes = std::fs::read(&path)
                 .map_err(|e| Error::at(&loc, format!("cannot read the mesh file \"{}\": {e}", path.display())))?;
@@ -239,7 +239,14 @@ fn build_geometry(g: Geometry, to_world: &Mat4, flip: bool) -> std::result::Resu
             w
         }
         Geometry::Sphere { center, radius } => sphere_to_world(center, radius, to_world, flip)?,
-    })
+    };
+    if let Some(v) = first_out_of_range(&w.positions) {
+        return Err(GeoError::Msg(format!(
+            "the shape reaches a coordinate of {:.3e} after to_world, beyond {MAX_COORDINATE:e}",
+            largest(w.positions[v])
+        )));
+    }
+    Ok(w)
 }
 
 /// Refuses transforms that are not finite or not invertible.
@@ -266,8 +273,14 @@ fn mesh_to_world(
 ) -> std::result::Result<WorldGeometry, GeoError> {
     let MeshData { positions, normals, uvs, triangles } = data;
     let positions: Vec<Vec3> = positions.iter().map(|&p| m.transform_point3(p)).collect();
-    if positions.iter().any(|p| !p.is_finite()) {
-        return Err(GeoError::Full(Error::file(file, "vertex positions overflow after to_world")));
+    if let Some(v) = first_out_of_range(&positions) {
+        return Err(GeoError::Full(Error::file(
+            file,
+            format!(
+                "vertex {v} has a coordinate of {:.3e} after to_world, beyond {MAX_COORDINATE:e}",
+                largest(positions[v])
+            ),
+        )));
     }
     let mut normals = if face_normals {
         Vec::new()

@@ -273,11 +273,12 @@ pub fn posed_primitives(
                 }
             }
             let posed = geometry::pose(&prim, &weights, joints.map(Vec::as_slice), world[ni]);
-            if let Some(v) = posed.positions.iter().position(|p| !p.is_finite()) {
+            if let Some(v) = crate::shape::mesh::first_out_of_range(&posed.positions) {
                 return Err(doc.error(format!(
-                    "mesh {} primitive {}: vertex {v} is not finite once posed",
+                    "mesh {} primitive {}: vertex {v} is not finite, or beyond {:e}, once posed",
                     mesh.index(),
-                    p.index()
+                    p.index(),
+                    crate::shape::mesh::MAX_COORDINATE
                 )));
             }
             let m = material(prim.material)?;
