@@ -355,6 +355,39 @@ fn bad_gltf_input_is_one_line_naming_the_file_and_the_object() {
     });
     std::fs::rename(&p, dir.join("corrupt_texture.gltf")).unwrap();
     cli_refuses(&dir.join("corrupt_texture.gltf"), &[], "material 0: image 0");
+    // What the glTF crate's validation lets through and its readers would unwrap (each found
+    // by mutating the project's dog GLB): an animation channel with an unknown target path or
+    // node, an image without a source or without the mimeType a bufferView needs.
+    for (name, target, what) in [
+        ("bad_path", json!({"node": 1, "path": "rotationinf"}), "animation 0 channel 0: unknown target path"),
+        ("bad_node", json!({"node": 9, "path": "rotation"}), "animation 0 channel 0: target node 9 does not exist"),
+    ] {
+        let p = skinned_scene(&dir, |r, _| {
+            r["animations"] =
+                json!([{"channels": [{"sampler": 0, "target": target}], "samplers": [{"input": 0, "output": 2}]}]);
+        });
+        let file = dir.join(format!("{name}.gltf"));
+        std::fs::rename(&p, &file).unwrap();
+        cli_refuses(&file, &[], what);
+    }
+    for (name, image, what) in [
+        ("no_source", json!({"mimeType": "image/png"}), "image 0 has neither a uri nor a bufferView"),
+        ("no_mime", json!({"bufferView": 0}), "image 0 is in a bufferView but has no mimeType"),
+    ] {
+        let p = skinned_scene(&dir, |r, _| {
+            r["images"] = json!([image]);
+            r["textures"] = json!([{"source": 0}]);
+            r["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
+        });
+        let file = dir.join(format!("{name}.gltf"));
+        std::fs::rename(&p, &file).unwrap();
+        cli_refuses(&file, &[], what);
+    }
+    // A count of 2^32 is refused before its 64 GB are allocated (the process used to abort).
+    let p = skinned_scene(&dir, |r, _| r["accessors"][2]["count"] = json!(4_294_967_296u64));
+    std::fs::rename(&p, dir.join("huge_count.gltf")).unwrap();
+    cli_refuses(&dir.join("huge_count.gltf"), &[], "its count 4294967296 does not fit its data");
+
     // Unknown names and indices on the command line.
     let ok = skinned_scene(&dir, |_, _| {});
     cli_refuses(&ok, &["--mask", "tail"], "no node is called \"tail\"");

@@ -93,6 +93,42 @@ fn view_bytes<'b>(view: &gltf::buffer::View, buffers: &'b [Vec<u8>], file: &Path
     }
 }
 
+/// True when `count` elements of `element` bytes, `stride` apart from `offset`, lie within
+/// `len` bytes (without overflow).
+fn fits(len: usize, offset: usize, stride: usize, count: usize, element: usize) -> bool {
+    let Some(before_last) = count.checked_sub(1) else { return true };
+    let last = before_last.checked_mul(stride).and_then(|b| b.checked_add(offset)).and_then(|b| b.checked_add(element));
+    last.is_some_and(|l| l <= len)
+}
+
+/// The most elements an accessor without a bufferView (zeros, perhaps with sparse values) may
+/// declare: such a count costs memory without costing file size, so an absurd one is refused
+/// before allocating (16.7 million, far above any mesh this renderer is given).
+const MAX_VIEWLESS_COUNT: usize = 1 << 24;
+
+/// The number of values (`count * components`) an accessor yields, once its dense data is
+/// known to fit its buffer view: checked before allocating them, so that a count in the
+/// billions is an error, not an allocation failure.
+fn value_count(acc: &gltf::Accessor, buffers: &[Vec<u8>], file: &Path, what: &str) -> Result<usize> {
+    let n = components(acc.dimensions());
+    let size = acc.data_type().size();
+    let element = component_offsets(acc.dimensions(), size).last().map_or(0, |o| o + size);
+    let ok = match acc.view() {
+        Some(view) => {
+            let data = view_bytes(&view, buffers, file)?;
+            fits(data.len(), acc.offset(), view.stride().unwrap_or(element).max(element), acc.count(), element)
+        }
+        None => acc.count() <= MAX_VIEWLESS_COUNT,
+    };
+    if !ok {
+        return Err(Error::file(
+            file,
+            format!("accessor {} ({what}): its count {} does not fit its data", acc.index(), acc.count()),
+        ));
+    }
+    Ok(acc.count() * n)
+}
+
 /// Calls `f(element, component, bytes)` for every component of `count` elements laid out from
 /// `offset` in `data` with the given stride, after checking the last one fits.
 #[allow(clippy::too_many_arguments)]
@@ -110,8 +146,7 @@ fn for_each_component(
         return Ok(());
     }
     let element = offsets.last().map_or(0, |o| o + size);
-    let last = (count - 1).checked_mul(stride).and_then(|b| b.checked_add(offset)).and_then(|b| b.checked_add(element));
-    if last.is_none_or(|l| l > data.len()) {
+    if !fits(data.len(), offset, stride, count, element) {
         return Err(Error::msg(format!(
             "{what}: {count} elements of {element} bytes (stride {stride}) from byte {offset} do not fit in its {} bytes",
             data.len()
@@ -132,7 +167,7 @@ pub fn read_f32(acc: &gltf::Accessor, buffers: &[Vec<u8>], file: &Path, what: &s
     let n = components(acc.dimensions());
     let ty = acc.data_type();
     let norm = acc.normalized();
-    let mut out = vec![0.0f32; acc.count() * n];
+    let mut out = vec![0.0f32; value_count(acc, buffers, file, what)?];
     read_with(acc, buffers, file, what, |e, c, b| out[e * n + c] = decode(b, ty, norm))?;
     if let Some(bad) = out.iter().position(|v| !v.is_finite()) {
         return Err(Error::file(file, format!("accessor {} ({what}): element {} is not finite", acc.index(), bad / n)));
@@ -150,7 +185,7 @@ pub fn read_u32(acc: &gltf::Accessor, buffers: &[Vec<u8>], file: &Path, what: &s
             format!("accessor {} ({what}): must hold unsigned integers, has {ty:?}", acc.index()),
         ));
     }
-    let mut out = vec![0u32; acc.count() * n];
+    let mut out = vec![0u32; value_count(acc, buffers, file, what)?];
     read_with(acc, buffers, file, what, |e, c, b| out[e * n + c] = decode_int(b, ty).unwrap_or(0))?;
     Ok(out)
 }
@@ -188,6 +223,9 @@ fn read_with(
             gltf::accessor::sparse::IndexType::U16 => DataType::U16,
             gltf::accessor::sparse::IndexType::U32 => DataType::U32,
         };
+        if !fits(idx_data.len(), idx.offset(), idx_ty.size(), sparse.count(), idx_ty.size()) {
+            return Err(name(Error::msg(format!("{} sparse indices do not fit their bufferView", sparse.count()))));
+        }
         let mut targets = vec![0usize; sparse.count()];
         for_each_component(
             idx_data,

@@ -53,6 +53,38 @@ fn check_glb_header(data: &[u8], file: &Path) -> Result<()> {
     Ok(())
 }
 
+/// What the crate's validation skips and its readers then unwrap (gltf-json 1.4.1): animation
+/// channels' targets (only their sampler is checked), and an image's source (neither a uri nor
+/// a bufferView, or a bufferView without a mimeType).
+fn check_what_validation_skips(root: &gltf::json::Root, file: &Path) -> Result<()> {
+    for (i, image) in root.images.iter().enumerate() {
+        if image.buffer_view.is_some() && image.mime_type.is_none() {
+            return Err(Error::file(file, format!("image {i} is in a bufferView but has no mimeType")));
+        }
+        if image.buffer_view.is_none() && image.uri.is_none() {
+            return Err(Error::file(file, format!("image {i} has neither a uri nor a bufferView")));
+        }
+    }
+    for (a, animation) in root.animations.iter().enumerate() {
+        for (c, channel) in animation.channels.iter().enumerate() {
+            let target = &channel.target;
+            if target.node.value() >= root.nodes.len() {
+                return Err(Error::file(
+                    file,
+                    format!("animation {a} channel {c}: target node {} does not exist", target.node.value()),
+                ));
+            }
+            if let gltf::json::validation::Checked::Invalid = target.path {
+                return Err(Error::file(
+                    file,
+                    format!("animation {a} channel {c}: unknown target path (translation, rotation, scale or weights)"),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 impl Document {
     /// Reads and validates `file` and loads its buffers (external `.bin` files are resolved
     /// against its folder; data URIs are decoded).
@@ -76,6 +108,7 @@ impl Document {
                 return Err(Error::file(file, format!("requires the extension {ext}, which dynadog does not support")));
             }
         }
+        check_what_validation_skips(&root, file)?;
         let document = std::panic::catch_unwind(|| gltf::Document::from_json(root))
             .map_err(|_| Error::file(file, "malformed glTF (validation gave up)"))?
             .map_err(|e| Error::file(file, format!("not a valid glTF 2.0 file: {e}")))?;
