@@ -17,7 +17,7 @@ pub const MAX_COORDINATE: f32 = 1e12;
 
 /// The first of `positions` outside the box of [`MAX_COORDINATE`] (or not finite), if any.
 pub fn first_out_of_range(positions: &[Vec3]) -> Option<usize> {
-    positions.iter().position(|p| !(largest(*p) <= MAX_COORDINATE))
+    positions.iter().position(|p| largest(*p).is_nan() || largest(*p) > MAX_COORDINATE)
 }
 
 /// The largest coordinate of `p` in magnitude (NaN if one is NaN), for range checks and
