@@ -180,16 +180,21 @@ property float z\nelement face 4000000000\nproperty list uchar int vertex_indice
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// A binary PLY header for one triangle and its three vertices `v` (x, y, z each), without
+/// the face, which the caller appends (whole or cut short).
+fn ply_of_one_triangle(v: [f32; 9]) -> Vec<u8> {
+    let mut data = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        .to_vec();
+    data.extend(v.iter().flat_map(|x| x.to_le_bytes()));
+    data
+}
+
 #[test]
 fn corrupt_mesh_truncated_ply() {
     let dir = temp_dir("truncated-ply");
     let mesh = dir.join("truncated.ply");
-    let mut data = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
-property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
-        .to_vec();
-    for v in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
-        data.extend(v.to_le_bytes());
-    }
+    let mut data = ply_of_one_triangle([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
     // The face list is cut short: 3 corners announced, 2 present.
     data.push(3);
     data.extend(0i32.to_le_bytes());
@@ -249,12 +254,7 @@ fn absurdly_distant_vertices_are_refused() {
     // costs overflowed), and an OBJ whose to_world scale carries it out of range.
     let dir = temp_dir("distant");
     let mesh = dir.join("far.ply");
-    let mut data = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
-property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
-        .to_vec();
-    for v in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 3.4e38, 0.0] {
-        data.extend(v.to_le_bytes());
-    }
+    let mut data = ply_of_one_triangle([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 3.4e38, 0.0]);
     data.push(3);
     for i in 0..3i32 {
         data.extend(i.to_le_bytes());
