@@ -280,5 +280,11 @@ fn absurdly_distant_vertices_are_refused() {
     std::fs::write(&scene, xml).unwrap();
     assert_at(&load_err(&scene), &scene, 3, "beyond 1e12");
     cli_fails(&scene, &scene, 3);
+    // So is the cube, which has no file of its own.
+    let xml = "<scene version=\"3.0.0\">\n    <sensor type=\"perspective\"/>\n    <shape type=\"cube\">\n        \
+               <transform name=\"to_world\">\n            <scale value=\"1e13\"/>\n        </transform>\n    </shape>\n</scene>\n";
+    let scene = dir.join("big_cube.xml");
+    std::fs::write(&scene, xml).unwrap();
+    assert_at(&load_err(&scene), &scene, 3, "vertex 0 has a coordinate of 1.000e13");
     std::fs::remove_dir_all(&dir).ok();
 }

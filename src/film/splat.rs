@@ -74,9 +74,8 @@ unsafe fn splat_avx(sums: &mut [PixelSum], start: usize, stride: usize, wxs: &[f
     // at offset 0 or 8 of it.
     let (v0, v1) = unsafe { (_mm256_loadu_ps(v.as_ptr()), _mm256_loadu_ps(v.as_ptr().add(8))) };
     // Four taps across, the default gaussian's footprint for nearly every sample: the row is
-    // unrolled and each pixel's weight broadcast from memory, 7 instructions a pixel instead
-    // of 14 (the loop's counters and a register broadcast). The same products wx * wy, so the
-    // same bits as the general loop.
+    // unrolled, which leaves 9 instructions a pixel instead of the loop's 14 (its counters and
+    // a multiply per pixel). The same products wx * wy, so the same bits as the general loop.
     if let Ok(wx4) = <&[f32; 4]>::try_from(wxs) {
         for (dy, &wy) in wys.iter().enumerate() {
             let row: &mut [PixelSum; 4] = (&mut sums[start + dy * stride..][..4]).try_into().unwrap();

@@ -217,14 +217,14 @@ fn build_geometry(g: Geometry, to_world: &Mat4, flip: bool) -> std::result::Resu
             let bytes = std::fs::read(&path)
                 .map_err(|e| Error::at(&loc, format!("cannot read the mesh file \"{}\": {e}", path.display())))?;
             let data = if ply { ply::parse(&bytes, &path, flip_tex)? } else { obj::parse(&bytes, &path, flip_tex)? };
-            mesh_to_world(data, to_world, flip, face_normals, &path)?
+            mesh_to_world(data, to_world, flip, face_normals, Some(&path))?
         }
         Geometry::Cube { face_normals } => {
             let mut data = cube();
             if face_normals {
                 data.normals.clear();
             }
-            mesh_to_world(data, to_world, flip, false, std::path::Path::new("cube"))?
+            mesh_to_world(data, to_world, flip, false, None)?
         }
         Geometry::Rectangle => {
             let mut w = planar_to_world(rectangle(), to_world, flip ^ (det < 0.0));
@@ -263,24 +263,26 @@ pub fn check_transform(props: &Props, m: &Mat4, name: &str) -> Result<()> {
 
 /// Transforms a file mesh or the cube as Mitsuba's `Mesh` does: positions by `m`, normals by
 /// its inverse transpose; missing normals are recomputed unless `face_normals`; `flip`
-/// reverses both orientations.
+/// reverses both orientations. Errors name the mesh `file` (the cube has none: its
+/// declaration is named).
 fn mesh_to_world(
     data: MeshData,
     m: &Mat4,
     flip: bool,
     face_normals: bool,
-    file: &std::path::Path,
+    file: Option<&std::path::Path>,
 ) -> std::result::Result<WorldGeometry, GeoError> {
     let MeshData { positions, normals, uvs, triangles } = data;
     let positions: Vec<Vec3> = positions.iter().map(|&p| m.transform_point3(p)).collect();
     if let Some(v) = first_out_of_range(&positions) {
-        return Err(GeoError::Full(Error::file(
-            file,
-            format!(
-                "vertex {v} has a coordinate of {:.3e} after to_world, beyond {MAX_COORDINATE:e}",
-                largest(positions[v])
-            ),
-        )));
+        let msg = format!(
+            "vertex {v} has a coordinate of {:.3e} after to_world, beyond {MAX_COORDINATE:e}",
+            largest(positions[v])
+        );
+        return Err(match file {
+            Some(file) => GeoError::Full(Error::file(file, msg)),
+            None => GeoError::Msg(msg),
+        });
     }
     let mut normals = if face_normals {
         Vec::new()
