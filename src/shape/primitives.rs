@@ -581,10 +581,7 @@ mod tests {
             uvs: vec![],
             triangles: vec![[0, 1, 2], [0, 0, 1]],
         };
-        let w =
-            mesh_to_world(data, &Mat4::from_scale(Vec3::new(1.0, 1.0, 2.0)), true, false, std::path::Path::new("x"))
-                .ok()
-                .unwrap();
+        let w = mesh_to_world(data, &Mat4::from_scale(Vec3::new(1.0, 1.0, 2.0)), true, false, None).ok().unwrap();
         // The degenerate triangle is gone; the other is reversed, normals negated.
         assert_eq!(w.triangles, vec![[0, 2, 1]]);
         assert!(w.normals.iter().all(|n| (*n + Vec3::Z).length() < 1e-6));
