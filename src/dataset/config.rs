@@ -269,8 +269,8 @@ impl DatasetConfig {
         cfg.validate().map_err(|e| {
             // Every message starts with the key it is about ("camera.fov must ..."): point
             // at the line that sets it, when the file does.
-            let key = e.message.split_whitespace().next().unwrap_or_default();
-            match key_line(&text, key) {
+            let key: Vec<&str> = e.message.split_whitespace().next().unwrap_or_default().split('.').collect();
+            match super::toml_lines::key_line(&text, &key) {
                 Some(l) => Error::line(path, l, e.message),
                 None => Error::file(path, e.message),
             }
@@ -352,23 +352,6 @@ impl DatasetConfig {
     }
 }
 
-/// The line of `text` (TOML) that sets the dotted key `key` (`camera.fov`), if one does.
-fn key_line(text: &str, key: &str) -> Option<u32> {
-    let doc = toml::de::DeTable::parse(text).ok()?;
-    let mut table = doc.get_ref();
-    let mut span = None;
-    for (i, part) in key.split('.').enumerate() {
-        if i > 0 {
-            let toml::de::DeValue::Table(t) = span.map(|(v, _): (&toml::de::DeValue, _)| v)? else { return None };
-            table = t;
-        }
-        let (_, value) = table.iter().find(|(k, _)| k.get_ref().as_ref() == part)?;
-        span = Some((value.get_ref(), value.span()));
-    }
-    let start = span?.1.start.min(text.len());
-    Some(text[..start].matches('\n').count() as u32 + 1)
-}
-
 /// Checks that `r` is an ordered range of finite numbers within `[lo, hi]`.
 fn range(name: &str, r: [f32; 2], lo: f32, hi: f32) -> Result<()> {
     if r.iter().all(|v| v.is_finite() && *v >= lo && *v <= hi) && r[0] <= r[1] {
@@ -411,9 +394,6 @@ mod tests {
         // A dotted key counts as its table's (line 1 here, not the [lights] table's).
         let p = write("dotted", "camera.fov = 300.0\n\n[lights]\nsun = [0.0, 0.0]\n");
         assert_eq!(DatasetConfig::read(&p).unwrap_err().line, Some(1));
-        assert_eq!(key_line("[ground]\nalbedo = 2.0\n", "ground.albedo"), Some(2));
-        assert_eq!(key_line("[ground]\nalbedo = 2.0\n", "ground.shadow_catcher"), None);
-        assert_eq!(key_line("width = 0\n", "width"), Some(1));
         let p = write("huge", "width = 2000000000\nheight = 2000000000\n");
         assert!(DatasetConfig::read(&p).unwrap_err().to_string().contains("width x height"));
         let p = write("type", "spp = \"many\"\n");

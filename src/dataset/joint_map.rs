@@ -114,38 +114,52 @@ impl JointMap {
                 None => Error::file(path, e.message().to_string()),
             }
         })?;
-        map.check().map_err(|m| Error::file(path, m))?;
+        map.check().map_err(|(key, m)| match super::toml_lines::key_line(&text, &key) {
+            Some(l) => Error::line(path, l, m),
+            None => Error::file(path, m),
+        })?;
         Ok(map)
     }
 
-    /// Names against the model's tables.
-    fn check(&self) -> std::result::Result<(), String> {
+    /// Names against the model's tables; an error comes with the key it is about (table
+    /// names, then the key), for its line.
+    fn check(&self) -> std::result::Result<(), (Vec<String>, String)> {
         use crate::model::landmarks::LANDMARK_NAMES;
         use crate::model::parts::{PART_NAMES, Part};
         use crate::model::skeleton::joint_index;
+        let at = |keys: &[&str], m: String| Err((keys.iter().map(|k| k.to_string()).collect(), m));
         if !(self.scale.is_finite() && self.scale > 0.0) {
-            return Err(format!("scale must be a positive number of metres per unit, got {}", self.scale));
+            return at(&["scale"], format!("scale must be a positive number of metres per unit, got {}", self.scale));
         }
         for j in self.joints.keys() {
             if joint_index(j).is_none() {
-                return Err(format!("[joints] \"{j}\" is not one of dynadog's 43 joints (see `dynadog model info`)"));
+                let m = format!("[joints] \"{j}\" is not one of dynadog's 43 joints (see `dynadog model info`)");
+                return at(&["joints", j], m);
             }
         }
         for l in self.landmarks.keys() {
             if !LANDMARK_NAMES.contains(&l.as_str()) {
-                return Err(format!("[landmarks] \"{l}\" is not a landmark (known: {})", LANDMARK_NAMES.join(", ")));
+                let m = format!("[landmarks] \"{l}\" is not a landmark (known: {})", LANDMARK_NAMES.join(", "));
+                return at(&["landmarks", l], m);
             }
         }
-        for p in self.parts.map.keys().chain(std::iter::once(&self.parts.default)) {
+        if Part::from_name(&self.parts.default).is_none() {
+            let m = format!("[parts] \"{}\" is not a part (known: {})", self.parts.default, PART_NAMES.join(", "));
+            return at(&["parts", "default"], m);
+        }
+        for p in self.parts.map.keys() {
             if Part::from_name(p).is_none() {
-                return Err(format!("[parts] \"{p}\" is not a part (known: {})", PART_NAMES.join(", ")));
+                return at(
+                    &["parts", "map", p],
+                    format!("[parts] \"{p}\" is not a part (known: {})", PART_NAMES.join(", ")),
+                );
             }
         }
         let mut seen = std::collections::BTreeSet::new();
-        for names in self.parts.map.values() {
+        for (part, names) in &self.parts.map {
             for n in names {
                 if !seen.insert(n) {
-                    return Err(format!("[parts.map] \"{n}\" is given to two parts"));
+                    return at(&["parts", "map", part], format!("[parts.map] \"{n}\" is given to two parts"));
                 }
             }
         }
@@ -159,7 +173,7 @@ mod tests {
 
     fn parse(text: &str) -> std::result::Result<JointMap, String> {
         let m: JointMap = toml::from_str(text).map_err(|e| e.to_string())?;
-        m.check()?;
+        m.check().map_err(|(_, m)| m)?;
         Ok(m)
     }
 
@@ -187,6 +201,21 @@ mod tests {
         assert_eq!(m.landmarks["left_eye"], VertexRef::OnNode { node: "fox".into(), vertex: 3 });
         assert_eq!(m.parts.by, PartsBy::Material);
         assert_eq!(parse("").unwrap(), JointMap::default());
+    }
+
+    #[test]
+    fn refusals_name_the_line_of_their_key() {
+        let p = std::env::temp_dir().join(format!("dynadog-joint-map-{}.toml", std::process::id()));
+        for (text, line) in [
+            ("scale = 0.01\n\n[joints]\nroot = \"a\"\ntial = \"b\"\n", 5),
+            ("[parts.map]\nhead = [\"a\"]\n\ntail = [\"a\"]\n", 4),
+            ("# metres\nscale = -1\n", 2),
+        ] {
+            std::fs::write(&p, text).unwrap();
+            let e = JointMap::read(&p).unwrap_err();
+            assert_eq!(e.line, Some(line), "{e}");
+        }
+        std::fs::remove_file(&p).ok();
     }
 
     #[test]

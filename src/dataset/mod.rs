@@ -17,4 +17,5 @@ pub mod sample;
 pub mod shard;
 pub mod sheet;
 pub mod subject;
+pub mod toml_lines;
 pub mod user_dog;
