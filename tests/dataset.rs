@@ -345,7 +345,7 @@ fn bad_input_is_a_one_line_error_and_a_corrupt_background_is_skipped() {
     expect_error(&with(&base, &["--joint-map", "map.toml"]), "--joint-map needs --dog");
     let map = dir.join("map.toml");
     for (text, needle) in [
-        ("[joints]\ntial = \"tail1\"\n", "map.toml: [joints] \"tial\" is not one of dynadog's 43 joints"),
+        ("[joints]\ntial = \"tail1\"\n", "map.toml:2: [joints] \"tial\" is not one of dynadog's 43 joints"),
         ("[joints]\nhead = \"skull\"\n", "[joints] head = \"skull\""),
         ("[landmarks]\nnose = 999999\n", "map.toml: [landmarks] nose: vertex 999999 is out of range"),
         ("[parts.map]\nhead = [\"no_bone\"]\n", "has no node \"no_bone\""),
