@@ -82,6 +82,17 @@ impl Emitter {
         }
     }
 
+    /// Like [`Emitter::sample`], for an estimate with no BSDF-sampled counterpart (the shadow
+    /// catcher's): its density is positive wherever the emitter's light arrives from above
+    /// `n` (see [`EnvMap::sample_covering`]).
+    #[inline]
+    pub fn sample_covering(&self, meshes: &[Mesh], p: Vec3, n: Vec3, u: Vec2) -> Option<EmitterSample> {
+        match self {
+            Emitter::Envmap(e) => e.sample_covering(n, u),
+            _ => self.sample(meshes, p, n, u),
+        }
+    }
+
     /// Radiance arriving along world direction `d` from an environment emitter (zero for
     /// others).
     #[inline]

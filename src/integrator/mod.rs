@@ -1,5 +1,6 @@
 //! Light transport: the unidirectional path tracer.
 
+pub mod emitter_selection;
 pub mod path;
 
 pub use path::PathConfig;

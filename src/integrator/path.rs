@@ -12,6 +12,7 @@ use crate::camera::perspective::CameraRay;
 use crate::emitter::{Emitter, EmitterSample};
 use crate::error::Result;
 use crate::film::Aov;
+use crate::integrator::emitter_selection::EmitterSelection;
 use crate::math::sampling::power_heuristic;
 use crate::math::spectrum::finite_or_zero;
 use crate::math::{Frame, Rgb};
@@ -96,8 +97,8 @@ pub struct PathTracer<'a> {
     /// Bounds (min, max) of every other mesh: a catcher's shadow ray that misses them all is
     /// unoccluded without a trip through the BVH (most of the ground sees no dog).
     occluder_bounds: Vec<(Vec3, Vec3)>,
-    /// Probability of picking any one emitter for next-event estimation.
-    pick_pdf: f32,
+    /// Which emitter next-event estimation samples, point by point.
+    selection: EmitterSelection,
     max_depth: u32,
     /// Whether a ray can find emission (an area light or an environment). Without one, the
     /// ray a path's last vertex samples could only end the path, so it is not traced.
@@ -108,7 +109,6 @@ impl<'a> PathTracer<'a> {
     /// Binds the integrator to `scene` and its acceleration structure; `masked[i]` says whether
     /// mesh `i` counts towards the silhouette channel.
     pub fn new(scene: &'a Scene, accel: &'a dyn Accel, masked: Vec<bool>) -> Self {
-        let n = scene.emitters.len();
         let max_depth = if scene.integrator.max_depth < 0 { u32::MAX } else { scene.integrator.max_depth as u32 };
         Self {
             scene,
@@ -116,7 +116,7 @@ impl<'a> PathTracer<'a> {
             masked,
             catcher: None,
             occluder_bounds: Vec::new(),
-            pick_pdf: if n > 0 { 1.0 / n as f32 } else { 0.0 },
+            selection: EmitterSelection::new(&scene.emitters, &scene.meshes),
             max_depth,
             emission_on_rays: scene.environment.is_some() || scene.meshes.iter().any(|m| m.emitter.is_some()),
         }
@@ -156,7 +156,7 @@ impl<'a> PathTracer<'a> {
         let (mut with, mut without) = (0.0f32, 0.0f32);
         for e in &self.scene.emitters {
             let u = sampler.next_2d();
-            let Some(es) = e.sample(&self.scene.meshes, p, n, u) else { continue };
+            let Some(es) = e.sample_covering(&self.scene.meshes, p, n, u) else { continue };
             let cos = es.wi.dot(n);
             if cos <= 0.0 || es.pdf.is_nan() || es.pdf <= 0.0 {
                 continue;
@@ -174,10 +174,6 @@ impl<'a> PathTracer<'a> {
         (with, without)
     }
 
-    fn environment(&self) -> Option<&'a Emitter> {
-        self.scene.environment.map(|i| &self.scene.emitters[i])
-    }
-
     /// Estimates the radiance along a camera ray, and what the ray saw first.
     pub fn li(&self, cam: &CameraRay, sampler: &mut Sampler) -> (Rgb, Aov) {
         let scene = self.scene;
@@ -191,6 +187,7 @@ impl<'a> PathTracer<'a> {
         let mut prev_pdf = 1.0f32;
         let mut prev_delta = true;
         let mut prev_n = Vec3::ZERO;
+        let mut prev_p = Vec3::ZERO;
         let mut depth: u32 = 0;
 
         if self.max_depth == 0 {
@@ -200,9 +197,13 @@ impl<'a> PathTracer<'a> {
             let hit = self.accel.intersect(&ray);
             let show_emitters = depth > 0 || !cfg.hide_emitters;
             let Some(hit) = hit else {
-                if show_emitters && let Some(env) = self.environment() {
-                    let (le, env_pdf) = env.eval_pdf_env(prev_n, ray.dir, !prev_delta);
-                    let w = if prev_delta { 1.0 } else { power_heuristic(prev_pdf, self.pick_pdf * env_pdf) };
+                if show_emitters && let Some(ei) = scene.environment {
+                    let (le, env_pdf) = scene.emitters[ei].eval_pdf_env(prev_n, ray.dir, !prev_delta);
+                    let w = if prev_delta {
+                        1.0
+                    } else {
+                        power_heuristic(prev_pdf, self.selection.pdf(prev_p, prev_n, ei) * env_pdf)
+                    };
                     l += throughput * le * w;
                 }
                 break;
@@ -243,7 +244,8 @@ impl<'a> PathTracer<'a> {
                     let w = if prev_delta {
                         1.0
                     } else {
-                        power_heuristic(prev_pdf, self.pick_pdf * area.pdf_hit(ray.origin, hit.t, ray.dir, sp.ng))
+                        let pick = self.selection.pdf(prev_p, prev_n, ei);
+                        power_heuristic(prev_pdf, pick * area.pdf_hit(ray.origin, hit.t, ray.dir, sp.ng))
                     };
                     l += throughput * le * w;
                 }
@@ -258,15 +260,15 @@ impl<'a> PathTracer<'a> {
 
             // Next-event estimation.
             if bsdf.has_smooth() && !scene.emitters.is_empty() {
-                let n = scene.emitters.len();
                 // One emitter needs no choice (and no random number).
-                let idx = if n == 1 { 0 } else { ((sampler.next_1d() * n as f32) as usize).min(n - 1) };
+                let u_pick = if scene.emitters.len() == 1 { 0.0 } else { sampler.next_1d() };
+                let (idx, pick_pdf) = self.selection.pick(p, side_n, u_pick);
                 let u2 = sampler.next_2d();
                 if let Some(es) = scene.emitters[idx].sample(&scene.meshes, p, side_n, u2) {
                     let wo = frame.to_local(es.wi);
                     let (f, bsdf_pdf) = bsdf.eval_pdf(sp.uv, wi, wo);
                     if f != Rgb::ZERO && !self.accel.occluded(&shadow_ray(p, sp.ng, &es)) {
-                        let light_pdf = es.pdf * self.pick_pdf;
+                        let light_pdf = es.pdf * pick_pdf;
                         let w = if es.delta { 1.0 } else { power_heuristic(light_pdf, bsdf_pdf) };
                         l += throughput * f * es.value * (w / light_pdf);
                     }
@@ -294,6 +296,7 @@ impl<'a> PathTracer<'a> {
             prev_pdf = bs.pdf;
             prev_delta = bs.delta;
             prev_n = side_n;
+            prev_p = p;
             depth += 1;
 
             // Russian roulette.
