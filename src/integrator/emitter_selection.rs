@@ -103,18 +103,19 @@ impl Estimate {
                 if d2 <= 0.0 {
                     return 0.0;
                 }
-                let w = v / d2.sqrt();
+                let inv_d = 1.0 / d2.sqrt();
                 // Seen from outside, a convex body shows a quarter of its area on average;
                 // a flat one shows its area times the cosine at its emitting side.
                 let shown = match normal {
-                    Some(nl) => area * (-nl.dot(w)).max(0.0),
+                    Some(nl) => area * (-nl.dot(v) * inv_d).max(0.0),
                     None => 0.25 * area,
                 };
-                // The solid angle is taken as a disk's seen on its axis, 2 pi (1 - s) with
-                // s = 1 / sqrt(1 + shown / (pi d^2)), which stays below 2 pi however close
-                // the point; the share of directions it leaves uncovered is then s.
-                let s = 1.0 / (1.0 + shown / (PI * d2)).sqrt();
-                radiance * (2.0 * PI * (1.0 - s)) * s * w.dot(n).max(0.0)
+                // With y = shown / d^2 (the solid angle of a small light), the solid angle is
+                // taken as y / (1 + y / 2 pi), which stays below 2 pi however close the point,
+                // and the share of directions it leaves uncovered is then 1 / (1 + y / 2 pi).
+                let y = shown * inv_d * inv_d;
+                let q = 1.0 + y * (0.5 / PI);
+                radiance * y * (n.dot(v) * inv_d).max(0.0) / (q * q)
             }
         }
     }
@@ -125,6 +126,9 @@ impl Estimate {
 pub struct EmitterSelection {
     /// One per emitter, in the scene's order; empty when there is at most one emitter.
     estimates: Vec<Estimate>,
+    /// 1 / (number of emitters), and the part of it every emitter gets whatever the weights.
+    uniform: f32,
+    uniform_share: f32,
 }
 
 impl EmitterSelection {
@@ -133,50 +137,90 @@ impl EmitterSelection {
     pub fn new(emitters: &[Emitter], meshes: &[Mesh]) -> Self {
         let estimates =
             if emitters.len() > 1 { emitters.iter().map(|e| Estimate::of(e, meshes)).collect() } else { Vec::new() };
-        Self { estimates }
+        let uniform = 1.0 / emitters.len().max(1) as f32;
+        Self { estimates, uniform, uniform_share: UNIFORM_SHARE * uniform }
     }
 
-    /// Sum of the weights at (`p`, `n`), or 0 when it cannot steer the choice (all zero,
-    /// or not finite): then the choice is uniform.
+    /// The weights at the point `p` with normal `n` (on the side light is gathered there),
+    /// for [`Self::pick`] and, when a BSDF-sampled ray from there finds an emitter,
+    /// [`Self::pdf`].
     #[inline]
-    fn total(&self, p: Vec3, n: Vec3) -> f32 {
-        let t: f32 = self.estimates.iter().map(|e| e.weight(p, n)).sum();
-        if t.is_finite() && t > 0.0 { t } else { 0.0 }
+    pub fn at(&self, p: Vec3, n: Vec3) -> Weights {
+        let mut c = Weights { p, n, total: 0.0, scale: 0.0, inline: [0.0; INLINE] };
+        if self.estimates.len() <= INLINE {
+            for (w, e) in c.inline.iter_mut().zip(&self.estimates) {
+                *w = e.weight(p, n);
+            }
+            c.total = c.inline.iter().sum();
+        } else {
+            c.total = self.estimates.iter().map(|e| e.weight(p, n)).sum();
+        }
+        // Weights that cannot steer the choice (all zero, or not finite) leave it uniform.
+        if c.total.is_finite() && c.total > 0.0 {
+            c.scale = (1.0 - UNIFORM_SHARE) / c.total;
+        } else {
+            c.total = 0.0;
+        }
+        c
     }
 
-    /// Probability of an emitter of weight `w` when the weights sum to `total`.
+    /// Weight of emitter `i` in `c`.
     #[inline]
-    fn prob(&self, w: f32, total: f32) -> f32 {
-        let uniform = 1.0 / self.estimates.len() as f32;
-        if total > 0.0 { (1.0 - UNIFORM_SHARE) * (w / total) + UNIFORM_SHARE * uniform } else { uniform }
+    fn weight(&self, c: &Weights, i: usize) -> f32 {
+        if self.estimates.len() <= INLINE { c.inline[i] } else { self.estimates[i].weight(c.p, c.n) }
     }
 
-    /// Picks an emitter for the point `p` with normal `n` (on the side light is gathered)
-    /// from the uniform number `u`: its index and the probability it had. A single emitter
-    /// is picked with probability 1 (and `u` is not looked at).
+    /// Probability of emitter `i` at the point of `c`.
     #[inline]
-    pub fn pick(&self, p: Vec3, n: Vec3, u: f32) -> (usize, f32) {
+    fn prob(&self, c: &Weights, i: usize) -> f32 {
+        if c.total > 0.0 { self.weight(c, i) * c.scale + self.uniform_share } else { self.uniform }
+    }
+
+    /// Picks an emitter at the point of `c` from the uniform number `u`: its index and the
+    /// probability it had. A single emitter is picked with probability 1 (and `u` is not
+    /// looked at).
+    #[inline]
+    pub fn pick(&self, c: &Weights, u: f32) -> (usize, f32) {
         let Some(last) = self.estimates.len().checked_sub(1) else { return (0, 1.0) };
-        let total = self.total(p, n);
         let mut cdf = 0.0;
-        for (i, e) in self.estimates[..last].iter().enumerate() {
-            let pi = self.prob(e.weight(p, n), total);
+        for i in 0..last {
+            let pi = self.prob(c, i);
             cdf += pi;
             if u < cdf {
                 return (i, pi);
             }
         }
         // The last takes what is left, so that rounding in the sum never leaves u unmatched.
-        (last, self.prob(self.estimates[last].weight(p, n), total))
+        (last, self.prob(c, last))
     }
 
-    /// Probability with which [`Self::pick`] at (`p`, `n`) chooses emitter `i`.
+    /// Probability with which [`Self::pick`] at the point of `c` chooses emitter `i`.
     #[inline]
-    pub fn pdf(&self, p: Vec3, n: Vec3, i: usize) -> f32 {
-        if self.estimates.is_empty() {
-            return 1.0;
-        }
-        self.prob(self.estimates[i].weight(p, n), self.total(p, n))
+    pub fn pdf(&self, c: &Weights, i: usize) -> f32 {
+        if self.estimates.is_empty() { 1.0 } else { self.prob(c, i) }
+    }
+}
+
+/// Up to this many emitters, [`Weights`] holds each one's weight; with more, they are
+/// recomputed when asked for.
+const INLINE: usize = 8;
+
+/// The emitters' weights at one point (see [`EmitterSelection::at`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Weights {
+    p: Vec3,
+    n: Vec3,
+    /// Sum of the weights; 0 when the choice is uniform.
+    total: f32,
+    /// (1 - [`UNIFORM_SHARE`]) / `total`.
+    scale: f32,
+    inline: [f32; INLINE],
+}
+
+impl Default for Weights {
+    /// Weights that make the choice uniform.
+    fn default() -> Self {
+        Self { p: Vec3::ZERO, n: Vec3::ZERO, total: 0.0, scale: 0.0, inline: [0.0; INLINE] }
     }
 }
 
@@ -221,12 +265,13 @@ mod tests {
         for _ in 0..20 {
             let p = (Vec3::new(rng.next_1d(), rng.next_1d(), rng.next_1d()) - 0.5) * 4.0;
             let n = crate::math::sampling::square_to_uniform_sphere(rng.next_2d());
-            let probs: Vec<f32> = (0..k).map(|i| sel.pdf(p, n, i)).collect();
+            let c = sel.at(p, n);
+            let probs: Vec<f32> = (0..k).map(|i| sel.pdf(&c, i)).collect();
             assert!((probs.iter().sum::<f32>() - 1.0).abs() < 1e-5, "{probs:?}");
             assert!(probs.iter().all(|&q| q >= UNIFORM_SHARE / k as f32 * (1.0 - 1e-6)), "{probs:?}");
             let mut count = vec![0usize; k];
             for j in 0..n_u {
-                let (i, q) = sel.pick(p, n, (j as f32 + 0.5) / n_u as f32);
+                let (i, q) = sel.pick(&c, (j as f32 + 0.5) / n_u as f32);
                 assert_eq!(q, probs[i]);
                 count[i] += 1;
             }
@@ -248,9 +293,9 @@ mod tests {
         let sc = scene(&format!(r#"<emitter type="constant"><rgb name="radiance" value="5"/></emitter>{SMALL_LAMP}"#));
         let sel = EmitterSelection::new(&sc.emitters, &sc.meshes);
         let sky = sc.environment.unwrap();
-        assert!((sel.pdf(p, up, sky) - UNIFORM_SHARE / 2.0).abs() < 1e-6, "{}", sel.pdf(p, up, sky));
+        assert!((sel.pdf(&sel.at(p, up), sky) - UNIFORM_SHARE / 2.0).abs() < 1e-6, "{}", sel.pdf(&sel.at(p, up), sky));
         // Behind the lamp, facing away from it: nothing to weigh, so uniform.
-        assert_eq!(sel.pdf(Vec3::new(0.0, 0.0, 4.0), up, sky), 0.5);
+        assert_eq!(sel.pdf(&sel.at(Vec3::new(0.0, 0.0, 4.0), up), sky), 0.5);
         // A sun the surface faces, and a faint sky: the sun; facing away from the sun, uniform.
         let sc = scene(
             r#"<emitter type="constant"><rgb name="radiance" value="0.1"/></emitter>
@@ -258,15 +303,15 @@ mod tests {
         );
         let sel = EmitterSelection::new(&sc.emitters, &sc.meshes);
         let sun = 1 - sc.environment.unwrap();
-        assert!((sel.pdf(p, up, sun) - (1.0 - UNIFORM_SHARE / 2.0)).abs() < 1e-6);
-        assert_eq!(sel.pdf(p, -up, sun), 0.5);
+        assert!((sel.pdf(&sel.at(p, up), sun) - (1.0 - UNIFORM_SHARE / 2.0)).abs() < 1e-6);
+        assert_eq!(sel.pdf(&sel.at(p, -up), sun), 0.5);
     }
 
     #[test]
     fn one_emitter_is_picked_with_certainty() {
         let sc = scene(SMALL_LAMP);
         let sel = EmitterSelection::new(&sc.emitters, &sc.meshes);
-        assert_eq!(sel.pick(Vec3::ZERO, Vec3::Z, 0.7), (0, 1.0));
-        assert_eq!(sel.pdf(Vec3::ONE, -Vec3::Z, 0), 1.0);
+        assert_eq!(sel.pick(&sel.at(Vec3::ZERO, Vec3::Z), 0.7), (0, 1.0));
+        assert_eq!(sel.pdf(&sel.at(Vec3::ONE, -Vec3::Z), 0), 1.0);
     }
 }

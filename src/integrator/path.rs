@@ -12,7 +12,7 @@ use crate::camera::perspective::CameraRay;
 use crate::emitter::{Emitter, EmitterSample};
 use crate::error::Result;
 use crate::film::Aov;
-use crate::integrator::emitter_selection::EmitterSelection;
+use crate::integrator::emitter_selection::{EmitterSelection, Weights};
 use crate::math::sampling::power_heuristic;
 use crate::math::spectrum::finite_or_zero;
 use crate::math::{Frame, Rgb};
@@ -187,7 +187,8 @@ impl<'a> PathTracer<'a> {
         let mut prev_pdf = 1.0f32;
         let mut prev_delta = true;
         let mut prev_n = Vec3::ZERO;
-        let mut prev_p = Vec3::ZERO;
+        // The emitters' weights at the previous vertex, for the same MIS.
+        let mut prev_weights = Weights::default();
         let mut depth: u32 = 0;
 
         if self.max_depth == 0 {
@@ -202,7 +203,7 @@ impl<'a> PathTracer<'a> {
                     let w = if prev_delta {
                         1.0
                     } else {
-                        power_heuristic(prev_pdf, self.selection.pdf(prev_p, prev_n, ei) * env_pdf)
+                        power_heuristic(prev_pdf, self.selection.pdf(&prev_weights, ei) * env_pdf)
                     };
                     l += throughput * le * w;
                 }
@@ -244,7 +245,7 @@ impl<'a> PathTracer<'a> {
                     let w = if prev_delta {
                         1.0
                     } else {
-                        let pick = self.selection.pdf(prev_p, prev_n, ei);
+                        let pick = self.selection.pdf(&prev_weights, ei);
                         power_heuristic(prev_pdf, pick * area.pdf_hit(ray.origin, hit.t, ray.dir, sp.ng))
                     };
                     l += throughput * le * w;
@@ -259,10 +260,13 @@ impl<'a> PathTracer<'a> {
             let side_n = if wi.z < 0.0 { -sp.ns } else { sp.ns };
 
             // Next-event estimation.
+            let mut weights = None;
             if bsdf.has_smooth() && !scene.emitters.is_empty() {
                 // One emitter needs no choice (and no random number).
                 let u_pick = if scene.emitters.len() == 1 { 0.0 } else { sampler.next_1d() };
-                let (idx, pick_pdf) = self.selection.pick(p, side_n, u_pick);
+                let w = self.selection.at(p, side_n);
+                weights = Some(w);
+                let (idx, pick_pdf) = self.selection.pick(&w, u_pick);
                 let u2 = sampler.next_2d();
                 if let Some(es) = scene.emitters[idx].sample(&scene.meshes, p, side_n, u2) {
                     let wo = frame.to_local(es.wi);
@@ -296,7 +300,10 @@ impl<'a> PathTracer<'a> {
             prev_pdf = bs.pdf;
             prev_delta = bs.delta;
             prev_n = side_n;
-            prev_p = p;
+            if !bs.delta {
+                // (Computed above whenever the BSDF has a smooth lobe to sample.)
+                prev_weights = weights.unwrap_or_else(|| self.selection.at(p, side_n));
+            }
             depth += 1;
 
             // Russian roulette.
