@@ -20,8 +20,9 @@
 //! probability everywhere and MIS weighs BSDF-sampled hits with the same probabilities
 //! ([`EmitterSelection::pdf`] at the vertex the ray left), so the image's expectation is
 //! unchanged: only its noise is. On the Mitsuba cross-check scenes with several emitters, at
-//! equal samples, this takes the mean squared error from 1.1x (glass, clip_hide) to 10x
-//! (twosided) lower, and leaves textures_jpg_exr as it was (benches/compare_mitsuba.py).
+//! equal samples, this lowers the mean squared error 1.1x (glass, clip_hide) to 10x (twosided),
+//! and raises it 2% on textures_jpg_exr, a constant sky and a weak sun over flat cards, where
+//! uniform picking happens to balance the two exactly (README, Benchmarks).
 //!
 //! With a single emitter nothing is computed.
 
