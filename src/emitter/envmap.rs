@@ -8,15 +8,13 @@
 //! bilinear on a grid whose columns are texel centres ((i + 0.5) / width, wrapping around) and
 //! whose rows run from the top pole (v = 0) to the bottom pole (v = 1) inclusive.
 //!
-//! Sampling follows the bilinear interpolation of the grid's luminance times sin(theta) (as
-//! Mitsuba's envmap does): a cell in proportion to the mean of its corners, then a point in it
-//! in proportion to the bilinear density, so that radiance over density is nearly constant.
-//! Positive wherever the bilinear radiance is (a corner without luminance but with colour
-//! counts its brightest channel).
-//!
-//! Unlike Mitsuba, the weights are MIS-compensated (Karlik, Sik, Vevoda, Skrivan, Krivanek:
-//! *MIS compensation: optimizing sampling techniques in multiple importance sampling*,
-//! SIGGRAPH Asia 2019): the luminance *above the map's mean* times sin(theta), so that
+//! Sampling follows the bilinear interpolation of a weight per grid point times sin(theta), as
+//! Mitsuba's envmap does: a cell in proportion to the mean of its corners, then a point in it in
+//! proportion to the bilinear density. Mitsuba's weight is the luminance (here, a point without
+//! luminance but with colour counts its brightest channel), so that radiance over density is
+//! nearly constant. Here the weights are MIS-compensated instead (Karlik, Sik, Vevoda, Skrivan,
+//! Krivanek: *MIS compensation: optimizing sampling techniques in multiple importance
+//! sampling*, SIGGRAPH Asia 2019): the luminance *above the map's mean*, so that
 //! next-event estimation spends its rays on the bright part, and the dim rest, which the
 //! BSDF-sampled ray finds as readily, is left to that ray (MIS with the same densities keeps
 //! the estimate unbiased). On the cross-check scenes lit by the envmap alone this lowers the
@@ -268,7 +266,8 @@ impl EnvMap {
         weight / self.norm / (2.0 * PI * PI * st)
     }
 
-    /// Draws a direction in proportion to the environment's brightness.
+    /// Draws a direction in proportion to the sampling weights: the brightness above the
+    /// map's mean (see the module's notes), or the brightness when nothing is above it.
     pub fn sample(&self, u: Vec2) -> Option<EmitterSample> {
         if self.norm <= 0.0 {
             return None;
