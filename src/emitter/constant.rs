@@ -31,17 +31,31 @@ impl ConstantLight {
 
     /// Cosine-weighted around `n`, or uniform when there is no normal.
     pub fn sample(&self, n: Vec3, u: Vec2) -> Option<EmitterSample> {
-        let (wi, pdf) = if n == Vec3::ZERO {
-            (square_to_uniform_sphere(u), INV_FOUR_PI)
-        } else {
-            let l = square_to_cosine_hemisphere(u);
-            (Frame::from_normal(n).to_world(l), cosine_hemisphere_pdf(l))
-        };
+        let (wi, pdf) = sample_about_normal(n, u);
         (pdf > 0.0).then_some(EmitterSample { wi, dist: f32::INFINITY, value: self.radiance, pdf, delta: false })
     }
 
     /// Density of [`Self::sample`] for direction `d`.
     pub fn pdf(&self, n: Vec3, d: Vec3) -> f32 {
-        if n == Vec3::ZERO { INV_FOUR_PI } else { cosine_hemisphere_pdf(Vec3::new(0.0, 0.0, n.dot(d))) }
+        pdf_about_normal(n, d)
     }
+}
+
+/// A direction cosine-weighted about the unit normal `n`, or uniform over the sphere when `n`
+/// is zero (no surface), and its density (also the envmap's fallback in
+/// [`super::EnvMap::sample_covering`]).
+#[inline]
+pub(crate) fn sample_about_normal(n: Vec3, u: Vec2) -> (Vec3, f32) {
+    if n == Vec3::ZERO {
+        (square_to_uniform_sphere(u), INV_FOUR_PI)
+    } else {
+        let l = square_to_cosine_hemisphere(u);
+        (Frame::from_normal(n).to_world(l), cosine_hemisphere_pdf(l))
+    }
+}
+
+/// Density of [`sample_about_normal`] for direction `d`.
+#[inline]
+pub(crate) fn pdf_about_normal(n: Vec3, d: Vec3) -> f32 {
+    if n == Vec3::ZERO { INV_FOUR_PI } else { cosine_hemisphere_pdf(Vec3::new(0.0, 0.0, n.dot(d))) }
 }

@@ -23,6 +23,7 @@
 //! [`EnvMap::sample_covering`].
 
 use super::EmitterSample;
+use super::constant::{pdf_about_normal, sample_about_normal};
 use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::math::distribution::{Distribution2D, bilinear, sample_bilinear};
@@ -304,16 +305,10 @@ impl EnvMap {
         let wi = if u.x < 0.5 {
             self.sample(Vec2::new(u.x * 2.0, u.y))?.wi
         } else {
-            let u = Vec2::new(u.x * 2.0 - 1.0, u.y);
-            if n == Vec3::ZERO {
-                crate::math::sampling::square_to_uniform_sphere(u)
-            } else {
-                crate::math::Frame::from_normal(n).to_world(crate::math::sampling::square_to_cosine_hemisphere(u))
-            }
+            sample_about_normal(n, Vec2::new(u.x * 2.0 - 1.0, u.y)).0
         };
         let (value, pdf_env) = self.eval_pdf(wi);
-        let pdf_other = if n == Vec3::ZERO { 0.25 / PI } else { n.dot(wi).max(0.0) / PI };
-        let pdf = 0.5 * (pdf_env + pdf_other);
+        let pdf = 0.5 * (pdf_env + pdf_about_normal(n, wi));
         (pdf > 0.0 && pdf.is_finite()).then_some(EmitterSample { wi, dist: f32::INFINITY, value, pdf, delta: false })
     }
 

@@ -147,20 +147,18 @@ impl EmitterSelection {
     /// [`Self::pdf`].
     #[inline]
     pub fn at(&self, p: Vec3, n: Vec3) -> Weights {
-        let mut c = Weights { p, n, total: 0.0, scale: 0.0, inline: [0.0; INLINE] };
-        if self.estimates.len() <= INLINE {
+        let mut c = Weights { p, n, scale: 0.0, inline: [0.0; INLINE] };
+        let total: f32 = if self.estimates.len() <= INLINE {
             for (w, e) in c.inline.iter_mut().zip(&self.estimates) {
                 *w = e.weight(p, n);
             }
-            c.total = c.inline.iter().sum();
+            c.inline.iter().sum()
         } else {
-            c.total = self.estimates.iter().map(|e| e.weight(p, n)).sum();
-        }
+            self.estimates.iter().map(|e| e.weight(p, n)).sum()
+        };
         // Weights that cannot steer the choice (all zero, or not finite) leave it uniform.
-        if c.total.is_finite() && c.total > 0.0 {
-            c.scale = (1.0 - UNIFORM_SHARE) / c.total;
-        } else {
-            c.total = 0.0;
+        if total.is_finite() && total > 0.0 {
+            c.scale = (1.0 - UNIFORM_SHARE) / total;
         }
         c
     }
@@ -174,7 +172,7 @@ impl EmitterSelection {
     /// Probability of emitter `i` at the point of `c`.
     #[inline]
     fn prob(&self, c: &Weights, i: usize) -> f32 {
-        if c.total > 0.0 { self.weight(c, i) * c.scale + self.uniform_share } else { self.uniform }
+        if c.scale > 0.0 { self.weight(c, i) * c.scale + self.uniform_share } else { self.uniform }
     }
 
     /// Picks an emitter at the point of `c` from the uniform number `u`: its index and the
@@ -211,9 +209,7 @@ const INLINE: usize = 8;
 pub struct Weights {
     p: Vec3,
     n: Vec3,
-    /// Sum of the weights; 0 when the choice is uniform.
-    total: f32,
-    /// (1 - [`UNIFORM_SHARE`]) / `total`.
+    /// (1 - [`UNIFORM_SHARE`]) / (sum of the weights); 0 when the choice is uniform.
     scale: f32,
     inline: [f32; INLINE],
 }
@@ -221,7 +217,7 @@ pub struct Weights {
 impl Default for Weights {
     /// Weights that make the choice uniform.
     fn default() -> Self {
-        Self { p: Vec3::ZERO, n: Vec3::ZERO, total: 0.0, scale: 0.0, inline: [0.0; INLINE] }
+        Self { p: Vec3::ZERO, n: Vec3::ZERO, scale: 0.0, inline: [0.0; INLINE] }
     }
 }
 
