@@ -20,6 +20,9 @@ use std::time::Duration;
 struct AnalyticPrim {
     kind: Kind,
     mesh: u32,
+    /// The mesh's triangle 0's [`Mesh::face_normal`] for the flat shapes, which hits report
+    /// (they name triangle 0), so that shading need not load the corners and normalise.
+    face_normal: Option<Vec3>,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -169,7 +172,8 @@ impl AnalyticShapes {
                 Some(Analytic::Rectangle { to_object }) => Kind::Rectangle { to_object, to_world: to_object.inverse() },
                 None => continue,
             };
-            prims.push(AnalyticPrim { kind, mesh: m as u32 });
+            let flat = !matches!(kind, Kind::Sphere { .. }) && !mesh.triangles.is_empty();
+            prims.push(AnalyticPrim { kind, mesh: m as u32, face_normal: flat.then(|| mesh.face_normal(0)) });
         }
         Self::from_prims(prims)
     }
@@ -218,7 +222,8 @@ impl AnalyticShapes {
                 best?
             }
         };
-        Some(Hit { t, mesh: self.prims[idx as usize].mesh, triangle: 0, b1: 0.0, b2: 0.0, face_normal: None })
+        let prim = &self.prims[idx as usize];
+        Some(Hit { t, mesh: prim.mesh, triangle: 0, b1: 0.0, b2: 0.0, face_normal: prim.face_normal })
     }
 
     /// True when a shape blocks the ray.
@@ -257,7 +262,7 @@ mod tests {
                         Kind::Rectangle { to_object, to_world }
                     }
                 };
-                AnalyticPrim { kind, mesh: i as u32 }
+                AnalyticPrim { kind, mesh: i as u32, face_normal: None }
             })
             .collect()
     }
@@ -288,7 +293,7 @@ mod tests {
             * Mat4::from_axis_angle(Vec3::new(1.0, 2.0, -0.5).normalize(), 0.9)
             * Mat4::from_scale(Vec3::new(1.5, 0.6, 1.0));
         let to_object = to_world.inverse();
-        let rect = AnalyticPrim { kind: Kind::Rectangle { to_object, to_world }, mesh: 0 };
+        let rect = AnalyticPrim { kind: Kind::Rectangle { to_object, to_world }, mesh: 0, face_normal: None };
         let square = crate::shape::primitives::rectangle();
         let corners: Vec<Vec3> = square.positions.iter().map(|&p| to_world.transform_point3(p)).collect();
         let normal = (corners[1] - corners[0]).cross(corners[2] - corners[0]).normalize();
