@@ -7,7 +7,7 @@
 //! survives with probability min(max(throughput) * eta^2, 0.95)), `hide_emitters` (boolean,
 //! false: when true, emitters seen directly by the camera are black).
 
-use crate::accel::{Accel, RaySegment};
+use crate::accel::{Accel, Hit, RaySegment};
 use crate::camera::perspective::CameraRay;
 use crate::emitter::{Emitter, EmitterSample};
 use crate::error::Result;
@@ -103,6 +103,24 @@ pub struct PathTracer<'a> {
     /// Whether a ray can find emission (an area light or an environment). Without one, the
     /// ray a path's last vertex samples could only end the path, so it is not traced.
     emission_on_rays: bool,
+    /// When paths have a last vertex (a finite `max_depth`) and rays can find emission: how
+    /// the ray towards it is traced ([`PathTracer::emitter_ahead`]).
+    last_ray: Option<LastRay>,
+}
+
+/// The emitting meshes alone (if there are any), and each one's index in the scene.
+struct LastRay {
+    emitters: Option<(Box<dyn Accel>, Vec<u32>)>,
+}
+
+/// What the ray towards a path's last vertex finds, which only matters for its emission.
+enum Ahead {
+    /// An emitter, unoccluded.
+    Emitter(Hit),
+    /// Nothing: the ray leaves the scene.
+    Escaped,
+    /// A surface that emits nothing, or one in front of the emitter.
+    Blocked,
 }
 
 impl<'a> PathTracer<'a> {
@@ -119,6 +137,41 @@ impl<'a> PathTracer<'a> {
             selection: EmitterSelection::new(&scene.emitters, &scene.meshes),
             max_depth,
             emission_on_rays: scene.environment.is_some() || scene.meshes.iter().any(|m| m.emitter.is_some()),
+            last_ray: Self::last_ray(scene, max_depth),
+        }
+    }
+
+    /// [`PathTracer::last_ray`] for `scene`.
+    fn last_ray(scene: &Scene, max_depth: u32) -> Option<LastRay> {
+        let index: Vec<u32> =
+            (0..scene.meshes.len() as u32).filter(|&i| scene.meshes[i as usize].emitter.is_some()).collect();
+        if max_depth < 2 || max_depth == u32::MAX || (index.is_empty() && scene.environment.is_none()) {
+            return None;
+        }
+        let meshes: Vec<_> = index.iter().map(|&i| scene.meshes[i as usize].clone()).collect();
+        Some(LastRay { emitters: (!index.is_empty()).then(|| (crate::accel::build(&meshes), index)) })
+    }
+
+    /// The emitter `ray` reaches, found without the closest hit in the whole scene: the
+    /// closest hit among the emitters, then a shadow ray up to it (or, towards no emitter, to
+    /// infinity when there is an environment to escape to). For the ray of a path's last
+    /// vertex, which can only add emission: most such rays miss a small light, and then cost
+    /// a traversal of the emitters alone, and a shadow ray stops at the first surface it
+    /// meets. Same result as the scene's closest hit, up to a surface within the shadow rays'
+    /// epsilon of the emitter.
+    fn emitter_ahead(&self, ray: &RaySegment, last: &LastRay) -> Ahead {
+        let found = last.emitters.as_ref().and_then(|(emitters, index)| Some((emitters.intersect(ray)?, index)));
+        match found {
+            Some((mut hit, index)) => {
+                let shadow = RaySegment { t_max: hit.t * (1.0 - SHADOW_EPSILON), ..*ray };
+                if self.accel.occluded(&shadow) {
+                    return Ahead::Blocked;
+                }
+                hit.mesh = index[hit.mesh as usize];
+                Ahead::Emitter(hit)
+            }
+            None if self.scene.environment.is_some() && !self.accel.occluded(ray) => Ahead::Escaped,
+            None => Ahead::Blocked,
         }
     }
 
@@ -195,7 +248,14 @@ impl<'a> PathTracer<'a> {
             return (l, aov);
         }
         loop {
-            let hit = self.accel.intersect(&ray);
+            let hit = match &self.last_ray {
+                Some(last) if depth > 0 && depth + 1 >= self.max_depth => match self.emitter_ahead(&ray, last) {
+                    Ahead::Emitter(hit) => Some(hit),
+                    Ahead::Escaped => None,
+                    Ahead::Blocked => break,
+                },
+                _ => self.accel.intersect(&ray),
+            };
             let show_emitters = depth > 0 || !cfg.hide_emitters;
             let Some(hit) = hit else {
                 if show_emitters && let Some(ei) = scene.environment {
@@ -331,25 +391,27 @@ mod tests {
     use glam::Vec2;
     use std::sync::atomic::{AtomicUsize, Ordering};
 
-    /// Counts the closest-hit queries it passes on.
+    /// Counts the closest-hit and shadow queries it passes on.
     struct Counting {
         inner: Box<dyn Accel>,
-        queries: AtomicUsize,
+        closest: AtomicUsize,
+        shadow: AtomicUsize,
     }
 
     impl Accel for Counting {
         fn intersect(&self, ray: &RaySegment) -> Option<Hit> {
-            self.queries.fetch_add(1, Ordering::Relaxed);
+            self.closest.fetch_add(1, Ordering::Relaxed);
             self.inner.intersect(ray)
         }
         fn occluded(&self, ray: &RaySegment) -> bool {
+            self.shadow.fetch_add(1, Ordering::Relaxed);
             self.inner.occluded(ray)
         }
     }
 
-    /// Closest-hit rays per camera ray of a floor under a point light at max_depth 2, with or
-    /// without an emitter that rays can find.
-    fn rays_per_path(extra: &str) -> f32 {
+    /// Closest-hit and shadow rays per camera ray of a floor under a point light at max_depth
+    /// 2, with or without an emitter that rays can find.
+    fn rays_per_path(extra: &str) -> (f32, f32) {
         let xml = format!(
             r#"<scene version="3.0.0">
                 <integrator type="path"><integer name="max_depth" value="2"/></integrator>
@@ -363,7 +425,11 @@ mod tests {
             </scene>"#
         );
         let scene = load_string(&xml, std::path::Path::new("/virtual/scene.xml"), &LoadOptions::default()).unwrap();
-        let accel = Counting { inner: crate::accel::build(&scene.meshes), queries: AtomicUsize::new(0) };
+        let accel = Counting {
+            inner: crate::accel::build(&scene.meshes),
+            closest: AtomicUsize::new(0),
+            shadow: AtomicUsize::new(0),
+        };
         let tracer = PathTracer::new(&scene, &accel, vec![true; scene.meshes.len()]);
         let n = 64;
         let mut lit = 0;
@@ -374,17 +440,65 @@ mod tests {
             lit += usize::from(l.max_element() > 0.0);
         }
         assert_eq!(lit, n as usize, "the point light reaches every hit");
-        accel.queries.load(Ordering::Relaxed) as f32 / n as f32
+        let per_path = |c: &AtomicUsize| c.load(Ordering::Relaxed) as f32 / n as f32;
+        (per_path(&accel.closest), per_path(&accel.shadow))
     }
 
     #[test]
-    fn the_last_bounce_is_traced_only_when_rays_can_find_emission() {
-        // Only a delta light: the ray sampled at the floor could add nothing, so it is skipped.
-        assert_eq!(rays_per_path(""), 1.0);
-        // With an environment (or an area light), it can find emission and is traced.
-        assert_eq!(rays_per_path(r#"<emitter type="constant"/>"#), 2.0);
-        let area = r#"<shape type="sphere"><point name="center" value="2, 0, 0.5"/><float name="radius" value="0.2"/>
+    fn the_last_bounce_is_traced_only_when_rays_can_find_emission_and_only_against_emitters() {
+        // Only a delta light: the ray sampled at the floor could add nothing, so it is skipped
+        // (one shadow ray: next-event estimation).
+        assert_eq!(rays_per_path(""), (1.0, 1.0));
+        // With an environment it can find emission: a shadow ray to infinity, no closest hit.
+        assert_eq!(rays_per_path(r#"<emitter type="constant"/>"#), (1.0, 2.0));
+        // With an area light, the emitters alone are searched, and a shadow ray is traced
+        // only towards a hit on one (most rays miss the sphere).
+        let area = r#"<shape type="sphere"><point name="center" value="1.2, 0, 1"/><float name="radius" value="0.8"/>
             <emitter type="area"/></shape>"#;
-        assert_eq!(rays_per_path(area), 2.0);
+        let (closest, shadow) = rays_per_path(area);
+        assert_eq!(closest, 1.0);
+        assert!(shadow > 1.0 && shadow < 1.5, "{shadow}");
+    }
+
+    #[test]
+    fn the_last_ray_finds_what_the_closest_hit_finds() {
+        // An area-lit box open to an environment, with a blocker under the light.
+        let xml = r#"<scene version="3.0.0">
+            <integrator type="path"><integer name="max_depth" value="3"/></integrator>
+            <sensor type="perspective"><film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/></film></sensor>
+            <shape type="rectangle"><transform name="to_world"><rotate x="1" angle="-90"/><scale value="2"/></transform></shape>
+            <shape type="rectangle"><transform name="to_world"><rotate y="1" angle="90"/><translate x="-2" y="1"/></transform></shape>
+            <shape type="rectangle"><transform name="to_world"><scale value="0.5"/><rotate x="1" angle="90"/><translate y="2"/></transform>
+                <emitter type="area"/></shape>
+            <shape type="sphere"><point name="center" value="1, 1.2, 0"/><float name="radius" value="0.3"/><emitter type="area"/></shape>
+            <shape type="cube"><transform name="to_world"><scale value="0.2"/><translate y="1.5"/></transform></shape>
+            <emitter type="constant"/>
+        </scene>"#;
+        let scene = load_string(xml, std::path::Path::new("/virtual/scene.xml"), &LoadOptions::default()).unwrap();
+        let accel = crate::accel::build(&scene.meshes);
+        let tracer = PathTracer::new(&scene, accel.as_ref(), vec![true; scene.meshes.len()]);
+        let last = tracer.last_ray.as_ref().expect("a finite max_depth and emission on rays");
+        let mut rng = Sampler::new(3, 0, 0);
+        let mut seen = [0usize; 3];
+        for _ in 0..4000 {
+            let origin = Vec3::new(rng.next_1d() * 3.0 - 1.5, rng.next_1d() * 0.5 + 0.05, rng.next_1d() * 3.0 - 1.5);
+            let dir = crate::math::sampling::square_to_uniform_sphere(rng.next_2d());
+            let ray = RaySegment { origin, dir, t_min: 0.0, t_max: f32::INFINITY };
+            let closest = accel.intersect(&ray);
+            match (tracer.emitter_ahead(&ray, last), closest) {
+                (Ahead::Emitter(h), Some(c)) => {
+                    assert_eq!((h.mesh, h.t), (c.mesh, c.t));
+                    assert!(scene.meshes[c.mesh as usize].emitter.is_some());
+                    seen[0] += 1;
+                }
+                (Ahead::Escaped, None) => seen[1] += 1,
+                (Ahead::Blocked, Some(c)) => {
+                    assert!(scene.meshes[c.mesh as usize].emitter.is_none(), "{ray:?}");
+                    seen[2] += 1;
+                }
+                (_, c) => panic!("{ray:?}: the scene's closest hit is {c:?}"),
+            }
+        }
+        assert!(seen.iter().all(|&n| n > 50), "{seen:?}");
     }
 }
