@@ -108,7 +108,8 @@ pub struct PathTracer<'a> {
     last_ray: Option<LastRay>,
 }
 
-/// The emitting meshes alone (if there are any), and each one's index in the scene.
+/// The emitting meshes alone (if there are any), and each one's index in the scene: copies,
+/// in obvhs' BVH whatever the scene's backend (it holds a few lights, typically).
 struct LastRay {
     emitters: Option<(Box<dyn Accel>, Vec<u32>)>,
 }
