@@ -111,7 +111,17 @@ pub struct PathTracer<'a> {
 /// The emitting meshes alone (if there are any), and each one's index in the scene: copies,
 /// in obvhs' BVH whatever the scene's backend (it holds a few lights, typically).
 struct LastRay {
-    emitters: Option<(Box<dyn Accel>, Vec<u32>)>,
+    emitters: Option<Box<dyn Accel>>,
+    index: Vec<u32>,
+}
+
+impl LastRay {
+    fn new(scene: &Scene) -> Self {
+        let index: Vec<u32> =
+            (0..scene.meshes.len() as u32).filter(|&i| scene.meshes[i as usize].emitter.is_some()).collect();
+        let meshes: Vec<_> = index.iter().map(|&i| scene.meshes[i as usize].clone()).collect();
+        Self { emitters: (!index.is_empty()).then(|| crate::accel::build(&meshes)), index }
+    }
 }
 
 /// What the ray towards a path's last vertex finds, which only matters for its emission.
@@ -129,6 +139,7 @@ impl<'a> PathTracer<'a> {
     /// mesh `i` counts towards the silhouette channel.
     pub fn new(scene: &'a Scene, accel: &'a dyn Accel, masked: Vec<bool>) -> Self {
         let max_depth = if scene.integrator.max_depth < 0 { u32::MAX } else { scene.integrator.max_depth as u32 };
+        let emission_on_rays = scene.environment.is_some() || scene.meshes.iter().any(|m| m.emitter.is_some());
         Self {
             scene,
             accel,
@@ -137,20 +148,9 @@ impl<'a> PathTracer<'a> {
             occluder_bounds: Vec::new(),
             selection: EmitterSelection::new(&scene.emitters, &scene.meshes),
             max_depth,
-            emission_on_rays: scene.environment.is_some() || scene.meshes.iter().any(|m| m.emitter.is_some()),
-            last_ray: Self::last_ray(scene, max_depth),
+            emission_on_rays,
+            last_ray: (emission_on_rays && (2..u32::MAX).contains(&max_depth)).then(|| LastRay::new(scene)),
         }
-    }
-
-    /// [`PathTracer::last_ray`] for `scene`.
-    fn last_ray(scene: &Scene, max_depth: u32) -> Option<LastRay> {
-        let index: Vec<u32> =
-            (0..scene.meshes.len() as u32).filter(|&i| scene.meshes[i as usize].emitter.is_some()).collect();
-        if max_depth < 2 || max_depth == u32::MAX || (index.is_empty() && scene.environment.is_none()) {
-            return None;
-        }
-        let meshes: Vec<_> = index.iter().map(|&i| scene.meshes[i as usize].clone()).collect();
-        Some(LastRay { emitters: (!index.is_empty()).then(|| (crate::accel::build(&meshes), index)) })
     }
 
     /// The emitter `ray` reaches, found without the closest hit in the whole scene: the
@@ -161,14 +161,13 @@ impl<'a> PathTracer<'a> {
     /// meets. Same result as the scene's closest hit, up to a surface within the shadow rays'
     /// epsilon of the emitter.
     fn emitter_ahead(&self, ray: &RaySegment, last: &LastRay) -> Ahead {
-        let found = last.emitters.as_ref().and_then(|(emitters, index)| Some((emitters.intersect(ray)?, index)));
-        match found {
-            Some((mut hit, index)) => {
+        match last.emitters.as_ref().and_then(|emitters| emitters.intersect(ray)) {
+            Some(mut hit) => {
                 let shadow = RaySegment { t_max: hit.t * (1.0 - SHADOW_EPSILON), ..*ray };
                 if self.accel.occluded(&shadow) {
                     return Ahead::Blocked;
                 }
-                hit.mesh = index[hit.mesh as usize];
+                hit.mesh = last.index[hit.mesh as usize];
                 Ahead::Emitter(hit)
             }
             None if self.scene.environment.is_some() && !self.accel.occluded(ray) => Ahead::Escaped,
