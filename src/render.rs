@@ -5,12 +5,14 @@
 
 use crate::accel;
 use crate::error::{Error, Result};
+use crate::film::Aov;
 use crate::film::FilmImage;
 use crate::film::filter::Taps;
 use crate::film::image::{PixelSum, SampleValues};
 use crate::film::splat::Splatter;
-use crate::integrator::path::PathTracer;
-use crate::sampler::{MAX_SPP, PixelStreams};
+use crate::integrator::path::{BATCH, PathTracer};
+use crate::math::Rgb;
+use crate::sampler::{MAX_SPP, PixelStreams, Sampler};
 use crate::scene::Scene;
 use glam::Vec2;
 use rayon::prelude::*;
@@ -86,6 +88,8 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
     let margin = (filter.radius() - 0.5).ceil().max(0.0) as i64;
     let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
     let splatter = Splatter::detect();
+    // Fills the lanes of a batch beyond the samples left (never traced).
+    let unused_ray = scene.camera.ray(Vec2::splat(0.5));
     let render_tile = |t: u32| -> TileBuffer {
         let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
         let side = TILE as i64 + 2 * margin;
@@ -95,7 +99,8 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
             side,
             sums: vec![PixelSum::default(); (side * side) as usize],
         };
-        let (mut fx, mut fy) = (Taps::default(), Taps::default());
+        let mut taps = [(Taps::default(), Taps::default()); BATCH];
+        let mut out = [(Rgb::ZERO, Aov::default()); BATCH];
         // Pixels both in the image and in the buffer (the margin covers every tap that
         // carries weight; the clip keeps zero-weight end taps from reaching past it).
         let (xlo, xhi) = (buf.x0.max(0), (buf.x0 + side).min(w as i64));
@@ -106,29 +111,34 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
                 let corner = Vec2::new(x as f32, y as f32);
                 // x + u can round up to x + 1 in f32; keep the sample inside its pixel.
                 let far = Vec2::new((x as f32 + 1.0).next_down(), (y as f32 + 1.0).next_down());
-                // A sample's stream, film position (uniform in the pixel: the film is sampled
-                // inside the image only, as Mitsuba's, sample_border = false) and camera ray.
-                let begin = |s: u32| {
-                    let mut sampler = streams.sampler(s as u64);
-                    let pos = (corner + sampler.next_2d()).min(far);
-                    (sampler, pos, scene.camera.ray(pos * inv))
-                };
-                let mut samples = (0..spp).map(begin);
-                let mut next = samples.next();
-                while let Some((mut sampler, pos, ray)) = next {
-                    // The next sample's camera ray (a sqrt and a division after its random
-                    // numbers) and this one's filter taps are computed before this path is
-                    // traced, so that they run alongside it rather than stall the start of
-                    // the next sample (the same operations on the same streams: same bits).
-                    next = samples.next();
-                    filter.taps(pos.x, &mut fx);
-                    filter.taps(pos.y, &mut fy);
-                    let (l, aov) = tracer.li(&ray, &mut sampler);
-                    let values = SampleValues::new(l, &aov);
-                    let (px, wxs) = fx.clipped(xlo, xhi);
-                    let (py, wys) = fy.clipped(ylo, yhi);
-                    let start = (py - buf.y0) * side + px - buf.x0;
-                    splatter.splat(&mut buf.sums, start as usize, side as usize, wxs, wys, &values);
+                // Samples go through the path tracer a batch at a time (see
+                // PathTracer::li_batch), then into the film in their order: the same sums as
+                // one at a time. A sample's stream, film position (uniform in the pixel: the
+                // film is sampled inside the image only, as Mitsuba's, sample_border = false)
+                // and camera ray.
+                let mut s0 = 0;
+                while s0 < spp {
+                    let n = (spp - s0).min(BATCH as u32) as usize;
+                    let mut samplers: [Sampler; BATCH] =
+                        std::array::from_fn(|k| streams.sampler((s0 as usize + k) as u64));
+                    let mut cams = [unused_ray; BATCH];
+                    for k in 0..n {
+                        let pos = (corner + samplers[k].next_2d()).min(far);
+                        cams[k] = scene.camera.ray(pos * inv);
+                        // The filter taps before the paths, so that they run alongside them
+                        // rather than stall the splats.
+                        filter.taps(pos.x, &mut taps[k].0);
+                        filter.taps(pos.y, &mut taps[k].1);
+                    }
+                    tracer.li_batch(&cams[..n], &mut samplers[..n], &mut out[..n]);
+                    for ((fx, fy), (l, aov)) in taps.iter().zip(&out[..n]) {
+                        let values = SampleValues::new(*l, aov);
+                        let (px, wxs) = fx.clipped(xlo, xhi);
+                        let (py, wys) = fy.clipped(ylo, yhi);
+                        let start = (py - buf.y0) * side + px - buf.x0;
+                        splatter.splat(&mut buf.sums, start as usize, side as usize, wxs, wys, &values);
+                    }
+                    s0 += n as u32;
                 }
             }
         }

@@ -247,6 +247,34 @@ impl EnvMap {
         self.lookup(g.x, g.y).0
     }
 
+    /// [`Self::eval`] of four directions at once: the mapping to grid coordinates runs in
+    /// 4-wide SIMD (two `atan2_x4` for the four instead of one each), lane by lane the same
+    /// operations as [`Self::eval`], so the same bits; then four lookups. For the camera rays
+    /// of a batch of samples that leave the scene, whose mappings would otherwise be four
+    /// chains of dependent square roots and divisions one after another.
+    #[inline]
+    pub fn eval_x4(&self, d: [Vec3; 4]) -> [Rgb; 4] {
+        if !self.rigid {
+            return d.map(|d| self.eval(d));
+        }
+        let s = f32x4::splat;
+        let (x, y, z) = (f32x4::from(d.map(|v| v.x)), f32x4::from(d.map(|v| v.y)), f32x4::from(d.map(|v| v.z)));
+        // glam's Mat3 * Vec3, component by component: (c0 x + c1 y) + c2 z.
+        let m = &self.to_local;
+        let lx = s(m.x_axis.x) * x + s(m.y_axis.x) * y + s(m.z_axis.x) * z;
+        let ly = s(m.x_axis.y) * x + s(m.y_axis.y) * y + s(m.z_axis.y) * z;
+        let lz = s(m.x_axis.z) * x + s(m.y_axis.z) * y + s(m.z_axis.z) * z;
+        // Self::grid_coords, lane by lane.
+        let sin_theta = (lx * lx + lz * lz).sqrt();
+        let phi = atan2_x4(lx, -lz);
+        let theta = atan2_x4(sin_theta, ly);
+        let u = phi * s(0.5 / PI) - s(self.half_texel);
+        let v = theta / s(PI);
+        let gx = (u.simd_lt(f32x4::ZERO).select(u + s(1.0), u) * s(self.width_f)).to_array();
+        let gy = (v * s(self.rows_f)).to_array();
+        std::array::from_fn(|k| self.lookup(gx[k].min(self.width_f), gy[k]).0)
+    }
+
     /// Radiance from world direction `d` and the density of [`Self::sample`] for it, sharing
     /// the direction-to-texel mapping.
     #[inline]
@@ -336,6 +364,30 @@ mod tests {
         px[0] = Rgb::ZERO;
         let rot = Mat3::from_rotation_y(0.7) * Mat3::from_rotation_x(0.3);
         EnvMap::from_pixels(&px, w, h, 1.5, rot)
+    }
+
+    #[test]
+    fn four_lookups_at_once_give_the_bits_of_four_one_by_one() {
+        let rigid = test_map();
+        let skewed = EnvMap::from_pixels(&[Rgb::splat(0.5), Rgb::ONE, Rgb::splat(2.0)].repeat(12), 6, 6, 1.0, {
+            Mat3::from_cols(Vec3::new(1.0, 0.2, 0.0), Vec3::Y, Vec3::new(0.0, 0.0, 2.0))
+        });
+        assert!(rigid.rigid && !skewed.rigid);
+        let mut rng = crate::sampler::Sampler::new(9, 0, 0);
+        for map in [&rigid, &skewed] {
+            for k in 0..5_000 {
+                let mut d: [Vec3; 4] =
+                    std::array::from_fn(|_| crate::math::sampling::square_to_uniform_sphere(rng.next_2d()));
+                // The poles, the seam behind the map (phi = +-pi) and the axes, now and then.
+                if k % 50 == 0 {
+                    let seam = |x: f32| map.to_world * Vec3::new(x, 0.1, 1.0).normalize();
+                    d = [map.to_world * Vec3::Y, -Vec3::Y, seam(-1e-7), seam(0.0)];
+                }
+                let one_by_one = d.map(|d| map.eval(d));
+                let bits = |v: [Rgb; 4]| v.map(|c| c.to_array().map(f32::to_bits));
+                assert_eq!(bits(map.eval_x4(d)), bits(one_by_one), "{d:?}");
+            }
+        }
     }
 
     #[test]

@@ -104,6 +104,15 @@ impl Emitter {
         }
     }
 
+    /// [`Emitter::eval_env`] of four directions (the same values).
+    #[inline]
+    pub fn eval_env_x4(&self, d: [Vec3; 4]) -> [Rgb; 4] {
+        match self {
+            Emitter::Envmap(e) => e.eval_x4(d),
+            _ => d.map(|d| self.eval_env(d)),
+        }
+    }
+
     /// Radiance along the escaping direction `d` and, when `want_pdf`, the density with which
     /// [`Emitter::sample`] from a point with normal `n` produces it (environment emitters).
     #[inline]
