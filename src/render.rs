@@ -88,8 +88,6 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
     let margin = (filter.radius() - 0.5).ceil().max(0.0) as i64;
     let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
     let splatter = Splatter::detect();
-    // Fills the lanes of a batch beyond the samples left (never traced).
-    let unused_ray = scene.camera.ray(Vec2::splat(0.5));
     let render_tile = |t: u32| -> TileBuffer {
         let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
         let side = TILE as i64 + 2 * margin;
@@ -121,15 +119,17 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
                     let n = (spp - s0).min(BATCH as u32) as usize;
                     let mut samplers: [Sampler; BATCH] =
                         std::array::from_fn(|k| streams.sampler((s0 as usize + k) as u64));
-                    let mut cams = [unused_ray; BATCH];
+                    // (Lanes beyond the samples left get a ray that is never traced.)
+                    let mut film = [Vec2::ZERO; BATCH];
                     for k in 0..n {
                         let pos = (corner + samplers[k].next_2d()).min(far);
-                        cams[k] = scene.camera.ray(pos * inv);
+                        film[k] = pos * inv;
                         // The filter taps before the paths, so that they run alongside them
                         // rather than stall the splats.
                         filter.taps(pos.x, &mut taps[k].0);
                         filter.taps(pos.y, &mut taps[k].1);
                     }
+                    let cams = scene.camera.rays_x4(film);
                     tracer.li_batch(&cams[..n], &mut samplers[..n], &mut out[..n]);
                     for ((fx, fy), (l, aov)) in taps.iter().zip(&out[..n]) {
                         let values = SampleValues::new(*l, aov);

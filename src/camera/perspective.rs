@@ -17,6 +17,7 @@ use crate::sampler::SamplerConfig;
 use crate::scene::node::Node;
 use crate::scene::props::Props;
 use glam::{Mat3, Mat4, Vec2, Vec3};
+use wide::f32x4;
 
 /// A pinhole camera.
 #[derive(Clone, Debug, PartialEq)]
@@ -169,6 +170,36 @@ impl Perspective {
         }
     }
 
+    /// [`Self::ray`] through four film positions at once, in 4-wide SIMD (one square root and
+    /// one division for the four): lane by lane the same operations, so the same rays.
+    #[inline]
+    pub fn rays_x4(&self, s: [Vec2; 4]) -> [CameraRay; 4] {
+        if !self.orthonormal {
+            return s.map(|s| self.ray(s));
+        }
+        let c = f32x4::splat;
+        let sx = f32x4::from(s.map(|s| s.x)) - c(self.shift.x);
+        let sy = f32x4::from(s.map(|s| s.y)) - c(self.shift.y);
+        let dx = (c(1.0) - c(2.0) * sx) * c(self.tan_half_x);
+        let dy = (c(1.0) - c(2.0) * sy) * c(self.tan_half_y);
+        // Vec3::length with z = 1: sqrt((x x + y y) + 1 x 1).
+        let len = (dx * dx + dy * dy + c(1.0)).sqrt();
+        let inv_len = c(1.0) / len;
+        let (lx, ly, lz) = (dx * inv_len, dy * inv_len, inv_len);
+        // Mat4::transform_vector3, component by component: (c0 x + c1 y) + c2 z.
+        let m = &self.to_world;
+        let axis = |i: usize| (c(m.x_axis[i]) * lx + c(m.y_axis[i]) * ly + c(m.z_axis[i]) * lz).to_array();
+        let (x, y, z) = (axis(0), axis(1), axis(2));
+        let (len, inv_len) = (len.to_array(), inv_len.to_array());
+        std::array::from_fn(|k| CameraRay {
+            origin: self.origin(),
+            dir: Vec3::new(x[k], y[k], z[k]),
+            t_min: self.near_clip * len[k],
+            t_max: self.far_clip * len[k],
+            cos_view: inv_len[k],
+        })
+    }
+
     /// The film position in \[0,1\]^2 of world point `p`, if it is in front of the camera.
     pub fn project(&self, p: Vec3) -> Option<Vec2> {
         let l = self.to_world.inverse().transform_point3(p);
@@ -205,6 +236,30 @@ impl Perspective {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn four_rays_at_once_are_the_bits_of_four_one_by_one() {
+        let to_world = crate::scene::xml::look_at(
+            glam::DVec3::new(1.0, 2.0, 3.0),
+            glam::DVec3::new(-0.3, 0.1, 0.0),
+            glam::DVec3::Y,
+        )
+        .unwrap()
+        .as_mat4();
+        let mut shifted = Perspective::new(to_world, 50.0, "x", 64, 48, 0.01, 100.0);
+        shifted.shift = Vec2::new(0.1, -0.05);
+        let mut rng = crate::sampler::Sampler::new(2, 0, 0);
+        for cam in [Perspective::new(to_world, 73.0, "diagonal", 31, 17, 0.5, 1e4), shifted] {
+            assert!(cam.orthonormal);
+            for _ in 0..2_000 {
+                let s: [Vec2; 4] = std::array::from_fn(|_| rng.next_2d());
+                let bits = |r: CameraRay| {
+                    [r.origin.to_array(), r.dir.to_array(), [r.t_min, r.t_max, r.cos_view]].map(|v| v.map(f32::to_bits))
+                };
+                assert_eq!(cam.rays_x4(s).map(bits), s.map(|s| bits(cam.ray(s))), "{s:?}");
+            }
+        }
+    }
 
     #[test]
     fn a_shift_moves_the_image_and_k_agrees_with_project() {
