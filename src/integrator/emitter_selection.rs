@@ -148,11 +148,17 @@ impl EmitterSelection {
     #[inline]
     pub fn at(&self, p: Vec3, n: Vec3) -> Weights {
         let mut c = Weights { p, n, scale: 0.0, inline: [0.0; INLINE] };
-        let total: f32 = if self.estimates.len() <= INLINE {
+        let count = self.estimates.len();
+        if count == 0 {
+            // One emitter: nothing to weigh (pick and pdf never look).
+            return c;
+        }
+        let total: f32 = if count <= INLINE {
             for (w, e) in c.inline.iter_mut().zip(&self.estimates) {
                 *w = e.weight(p, n);
             }
-            c.inline.iter().sum()
+            // (The unused entries are zeros, which would add nothing.)
+            c.inline[..count].iter().sum()
         } else {
             self.estimates.iter().map(|e| e.weight(p, n)).sum()
         };
