@@ -271,11 +271,8 @@ impl<'a> PathTracer<'a> {
         if !self.scene.integrator.hide_emitters
             && let Some(ei) = self.scene.environment
         {
-            let mut dirs = [cams[0].dir; BATCH];
-            for (d, cam) in dirs.iter_mut().zip(cams) {
-                *d = cam.dir;
-            }
-            env = self.scene.emitters[ei].eval_env_x4(dirs);
+            // (Lanes beyond the batch repeat its last ray.)
+            env = self.scene.emitters[ei].eval_env_x4(std::array::from_fn(|k| cams[k.min(n - 1)].dir));
         }
         for k in (0..n).filter(|&k| escaped[k]) {
             // What the path loop adds for a camera ray that escapes: the environment's
