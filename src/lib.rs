@@ -16,6 +16,7 @@ pub mod accel;
 pub mod bsdf;
 pub mod camera;
 pub mod composite;
+pub mod cpu;
 pub mod dataset;
 pub mod emitter;
 pub mod error;

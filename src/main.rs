@@ -721,6 +721,14 @@ fn run_model(action: ModelCommand) -> Result<()> {
 }
 
 fn main() -> ExitCode {
+    // Before anything else can run an AVX instruction (and die of SIGILL without a word).
+    if let Some(missing) = dynadog::cpu::missing_features() {
+        eprintln!(
+            "error: this build of dynadog needs CPU features this machine lacks ({missing}); \
+             rebuild it for this CPU with RUSTFLAGS=\"-C target-cpu=native\" cargo build --release"
+        );
+        return ExitCode::from(2);
+    }
     // A panic is a bug, but the user still gets one line and a distinct exit code.
     std::panic::set_hook(Box::new(|info| {
         let msg = info

@@ -5,8 +5,8 @@
 //! stddev of 1). Where the CPU has AVX (checked once, at run time), each pixel's 16 lanes are
 //! two 8-wide multiply-adds instead of four 4-wide ones. The lanes are multiplied and added
 //! with the same IEEE operations in the same order either way (no fused multiply-add), so the
-//! image is byte-identical whichever path runs; the default build keeps targeting baseline
-//! x86-64.
+//! image is byte-identical whichever path runs. (The default build already enables AVX2; the
+//! check serves builds for baseline x86-64.)
 
 use super::image::{PixelSum, SampleValues};
 
