@@ -50,6 +50,11 @@ impl WrapMode {
     #[inline]
     pub fn apply(self, i: i64, n: usize) -> usize {
         let n = n as i64;
+        // Every mode keeps an index inside the image, the common case: it skips the 64-bit
+        // divisions of the remainders (tens of cycles each, four texels a lookup).
+        if (0..n).contains(&i) {
+            return i as usize;
+        }
         let j = match self {
             WrapMode::Repeat => i.rem_euclid(n),
             WrapMode::Clamp => i.clamp(0, n - 1),
