@@ -1,8 +1,10 @@
-//! Spheres, disks and rectangles intersected exactly, for every backend: their bounding boxes
-//! (tested one by one for up to 2 shapes, 8 at a time for up to 8, through a CWBVH beyond) and
-//! exact tests, ray-sphere in double precision as Mitsuba's scalar variants do, ray-disk and
-//! ray-rectangle in the shape's object space. A rectangle's two triangles would cost a BVH of
-//! their own in scenes of a few rectangles and spheres, which then need no triangle BVH at all.
+//! Spheres, disks, rectangles and cubes intersected exactly, for every backend: their bounding
+//! boxes (tested one by one for up to 2 shapes, 8 at a time for up to 8, through a CWBVH beyond)
+//! and exact tests, ray-sphere in double precision as Mitsuba's scalar variants do, ray-disk,
+//! ray-rectangle and ray-box in the shape's object space. A rectangle's two triangles or a cube's
+//! twelve would cost a BVH of their own in scenes of a few such shapes, which then need no
+//! triangle BVH at all. A cube's hit still names the triangle of its mesh that it falls on, with
+//! barycentrics, so it is shaded as the mesh (Mitsuba's `cube` is one).
 
 use super::Hit;
 use super::decoded_cwbvh::{ChildBoxes, DecodedCwBvh, RayBoxes, set_bits};
@@ -41,6 +43,73 @@ enum Kind {
         to_object: Mat4,
         to_world: Mat4,
     },
+    /// The cube \[-1, 1\]^3 of an object space; `faces` indexes [`AnalyticShapes::cubes`].
+    Cube {
+        to_object: Mat4,
+        to_world: Mat4,
+        faces: u32,
+    },
+}
+
+/// One triangle of a cube's mesh, for barycentrics of points on it.
+#[derive(Clone, Copy, Debug, Default)]
+struct CubeTriangle {
+    /// Its index in the mesh.
+    index: u32,
+    /// Its first corner (world space).
+    v0: Vec3,
+    /// The dual basis of its edges: b1 = r1 . (p - v0), b2 = r2 . (p - v0) for p in its plane.
+    r1: Vec3,
+    r2: Vec3,
+    /// Its unit normal ([`Mesh::face_normal`]).
+    normal: Vec3,
+}
+
+impl CubeTriangle {
+    fn new(mesh: &Mesh, index: usize) -> Self {
+        let [v0, v1, v2] = mesh.corners(index);
+        let (e1, e2) = (v1 - v0, v2 - v0);
+        let (a, b, c) = (e1.dot(e1), e1.dot(e2), e2.dot(e2));
+        let det = a * c - b * b;
+        let inv = if det != 0.0 { 1.0 / det } else { 0.0 };
+        Self {
+            index: index as u32,
+            v0,
+            r1: (e1 * c - e2 * b) * inv,
+            r2: (e2 * a - e1 * b) * inv,
+            normal: mesh.face_normal(index),
+        }
+    }
+
+    /// Barycentrics (b1, b2) of `p`, and the smallest of the three (negative outside).
+    #[inline]
+    fn barycentrics(&self, p: Vec3) -> (f32, f32, f32) {
+        let q = p - self.v0;
+        let (b1, b2) = (self.r1.dot(q), self.r2.dot(q));
+        (b1, b2, b1.min(b2).min(1.0 - b1 - b2))
+    }
+}
+
+/// A cube's triangles by face: face 2 a + s is the one at coordinate a = -1 (s = 0) or +1
+/// (s = 1) of object space; each face holds its mesh's two triangles.
+#[derive(Clone, Debug, Default)]
+struct CubeFaces {
+    faces: [Vec<CubeTriangle>; 6],
+}
+
+impl CubeFaces {
+    /// The faces of `mesh`, a cube whose object space `to_object` maps into: each triangle
+    /// goes to the face its centre lies on.
+    fn new(mesh: &Mesh, to_object: &Mat4) -> Self {
+        let mut faces: [Vec<CubeTriangle>; 6] = Default::default();
+        for t in 0..mesh.triangles.len() {
+            let [a, b, c] = mesh.corners(t);
+            let centre = to_object.transform_point3((a + b + c) / 3.0);
+            let axis = centre.abs().max_position();
+            faces[2 * axis + (centre[axis] > 0.0) as usize].push(CubeTriangle::new(mesh, t));
+        }
+        Self { faces }
+    }
 }
 
 impl Boundable for AnalyticPrim {
@@ -50,9 +119,16 @@ impl Boundable for AnalyticPrim {
                 let r = Vec3A::splat(radius * (1.0 + 1e-5));
                 Aabb::new(Vec3A::from(center) - r, Vec3A::from(center) + r)
             }
-            Kind::Disk { to_world, .. } | Kind::Rectangle { to_world, .. } => {
-                let corners = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
-                    .map(|(x, y)| Vec3A::from(to_world.transform_point3(Vec3::new(x, y, 0.0))));
+            Kind::Disk { to_world, .. } | Kind::Rectangle { to_world, .. } | Kind::Cube { to_world, .. } => {
+                // The square's corners, at z = +-1 for the cube.
+                let z: &[f32] = if matches!(self.kind, Kind::Cube { .. }) { &[-1.0, 1.0] } else { &[0.0] };
+                let corners: Vec<Vec3A> = z
+                    .iter()
+                    .flat_map(|&z| {
+                        [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                            .map(|(x, y)| Vec3A::from(to_world.transform_point3(Vec3::new(x, y, z))))
+                    })
+                    .collect();
                 let b = Aabb::from_points(&corners);
                 // Pad so that a shape in an axis plane still has a volume.
                 let pad = Vec3A::splat(1e-5 * (1.0 + b.max.abs().max_element().max(b.min.abs().max_element())));
@@ -72,7 +148,34 @@ impl AnalyticPrim {
             Kind::Rectangle { to_object, .. } => {
                 intersect_planar(&to_object, ray, |x, y| x.abs() <= 1.0 && y.abs() <= 1.0)
             }
+            Kind::Cube { to_object, .. } => intersect_box(&to_object, ray),
         }
+    }
+}
+
+/// Distance along `ray`, within its \[tmin, tmax\], to the surface of the cube \[-1, 1\]^3 of the
+/// object space `to_object` maps the world into (where it enters, or leaves for a ray from
+/// inside); infinity if none.
+#[inline]
+fn intersect_box(to_object: &Mat4, ray: &Ray) -> f32 {
+    // An affine map keeps the ray parameter: a slab test in object space.
+    let o = to_object.transform_point3(Vec3::from(ray.origin));
+    let d = to_object.transform_vector3(Vec3::from(ray.direction));
+    let inv = d.recip();
+    let (t0, t1) = ((Vec3::NEG_ONE - o) * inv, (Vec3::ONE - o) * inv);
+    // f32::min and max drop a NaN (0 * inf, a ray in a face's plane along it), so that axis
+    // does not bound the interval.
+    let (lo, hi) = (t0.min(t1), t0.max(t1));
+    let near = lo.x.max(lo.y).max(lo.z);
+    let far = hi.x.min(hi.y).min(hi.z);
+    if near > far {
+        f32::INFINITY
+    } else if near >= ray.tmin && near <= ray.tmax {
+        near
+    } else if far >= ray.tmin && far <= ray.tmax {
+        far
+    } else {
+        f32::INFINITY
     }
 }
 
@@ -132,6 +235,8 @@ pub struct AnalyticShapes {
     bvh: DecodedCwBvh,
     /// Shapes in the order of the BVH's primitive indices.
     prims: Vec<AnalyticPrim>,
+    /// The cubes' triangles, by face.
+    cubes: Vec<CubeFaces>,
     /// How the shapes are searched.
     search: Search,
 }
@@ -164,18 +269,22 @@ impl Search {
 impl AnalyticShapes {
     /// The spheres, disks and rectangles among `meshes` (the meshes with an exact shape).
     pub fn new(meshes: &[Mesh]) -> Self {
-        let mut prims = Vec::new();
+        let (mut prims, mut cubes) = (Vec::new(), Vec::new());
         for (m, mesh) in meshes.iter().enumerate() {
             let kind = match mesh.analytic {
                 Some(Analytic::Sphere { center, radius, .. }) => Kind::Sphere { center, radius },
                 Some(Analytic::Disk { to_object }) => Kind::Disk { to_object, to_world: to_object.inverse() },
                 Some(Analytic::Rectangle { to_object }) => Kind::Rectangle { to_object, to_world: to_object.inverse() },
+                Some(Analytic::Cube { to_object }) => {
+                    cubes.push(CubeFaces::new(mesh, &to_object));
+                    Kind::Cube { to_object, to_world: to_object.inverse(), faces: cubes.len() as u32 - 1 }
+                }
                 None => continue,
             };
-            let flat = !matches!(kind, Kind::Sphere { .. }) && !mesh.triangles.is_empty();
+            let flat = matches!(kind, Kind::Disk { .. } | Kind::Rectangle { .. }) && !mesh.triangles.is_empty();
             prims.push(AnalyticPrim { kind, mesh: m as u32, face_normal: flat.then(|| mesh.face_normal(0)) });
         }
-        Self::from_prims(prims)
+        Self { cubes, ..Self::from_prims(prims) }
     }
 
     fn from_prims(prims: Vec<AnalyticPrim>) -> Self {
@@ -186,11 +295,11 @@ impl AnalyticShapes {
             } else {
                 Search::Flat(Box::new(ChildBoxes::new(&boxes)))
             };
-            return Self { bvh: DecodedCwBvh::default(), prims, search };
+            return Self { bvh: DecodedCwBvh::default(), prims, cubes: Vec::new(), search };
         }
         let bvh = build_cwbvh(&prims, BvhBuildParams::medium_build(), &mut Duration::default());
         let ordered = bvh.primitive_indices.iter().map(|&i| prims[i as usize]).collect();
-        Self { bvh: DecodedCwBvh::new(&bvh), prims: ordered, search: Search::Bvh }
+        Self { bvh: DecodedCwBvh::new(&bvh), prims: ordered, cubes: Vec::new(), search: Search::Bvh }
     }
 
     /// Number of shapes.
@@ -223,7 +332,27 @@ impl AnalyticShapes {
             }
         };
         let prim = &self.prims[idx as usize];
+        if let Kind::Cube { to_object, faces, .. } = prim.kind {
+            return Some(self.cube_hit(prim.mesh, &self.cubes[faces as usize], &to_object, ray, t));
+        }
         Some(Hit { t, mesh: prim.mesh, triangle: 0, b1: 0.0, b2: 0.0, face_normal: prim.face_normal })
+    }
+
+    /// The hit at distance `t` along `ray` on a cube: the triangle of the face it lies on
+    /// that holds it (the one it is least outside of, at an edge), and its barycentrics.
+    fn cube_hit(&self, mesh: u32, cube: &CubeFaces, to_object: &Mat4, ray: &Ray, t: f32) -> Hit {
+        let p = Vec3::from(ray.origin) + Vec3::from(ray.direction) * t;
+        let q = to_object.transform_point3(p);
+        let axis = q.abs().max_position();
+        let face = &cube.faces[2 * axis + (q[axis] > 0.0) as usize];
+        let best = face
+            .iter()
+            .map(|tri| (tri, tri.barycentrics(p)))
+            .max_by(|a, b| a.1.2.total_cmp(&b.1.2))
+            .map(|(tri, (b1, b2, _))| (*tri, b1, b2));
+        // (A face always holds its triangles, unless a transform made them degenerate.)
+        let (tri, b1, b2) = best.unwrap_or((CubeTriangle::default(), 0.0, 0.0));
+        Hit { t, mesh, triangle: tri.index, b1, b2, face_normal: Some(tri.normal) }
     }
 
     /// True when a shape blocks the ray.
@@ -331,6 +460,71 @@ mod tests {
         // Its box holds it.
         let b = rect.aabb();
         assert!(corners.iter().all(|&c| b.contains_point(Vec3A::from(c))));
+    }
+
+    #[test]
+    fn a_cube_is_hit_where_its_twelve_triangles_are_and_names_the_triangle() {
+        // A rotated, unevenly scaled cube, once as is and once with its normals flipped; rays
+        // from outside at it and from inside it.
+        for flip in [false, true] {
+            let xml = format!(
+                r#"<scene version="3.0.0"><sensor type="perspective"/><shape type="cube"><boolean name="flip_normals" value="{flip}"/>
+                    <transform name="to_world"><scale value="0.7, 1.3, 0.4"/>
+                    <rotate x="1" y="2" z="-0.5" angle="50"/><translate value="0.4, -1, 2"/></transform>
+                </shape></scene>"#
+            );
+            let path = std::path::Path::new("/virtual/cube.xml");
+            let scene = crate::scene::load_string(&xml, path, &Default::default()).unwrap();
+            let mesh = &scene.meshes[0];
+            let Some(Analytic::Cube { to_object }) = mesh.analytic else { panic!("the cube is not analytic") };
+            let shapes = AnalyticShapes::new(&scene.meshes);
+            let to_world = to_object.inverse();
+            let mut rng = Sampler::new(9, 0, 0);
+            let (mut hits, mut edge) = (0, 0);
+            for k in 0..20_000 {
+                let mut u = || rng.next_1d();
+                let inside = k % 4 == 0;
+                let o = if inside {
+                    to_world.transform_point3(Vec3::new(u(), u(), u()) * 1.8 - 0.9)
+                } else {
+                    Vec3::new(u() - 0.5, u() - 0.5, u() - 0.5) * 12.0
+                };
+                let target = to_world.transform_point3(Vec3::new(u(), u(), u()) * 2.4 - 1.2);
+                let ray = Ray::new(Vec3A::from(o), Vec3A::from((target - o).normalize()), 0.0, f32::INFINITY);
+                let exact = (0..mesh.triangles.len())
+                    .filter_map(|t| triangle_distance(mesh.corners(t), &ray).map(|d| (d, t)))
+                    .min_by(|a, b| a.0.total_cmp(&b.0));
+                let hit = shapes.closest(&ray);
+                match (exact, hit) {
+                    (Some((te, tri)), Some(h)) => {
+                        let tol = 1e-5 * (1.0 + o.length() as f64);
+                        assert!((h.t as f64 - te).abs() <= tol, "t {} against {te}", h.t);
+                        let p = o + Vec3::from(ray.direction) * h.t;
+                        let [a, b, c] = mesh.corners(h.triangle as usize);
+                        let back = a * (1.0 - h.b1 - h.b2) + b * h.b1 + c * h.b2;
+                        assert!((back - p).length() < 1e-4 * (1.0 + p.length()), "{back} against {p}");
+                        assert_eq!(h.face_normal, Some(mesh.face_normal(h.triangle as usize)));
+                        // The same triangle, but where the point is on a shared edge.
+                        if h.triangle as usize != tri {
+                            assert!(h.b1.min(h.b2).min(1.0 - h.b1 - h.b2) < 1e-4, "triangle {} for {tri}", h.triangle);
+                            edge += 1;
+                        }
+                        hits += 1;
+                    }
+                    (None, None) => {}
+                    // Hit and miss agree but within a hair of the box's outline.
+                    (e, h) => {
+                        let local = to_object.transform_point3(target);
+                        assert!(local.abs().max_element() > 0.999, "{e:?} against {h:?} for {ray:?}");
+                        edge += 1;
+                    }
+                }
+            }
+            assert!(hits > 12_000 && edge < 100, "{hits} hits, {edge} at an edge");
+            // Its box holds it.
+            let b = shapes.prims[0].aabb();
+            assert!(mesh.positions.iter().all(|&c| b.contains_point(Vec3A::from(c))));
+        }
     }
 
     #[test]

@@ -56,6 +56,12 @@ pub enum Analytic {
         /// World to object space (object space: the square \[-1, 1\]^2 at z = 0).
         to_object: Mat4,
     },
+    /// A cube, intersected as a box (its 12 triangles, Mitsuba's `cube` mesh, stay the
+    /// surface for shading and sampling: a hit names the triangle met and its barycentrics).
+    Cube {
+        /// World to object space (object space: the cube \[-1, 1\]^3).
+        to_object: Mat4,
+    },
 }
 
 /// A triangle mesh in world space with its material and (optional) area emitter.

@@ -224,7 +224,9 @@ fn build_geometry(g: Geometry, to_world: &Mat4, flip: bool) -> std::result::Resu
             if face_normals {
                 data.normals.clear();
             }
-            mesh_to_world(data, to_world, flip, false, None)?
+            let mut w = mesh_to_world(data, to_world, flip, false, None)?;
+            w.analytic = Some(Analytic::Cube { to_object: to_world.inverse() });
+            w
         }
         Geometry::Rectangle => {
             let mut w = planar_to_world(rectangle(), to_world, flip ^ (det < 0.0));
