@@ -333,26 +333,9 @@ impl AnalyticShapes {
         };
         let prim = &self.prims[idx as usize];
         if let Kind::Cube { to_object, faces, .. } = prim.kind {
-            return Some(self.cube_hit(prim.mesh, &self.cubes[faces as usize], &to_object, ray, t));
+            return Some(cube_hit(prim.mesh, &self.cubes[faces as usize], &to_object, ray, t));
         }
         Some(Hit { t, mesh: prim.mesh, triangle: 0, b1: 0.0, b2: 0.0, face_normal: prim.face_normal })
-    }
-
-    /// The hit at distance `t` along `ray` on a cube: the triangle of the face it lies on
-    /// that holds it (the one it is least outside of, at an edge), and its barycentrics.
-    fn cube_hit(&self, mesh: u32, cube: &CubeFaces, to_object: &Mat4, ray: &Ray, t: f32) -> Hit {
-        let p = Vec3::from(ray.origin) + Vec3::from(ray.direction) * t;
-        let q = to_object.transform_point3(p);
-        let axis = q.abs().max_position();
-        let face = &cube.faces[2 * axis + (q[axis] > 0.0) as usize];
-        let best = face
-            .iter()
-            .map(|tri| (tri, tri.barycentrics(p)))
-            .max_by(|a, b| a.1.2.total_cmp(&b.1.2))
-            .map(|(tri, (b1, b2, _))| (*tri, b1, b2));
-        // (A face always holds its triangles, unless a transform made them degenerate.)
-        let (tri, b1, b2) = best.unwrap_or((CubeTriangle::default(), 0.0, 0.0));
-        Hit { t, mesh, triangle: tri.index, b1, b2, face_normal: Some(tri.normal) }
     }
 
     /// True when a shape blocks the ray.
@@ -363,6 +346,23 @@ impl AnalyticShapes {
             Some(entered) => set_bits(entered).any(|i| self.prims[i as usize].intersect(ray) < ray.tmax),
         }
     }
+}
+
+/// The hit at distance `t` along `ray` on a cube: the triangle of the face it lies on
+/// that holds it (the one it is least outside of, at an edge), and its barycentrics.
+fn cube_hit(mesh: u32, cube: &CubeFaces, to_object: &Mat4, ray: &Ray, t: f32) -> Hit {
+    let p = Vec3::from(ray.origin) + Vec3::from(ray.direction) * t;
+    let q = to_object.transform_point3(p);
+    let axis = q.abs().max_position();
+    let face = &cube.faces[2 * axis + (q[axis] > 0.0) as usize];
+    let best = face
+        .iter()
+        .map(|tri| (tri, tri.barycentrics(p)))
+        .max_by(|a, b| a.1.2.total_cmp(&b.1.2))
+        .map(|(tri, (b1, b2, _))| (*tri, b1, b2));
+    // (A face always holds its triangles, unless a transform made them degenerate.)
+    let (tri, b1, b2) = best.unwrap_or((CubeTriangle::default(), 0.0, 0.0));
+    Hit { t, mesh, triangle: tri.index, b1, b2, face_normal: Some(tri.normal) }
 }
 
 #[cfg(test)]
