@@ -267,7 +267,7 @@ impl Search {
 }
 
 impl AnalyticShapes {
-    /// The spheres, disks and rectangles among `meshes` (the meshes with an exact shape).
+    /// The spheres, disks, rectangles and cubes among `meshes` (the meshes with an exact shape).
     pub fn new(meshes: &[Mesh]) -> Self {
         let (mut prims, mut cubes) = (Vec::new(), Vec::new());
         for (m, mesh) in meshes.iter().enumerate() {

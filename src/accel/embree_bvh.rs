@@ -1,6 +1,6 @@
 //! The Embree backend (cargo feature `embree`): Intel Embree 3's BVH over every triangle of
-//! the scene, through the C API of the `embree` crate's bindings; spheres, disks and
-//! rectangles stay with the exact tests of [`AnalyticShapes`], as in the obvhs backend, so that
+//! the scene, through the C API of the `embree` crate's bindings; spheres, disks, rectangles
+//! and cubes stay with the exact tests of [`AnalyticShapes`], as in the obvhs backend, so that
 //! both backends see the same analytic surfaces.
 //!
 //! The crate's safe wrappers tie a scene to a borrowed device by lifetimes, which a

@@ -1,6 +1,6 @@
 //! Ray-scene intersection behind a small trait, so that backends are interchangeable: obvhs'
 //! CWBVH (pure Rust, the default) and, with the cargo feature `embree`, Intel Embree 3. Both
-//! leave spheres, disks and rectangles to the same exact tests ([`analytic`]).
+//! leave spheres, disks, rectangles and cubes to the same exact tests ([`analytic`]).
 
 pub mod analytic;
 pub mod clusters;

@@ -81,7 +81,7 @@ pub struct Mesh {
     pub bsdf: Arc<dyn Bsdf>,
     /// Index of this shape's area emitter in `Scene::emitters`.
     pub emitter: Option<usize>,
-    /// Exact shape, for spheres, disks and rectangles.
+    /// Exact shape, for spheres, disks, rectangles and cubes.
     pub analytic: Option<Analytic>,
     /// A tangent-space normal map (glTF's normalTexture), applied where the mesh has normals
     /// and uvs.
