@@ -104,11 +104,18 @@ impl CubeFaces {
         let mut faces: [Vec<CubeTriangle>; 6] = Default::default();
         for t in 0..mesh.triangles.len() {
             let [a, b, c] = mesh.corners(t);
-            let centre = to_object.transform_point3((a + b + c) / 3.0);
-            let axis = centre.abs().max_position();
-            faces[2 * axis + (centre[axis] > 0.0) as usize].push(CubeTriangle::new(mesh, t));
+            faces[Self::face_of(to_object.transform_point3((a + b + c) / 3.0))].push(CubeTriangle::new(mesh, t));
         }
         Self { faces }
+    }
+
+    /// The face (numbered as [`CubeFaces::faces`]) of the object-space point `q` on the cube
+    /// (or, for a triangle's centre, of its triangle): the axis where |q| is largest, and its
+    /// sign.
+    #[inline]
+    fn face_of(q: Vec3) -> usize {
+        let axis = q.abs().max_position();
+        2 * axis + (q[axis] > 0.0) as usize
     }
 }
 
@@ -284,10 +291,11 @@ impl AnalyticShapes {
             let flat = matches!(kind, Kind::Disk { .. } | Kind::Rectangle { .. }) && !mesh.triangles.is_empty();
             prims.push(AnalyticPrim { kind, mesh: m as u32, face_normal: flat.then(|| mesh.face_normal(0)) });
         }
-        Self { cubes, ..Self::from_prims(prims) }
+        Self::from_prims(prims, cubes)
     }
 
-    fn from_prims(prims: Vec<AnalyticPrim>) -> Self {
+    /// The shapes `prims`, whose cubes' faces are `cubes`.
+    fn from_prims(prims: Vec<AnalyticPrim>, cubes: Vec<CubeFaces>) -> Self {
         if prims.len() <= LINEAR_MAX {
             let boxes: Vec<Aabb> = prims.iter().map(|p| p.aabb()).collect();
             let search = if prims.len() <= SINGLE_MAX {
@@ -295,11 +303,11 @@ impl AnalyticShapes {
             } else {
                 Search::Flat(Box::new(ChildBoxes::new(&boxes)))
             };
-            return Self { bvh: DecodedCwBvh::default(), prims, cubes: Vec::new(), search };
+            return Self { bvh: DecodedCwBvh::default(), prims, cubes, search };
         }
         let bvh = build_cwbvh(&prims, BvhBuildParams::medium_build(), &mut Duration::default());
         let ordered = bvh.primitive_indices.iter().map(|&i| prims[i as usize]).collect();
-        Self { bvh: DecodedCwBvh::new(&bvh), prims: ordered, cubes: Vec::new(), search: Search::Bvh }
+        Self { bvh: DecodedCwBvh::new(&bvh), prims: ordered, cubes, search: Search::Bvh }
     }
 
     /// Number of shapes.
@@ -352,15 +360,13 @@ impl AnalyticShapes {
 /// that holds it (the one it is least outside of, at an edge), and its barycentrics.
 fn cube_hit(mesh: u32, cube: &CubeFaces, to_object: &Mat4, ray: &Ray, t: f32) -> Hit {
     let p = Vec3::from(ray.origin) + Vec3::from(ray.direction) * t;
-    let q = to_object.transform_point3(p);
-    let axis = q.abs().max_position();
-    let face = &cube.faces[2 * axis + (q[axis] > 0.0) as usize];
+    let face = &cube.faces[CubeFaces::face_of(to_object.transform_point3(p))];
     let best = face
         .iter()
         .map(|tri| (tri, tri.barycentrics(p)))
         .max_by(|a, b| a.1.2.total_cmp(&b.1.2))
         .map(|(tri, (b1, b2, _))| (*tri, b1, b2));
-    // (A face always holds its triangles, unless a transform made them degenerate.)
+    // (A face always holds its two triangles: a cube is analytic only with all 12.)
     let (tri, b1, b2) = best.unwrap_or((CubeTriangle::default(), 0.0, 0.0));
     Hit { t, mesh, triangle: tri.index, b1, b2, face_normal: Some(tri.normal) }
 }
@@ -532,7 +538,7 @@ mod tests {
         let mut rng = Sampler::new(21, 0, 0);
         for n in [1, 2, 3, LINEAR_MAX, LINEAR_MAX + 1, 40] {
             let prims = shapes(n, &mut rng);
-            let set = AnalyticShapes::from_prims(prims.clone());
+            let set = AnalyticShapes::from_prims(prims.clone(), Vec::new());
             let expected = if n <= SINGLE_MAX {
                 matches!(set.search, Search::Boxes(_))
             } else if n <= LINEAR_MAX {

@@ -224,8 +224,13 @@ fn build_geometry(g: Geometry, to_world: &Mat4, flip: bool) -> std::result::Resu
             if face_normals {
                 data.normals.clear();
             }
+            let whole = data.triangles.len();
             let mut w = mesh_to_world(data, to_world, flip, false, None)?;
-            w.analytic = Some(Analytic::Cube { to_object: to_world.inverse() });
+            // Intersected as a box only while every face keeps its two triangles (a transform
+            // small enough to underflow their areas leaves a plain mesh of the rest).
+            if w.triangles.len() == whole {
+                w.analytic = Some(Analytic::Cube { to_object: to_world.inverse() });
+            }
             w
         }
         Geometry::Rectangle => {
