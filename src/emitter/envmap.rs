@@ -24,6 +24,7 @@
 
 use super::EmitterSample;
 use super::constant::{pdf_about_normal, sample_about_normal};
+use super::envmap_bins::{NormalBins, bin_of};
 use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::math::distribution::{Distribution2D, bilinear, sample_bilinear};
@@ -69,6 +70,9 @@ pub struct EnvMap {
     rigid: bool,
     /// Cells in proportion to the mean of their corner weights.
     dist: Distribution2D,
+    /// The same, times a factor for the cosine to the surface normal (see [`NormalBins`]), for
+    /// samples from a surface; only for a rigid `to_world`, which keeps angles.
+    bins: Option<NormalBins>,
     /// Integral of the bilinear weights over \[0,1\]^2 (0: a black map).
     norm: f32,
     /// See [`Self::effective_solid_angle`].
@@ -145,6 +149,10 @@ impl EnvMap {
         let dist = Distribution2D::new(&cells, cw, ch);
         let to_local = to_world.inverse();
         let rigid = crate::math::is_orthonormal(to_local);
+        // The bins hold world-space normals, so that a lookup needs no rotation.
+        let bins = rigid.then(|| {
+            NormalBins::new(&cells, cw, ch, |x, y| (to_world * grid_direction(x, y, width, height)).normalize())
+        });
         let texels = data.iter().zip(&weights).map(|(v, &w)| f32x4::from([v.x, v.y, v.z, w])).collect();
         let (width_f, rows_f) = (width as f32, (height - 1) as f32);
         let half_texel = 0.5 / width_f;
@@ -161,6 +169,7 @@ impl EnvMap {
             to_local,
             rigid,
             dist,
+            bins,
             norm,
             spread,
             mean_luminance,
@@ -192,6 +201,13 @@ impl EnvMap {
     /// [`Self::corners`] gives, lane by lane the same operations).
     #[inline]
     fn lookup(&self, x: f32, y: f32) -> (Rgb, f32) {
+        let (value, weight, _) = self.lookup_cell(x, y);
+        (value, weight)
+    }
+
+    /// [`Self::lookup`], and the cell (column, row) the point falls in.
+    #[inline]
+    fn lookup_cell(&self, x: f32, y: f32) -> (Rgb, f32, (usize, usize)) {
         let gw = self.width + 1;
         let (xi, yi, fx, fy) = self.cell_of(x, y);
         let i = yi * gw + xi;
@@ -200,7 +216,25 @@ impl EnvMap {
         let top = gx * t[0] + fx * t[1];
         let bottom = gx * t[gw] + fx * t[gw + 1];
         let [r, g, b, w] = (f32x4::splat(1.0 - fy) * top + f32x4::splat(fy) * bottom).to_array();
-        (Rgb::new(r, g, b) * self.scale, w)
+        (Rgb::new(r, g, b) * self.scale, w, (xi, yi))
+    }
+
+    /// The normal bin of a world-space surface normal, or `None` for no surface (a zero
+    /// normal) or a map without bins.
+    #[inline]
+    fn bin(&self, n: Vec3) -> Option<(&NormalBins, usize)> {
+        let bins = self.bins.as_ref()?;
+        (n != Vec3::ZERO).then(|| (bins, bin_of(n)))
+    }
+
+    /// What the interpolated weight in cell (xi, yi) is multiplied by to give the density on
+    /// the unit square of [`Self::sample`] from a surface of normal `n`.
+    #[inline]
+    fn density_scale(&self, n: Vec3, xi: usize, yi: usize) -> f32 {
+        match self.bin(n) {
+            Some((bins, k)) => bins.scale(k, xi, yi),
+            None => 1.0 / self.norm,
+        }
     }
 
     /// The emitter-space unit direction of world direction `d` (unit, as ray directions are).
@@ -275,33 +309,41 @@ impl EnvMap {
         std::array::from_fn(|k| self.lookup(gx[k].min(self.width_f), gy[k]).0)
     }
 
-    /// Radiance from world direction `d` and the density of [`Self::sample`] for it, sharing
-    /// the direction-to-texel mapping.
+    /// Radiance from world direction `d` and the density of [`Self::sample`] from a surface
+    /// of normal `n` for it, sharing the direction-to-texel mapping.
     #[inline]
-    pub fn eval_pdf(&self, d: Vec3) -> (Rgb, f32) {
+    pub fn eval_pdf(&self, n: Vec3, d: Vec3) -> (Rgb, f32) {
         let l = self.local(d);
         let (g, sin_theta) = self.grid_coords(l);
-        let (value, weight) = self.lookup(g.x, g.y);
-        (value, self.pdf_of(weight, sin_theta))
+        let (value, weight, (xi, yi)) = self.lookup_cell(g.x, g.y);
+        (value, self.pdf_of(weight * self.density_scale(n, xi, yi), sin_theta))
     }
 
-    /// Solid-angle density at a direction of interpolated sampling weight `weight` and
-    /// sin(theta) `st`.
+    /// Solid-angle density at a direction of sin(theta) `st` whose density on the unit square
+    /// is `density`.
     #[inline]
-    fn pdf_of(&self, weight: f32, st: f32) -> f32 {
+    fn pdf_of(&self, density: f32, st: f32) -> f32 {
         if st <= 1e-7 || self.norm <= 0.0 {
             return 0.0;
         }
-        weight / self.norm / (2.0 * PI * PI * st)
+        density / (2.0 * PI * PI * st)
     }
 
-    /// Draws a direction in proportion to the sampling weights: the brightness above the
-    /// map's mean (see the module's notes), or the brightness when nothing is above it.
-    pub fn sample(&self, u: Vec2) -> Option<EmitterSample> {
+    /// Draws a direction in proportion to the sampling weights (the brightness above the
+    /// map's mean, see the module's notes, or the brightness when nothing is above it) and,
+    /// from a surface of normal `n` (zero for none), to a bound on the cosine to `n`, which
+    /// leaves out what is below the surface's horizon (see [`NormalBins`]).
+    pub fn sample(&self, n: Vec3, u: Vec2) -> Option<EmitterSample> {
         if self.norm <= 0.0 {
             return None;
         }
-        let ((xi, yi), r) = self.dist.sample_cell(u);
+        let ((xi, yi), r, scale) = match self.bin(n) {
+            Some((bins, k)) => bins.sample_cell(k, u)?,
+            None => {
+                let (cell, r) = self.dist.sample_cell(u);
+                (cell, r, 1.0 / self.norm)
+            }
+        };
         let corners = self.corners(xi, yi);
         let f = sample_bilinear(r, corners);
         let (x, y) = (xi as u32 as f32 + f.x, yi as u32 as f32 + f.y);
@@ -309,7 +351,7 @@ impl EnvMap {
         let v = y / self.rows_f;
         let (st, ct) = sin_cos_turns(0.5 * v);
         let (sp, cp) = sin_cos_turns(uu);
-        let density = bilinear(corners, f.x, f.y) / self.norm;
+        let density = bilinear(corners, f.x, f.y) * scale;
         if st <= 1e-7 || density <= 0.0 {
             return None;
         }
@@ -328,24 +370,31 @@ impl EnvMap {
     /// compensation, just [`Self::sample`].
     pub fn sample_covering(&self, n: Vec3, u: Vec2) -> Option<EmitterSample> {
         if !self.compensated {
-            return self.sample(u);
+            return self.sample(n, u);
         }
         let wi = if u.x < 0.5 {
-            self.sample(Vec2::new(u.x * 2.0, u.y))?.wi
+            self.sample(n, Vec2::new(u.x * 2.0, u.y))?.wi
         } else {
             sample_about_normal(n, Vec2::new(u.x * 2.0 - 1.0, u.y)).0
         };
-        let (value, pdf_env) = self.eval_pdf(wi);
+        let (value, pdf_env) = self.eval_pdf(n, wi);
         let pdf = 0.5 * (pdf_env + pdf_about_normal(n, wi));
         (pdf > 0.0 && pdf.is_finite()).then_some(EmitterSample { wi, dist: f32::INFINITY, value, pdf, delta: false })
     }
 
-    /// Solid-angle density of [`Self::sample`] for world direction `d`.
-    pub fn pdf(&self, d: Vec3) -> f32 {
-        let l = self.local(d);
-        let (g, sin_theta) = self.grid_coords(l);
-        self.pdf_of(self.lookup(g.x, g.y).1, sin_theta)
+    /// Solid-angle density of [`Self::sample`] from a surface of normal `n` for world
+    /// direction `d`.
+    pub fn pdf(&self, n: Vec3, d: Vec3) -> f32 {
+        self.eval_pdf(n, d).1
     }
+}
+
+/// The emitter-space unit direction at grid coordinates (x, y) of a `width x height` map
+/// (as [`EnvMap::sample`] maps a sampled point).
+fn grid_direction(x: f32, y: f32, width: usize, height: usize) -> Vec3 {
+    let (st, ct) = sin_cos_turns(0.5 * y / (height - 1) as f32);
+    let (sp, cp) = sin_cos_turns(x / width as f32 + 0.5 / width as f32);
+    Vec3::new(sp * st, ct, -cp * st)
 }
 
 #[cfg(test)]
@@ -436,12 +485,97 @@ mod tests {
         assert!((e.eval(Vec3::Y) - Rgb::new(0.0, 0.0, 7.0)).length() < 1e-5);
     }
 
+    /// A larger map, whose normal bins group its cells in blocks of 4 x 4: a smooth sky, a sun
+    /// and a lit patch below the horizon.
+    fn blocked_map() -> EnvMap {
+        let (w, h) = (80, 41);
+        let px: Vec<Rgb> = (0..w * h)
+            .map(|k| {
+                let (x, y) = ((k % w) as f32, (k / w) as f32);
+                let sky = if y < 20.0 { Rgb::new(0.3, 0.5, 0.9) * (1.0 + 0.02 * x) } else { Rgb::splat(0.05) };
+                let sun = if (x - 13.0).abs() < 2.0 && (y - 9.0).abs() < 2.0 { Rgb::splat(40.0) } else { Rgb::ZERO };
+                let patch =
+                    if (50.0..58.0).contains(&x) && (28.0..31.0).contains(&y) { Rgb::splat(3.0) } else { Rgb::ZERO };
+                sky + sun + patch
+            })
+            .collect();
+        let e = EnvMap::from_pixels(&px, w, h, 1.0, Mat3::from_rotation_y(0.4) * Mat3::from_rotation_z(0.2));
+        let bins = e.bins.as_ref().expect("a rigid map has bins");
+        assert_eq!(bins.scale(0, 0, 0), bins.scale(0, 3, 3), "one block");
+        e
+    }
+
+    /// The integral of `f` over the sphere by the midpoint rule on the map's grid, 16 x 16 points
+    /// a cell: nearly exact for the densities, bilinear in each cell (times a factor per block
+    /// of the normal bins) over sin(theta).
+    fn integrate_over_grid(e: &EnvMap, f: impl Fn(Vec3) -> f32) -> f64 {
+        let (nx, ny) = (e.width * 16, (e.height - 1) * 16);
+        let mut sum = 0.0f64;
+        for j in 0..ny {
+            let y = (j as f32 + 0.5) / 16.0;
+            let sin_theta = (PI * y / (e.height - 1) as f32).sin() as f64;
+            for i in 0..nx {
+                let d = e.to_world * grid_direction((i as f32 + 0.5) / 16.0, y, e.width, e.height);
+                sum += f(d) as f64 * sin_theta;
+            }
+        }
+        sum * 2.0 * std::f64::consts::PI * std::f64::consts::PI / (nx * ny) as f64
+    }
+
+    /// Normals to sample from: none, and surfaces facing several ways.
+    const NORMALS: [Vec3; 4] = [Vec3::ZERO, Vec3::Y, Vec3::new(0.36, -0.48, 0.8), Vec3::NEG_X];
+
     #[test]
     fn sampling_matches_pdf_and_pdf_integrates_to_one() {
-        let e = test_map();
-        let total = integrate_over_sphere(|d| e.pdf(d), 1_000_000);
-        assert!((total - 1.0).abs() < 0.01, "{total}");
-        check_warp_against_pdf(|u| e.sample(u).map(|s| s.wi).unwrap_or(Vec3::Z), |d| e.pdf(d));
+        for e in [test_map(), blocked_map()] {
+            for n in NORMALS {
+                let total = integrate_over_grid(&e, |d| e.pdf(n, d));
+                assert!((total - 1.0).abs() < 1e-3, "n {n}: {total}");
+                check_warp_against_pdf(|u| e.sample(n, u).map(|s| s.wi).unwrap_or(Vec3::Z), |d| e.pdf(n, d));
+            }
+        }
+    }
+
+    #[test]
+    fn samples_from_a_surface_stay_above_its_horizon_and_mis_with_a_cosine_lobe_is_unbiased() {
+        let lum = crate::math::spectrum::luminance;
+        let count = 1_000_000;
+        for e in [test_map(), blocked_map()] {
+            for n in NORMALS.into_iter().skip(1) {
+                let mut rng = crate::sampler::Sampler::new(21, 0, 0);
+                let (mut below, mut below_unbinned, mut sum) = (0, 0, 0.0f64);
+                // The irradiance, estimated as a path tracer does at a diffuse surface: a light
+                // sample and a cosine-weighted one, each weighed by the power heuristic.
+                let frame = crate::math::Frame::from_normal(n);
+                let power = |a: f32, b: f32| a * a / (a * a + b * b);
+                for _ in 0..count {
+                    if let Some(s) = e.sample(Vec3::ZERO, rng.next_2d()) {
+                        below_unbinned += (s.wi.dot(n) < -0.2) as usize;
+                    }
+                    if let Some(s) = e.sample(n, rng.next_2d()) {
+                        below += (s.wi.dot(n) < -0.2) as usize;
+                        let cos = n.dot(s.wi).max(0.0);
+                        sum += (lum(s.value) * cos / s.pdf * power(s.pdf, cos / PI)) as f64;
+                    }
+                    let l = crate::math::sampling::square_to_cosine_hemisphere(rng.next_2d());
+                    let (value, pdf) = e.eval_pdf(n, frame.to_world(l));
+                    let bsdf_pdf = l.z / PI;
+                    if bsdf_pdf > 0.0 {
+                        sum += (lum(value) * l.z / bsdf_pdf * power(bsdf_pdf, pdf)) as f64;
+                    }
+                }
+                // Samples land below the horizon only from blocks that straddle it: at most a
+                // tenth as often as without the bins (or 0.1% of them, for the coarse map whose
+                // light is nearly all above).
+                assert!(
+                    10 * below <= below_unbinned.max(count / 1000),
+                    "n {n}: {below} well below the horizon, unbinned {below_unbinned}"
+                );
+                let exact = integrate_over_grid(&e, |d| lum(e.eval(d)) * n.dot(d).max(0.0));
+                let estimate = sum / count as f64;
+                assert!((estimate / exact - 1.0).abs() < 0.01, "n {n}: {estimate} vs {exact}");
+            }
+        }
     }
 
     #[test]
@@ -449,7 +583,7 @@ mod tests {
         let e = test_map();
         assert!(e.compensated, "the test map has light above its mean");
         let n = Vec3::new(0.3, 0.8, 0.2).normalize();
-        let mixture = |d: Vec3| 0.5 * (e.pdf(d) + n.dot(d).max(0.0) / PI);
+        let mixture = |d: Vec3| 0.5 * (e.pdf(n, d) + n.dot(d).max(0.0) / PI);
         check_warp_against_pdf(|u| e.sample_covering(n, u).map(|s| s.wi).unwrap_or(Vec3::Z), mixture);
         // On their own, the covering samples estimate the irradiance; the compensated ones
         // alone would miss the light from below the mean.
@@ -468,19 +602,27 @@ mod tests {
         };
         let covering = estimate(&|u| e.sample_covering(n, u));
         assert!((covering / exact - 1.0).abs() < 0.01, "{covering} vs {exact}");
-        let compensated = estimate(&|u| e.sample(u));
+        let compensated = estimate(&|u| e.sample(n, u));
         assert!(compensated < 0.9 * exact, "{compensated} vs {exact}");
     }
 
     #[test]
     fn sample_reports_the_radiance_and_pdf_of_its_direction() {
-        let e = test_map();
-        for k in 0..200 {
-            let u = Vec2::new((k as f32 * 0.618).fract(), (k as f32 * 0.377 + 0.1).fract());
-            if let Some(s) = e.sample(u) {
-                assert!((s.value - e.eval(s.wi)).length() <= 1e-3 * (1.0 + s.value.length()));
-                let p = e.pdf(s.wi);
-                assert!((p - s.pdf).abs() <= 1e-2 * s.pdf, "{p} vs {}", s.pdf);
+        for (e, n) in [test_map(), blocked_map()].iter().flat_map(|e| NORMALS.map(|n| (e, n))) {
+            for k in 0..200 {
+                let u = Vec2::new((k as f32 * 0.618).fract(), (k as f32 * 0.377 + 0.1).fract());
+                if let Some(s) = e.sample(n, u) {
+                    assert!((s.value - e.eval(s.wi)).length() <= 1e-3 * (1.0 + s.value.length()));
+                    // On a cell's edge, the sample's density is its cell's, and the normal bins
+                    // scale two cells (of two blocks) by different factors. Those points have
+                    // no area, but a sample can land there by rounding (an f of 1 - 2^-24).
+                    let (g, _) = e.grid_coords(e.local(s.wi));
+                    if [g.x, g.y].iter().any(|c| (c - c.round()).abs() < 1e-3) {
+                        continue;
+                    }
+                    let p = e.pdf(n, s.wi);
+                    assert!((p - s.pdf).abs() <= 1e-2 * s.pdf, "n {n}: {p} vs {}", s.pdf);
+                }
             }
         }
     }

@@ -10,6 +10,7 @@ pub mod area;
 pub mod constant;
 pub mod directional;
 pub mod envmap;
+pub mod envmap_bins;
 pub mod point;
 pub mod spot;
 
@@ -75,7 +76,7 @@ impl Emitter {
         match self {
             Emitter::Area(a) => a.sample(&meshes[a.mesh], p, u),
             Emitter::Constant(c) => c.sample(n, u),
-            Emitter::Envmap(e) => e.sample(u),
+            Emitter::Envmap(e) => e.sample(n, u),
             Emitter::Directional(d) => Some(d.sample()),
             Emitter::Point(l) => l.sample(p),
             Emitter::Spot(l) => l.sample(p),
@@ -118,7 +119,7 @@ impl Emitter {
     #[inline]
     pub fn eval_pdf_env(&self, n: Vec3, d: Vec3, want_pdf: bool) -> (Rgb, f32) {
         match self {
-            Emitter::Envmap(e) if want_pdf => e.eval_pdf(d),
+            Emitter::Envmap(e) if want_pdf => e.eval_pdf(n, d),
             _ => (self.eval_env(d), if want_pdf { self.pdf_env(n, d) } else { 0.0 }),
         }
     }
@@ -129,7 +130,7 @@ impl Emitter {
     pub fn pdf_env(&self, n: Vec3, d: Vec3) -> f32 {
         match self {
             Emitter::Constant(c) => c.pdf(n, d),
-            Emitter::Envmap(e) => e.pdf(d),
+            Emitter::Envmap(e) => e.pdf(n, d),
             _ => 0.0,
         }
     }

@@ -21,7 +21,7 @@ pub struct Distribution1D {
 
 /// One slot of an alias table.
 #[derive(Clone, Copy, Debug)]
-struct AliasSlot {
+pub(crate) struct AliasSlot {
     /// Probability of the slot's own item, given the slot.
     prob: f32,
     /// The item taken otherwise.
@@ -88,6 +88,12 @@ impl Distribution1D {
         ((own + aliased) / n) as f32
     }
 
+    /// The alias table's slots, for callers that keep many tables in one allocation (see
+    /// [`pick`]).
+    pub(crate) fn into_slots(self) -> Vec<AliasSlot> {
+        self.slots
+    }
+
     /// Picks an item for `u` in \[0,1); returns it and a number in \[0,1) uniformly distributed
     /// given the item (u's remainder, rescaled; not monotonic in u).
     #[inline]
@@ -99,7 +105,7 @@ impl Distribution1D {
 /// Picks an item of the alias table `slots` (`len_f` of them, as a float) for `u`, as
 /// [`Distribution1D::sample_reuse`] describes.
 #[inline]
-fn pick(slots: &[AliasSlot], len_f: f32, u: f32) -> (usize, f32) {
+pub(crate) fn pick(slots: &[AliasSlot], len_f: f32, u: f32) -> (usize, f32) {
     let n = slots.len();
     let x = u * len_f;
     // Through u32, cheaper to convert to and from f32 than usize: the alias indices are u32
