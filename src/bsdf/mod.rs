@@ -61,6 +61,15 @@ pub trait Bsdf: Send + Sync + Debug {
     /// A reflectance colour for the albedo AOV (diffuse reflectance, or the specular tint of
     /// a purely specular material), for the side `wi` is on.
     fn albedo(&self, uv: Vec2, wi: Vec3) -> Rgb;
+
+    /// For a BSDF whose [`Bsdf::sample`] picks at random between one Dirac delta lobe and
+    /// smooth ones (a smooth coating over a diffuse base): the delta lobe's direction and its
+    /// whole weight, as if it were always picked. A sample of that lobe has this weight over
+    /// the probability of the pick. The path tracer gathers the emission the lobe sees at every
+    /// such vertex, and not only when the lobe is picked. `None` for other BSDFs.
+    fn delta_lobe(&self, _uv: Vec2, _wi: Vec3) -> Option<(Vec3, Rgb)> {
+        None
+    }
 }
 
 /// A surface that absorbs all light: for geometry that is only intersected (tests,

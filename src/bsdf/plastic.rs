@@ -140,6 +140,10 @@ impl Bsdf for Plastic {
         !(self.diffuse_reflectance.is_constant() && self.specular_reflectance.is_constant())
     }
 
+    fn delta_lobe(&self, uv: Vec2, wi: Vec3) -> Option<(Vec3, Rgb)> {
+        (wi.z > 0.0).then(|| (reflect(wi), self.specular_reflectance.eval(uv) * fresnel::dielectric(wi.z, self.eta).f))
+    }
+
     fn has_smooth(&self) -> bool {
         true
     }
@@ -181,6 +185,25 @@ mod tests {
             assert!((r.pdf_total + r.delta_fraction - 1.0).abs() < 3e-3);
             check_bsdf(&format!("plastic textured {i}"), textured.as_ref(), Vec2::new(0.3, 0.8), wi);
         }
+    }
+
+    #[test]
+    fn the_delta_lobe_is_the_coating_sample_at_its_whole_weight() {
+        let p = bsdf(
+            "plastic",
+            vec![rgb("diffuse_reflectance", 0.2, 0.3, 0.1), rgb("specular_reflectance", 0.9, 0.8, 1.0)],
+        );
+        for wi in incident_dirs() {
+            let (wo, weight) = p.delta_lobe(Vec2::ZERO, wi).expect("a coating");
+            // u_lobe 0 picks the coating (its probability is positive).
+            let s = p.sample(Vec2::ZERO, wi, 0.0, Vec2::splat(0.5)).unwrap();
+            assert!(s.delta && (s.wo - wo).length() < 1e-6, "{wi}");
+            assert!((s.weight * s.pdf - weight).abs().max_element() < 1e-6, "{} vs {weight}", s.weight * s.pdf);
+            let f_i = fresnel::dielectric(wi.z, 1.49 / 1.000277).f;
+            assert!((weight - Rgb::new(0.9, 0.8, 1.0) * f_i).abs().max_element() < 1e-6);
+        }
+        assert!(p.delta_lobe(Vec2::ZERO, Vec3::new(0.0, 0.6, -0.8)).is_none(), "one-sided");
+        assert!(bsdf("diffuse", vec![]).delta_lobe(Vec2::ZERO, Vec3::Z).is_none());
     }
 
     #[test]

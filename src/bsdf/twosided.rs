@@ -109,6 +109,16 @@ impl Bsdf for TwoSided {
     fn albedo(&self, uv: Vec2, wi: Vec3) -> Rgb {
         if wi.z >= 0.0 { self.front.albedo(uv, wi) } else { self.back.albedo(uv, flip(wi)) }
     }
+
+    fn delta_lobe(&self, uv: Vec2, wi: Vec3) -> Option<(Vec3, Rgb)> {
+        if wi.z > 0.0 {
+            self.front.delta_lobe(uv, wi)
+        } else if wi.z < 0.0 {
+            self.back.delta_lobe(uv, flip(wi)).map(|(wo, w)| (flip(wo), w))
+        } else {
+            None
+        }
+    }
 }
 
 #[cfg(test)]
@@ -149,6 +159,19 @@ mod tests {
         assert_eq!(one.eval(Vec2::ZERO, -Vec3::Z, Vec3::Z), Rgb::ZERO);
         assert_eq!(two.albedo(Vec2::ZERO, -Vec3::Z), Rgb::ONE);
         assert_eq!(two.albedo(Vec2::ZERO, Vec3::Z), Rgb::splat(0.25));
+    }
+
+    #[test]
+    fn the_back_of_a_twosided_coating_has_the_front_delta_lobe_mirrored() {
+        let coated = twosided(vec![node("bsdf", "plastic", vec![])]).unwrap();
+        let front = bsdf("plastic", vec![]);
+        for wi in incident_dirs() {
+            let (wo, w) = coated.delta_lobe(Vec2::ZERO, wi).unwrap();
+            assert_eq!((wo, w), front.delta_lobe(Vec2::ZERO, wi).unwrap());
+            let (back_wo, back_w) = coated.delta_lobe(Vec2::ZERO, flip(wi)).unwrap();
+            assert_eq!((back_wo, back_w), (flip(wo), w));
+        }
+        assert!(coated.delta_lobe(Vec2::ZERO, Vec3::X).is_none(), "grazing: neither side");
     }
 
     #[test]

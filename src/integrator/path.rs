@@ -133,6 +133,17 @@ impl LastRay {
     }
 }
 
+/// What a path's next ray finds.
+enum Next {
+    /// A surface.
+    Hit(Hit),
+    /// Nothing: the ray leaves the scene.
+    Escaped,
+    /// Something that does not matter: the ray is the path's last, and does not reach an
+    /// emitter (see [`PathTracer::emitter_ahead`]).
+    Blocked,
+}
+
 /// What the ray towards a path's last vertex finds, which only matters for its emission.
 enum Ahead {
     /// An emitter, unoccluded.
@@ -181,6 +192,41 @@ impl<'a> PathTracer<'a> {
             }
             None if self.scene.environment.is_some() && !self.accel.occluded(ray) => Ahead::Escaped,
             None => Ahead::Blocked,
+        }
+    }
+
+    /// What a ray from a vertex at depth `depth - 1` finds: the closest hit, or for the ray of a
+    /// path's last vertex, [`Self::emitter_ahead`].
+    #[inline]
+    fn trace_next(&self, ray: &RaySegment, depth: u32) -> Next {
+        match &self.last_ray {
+            Some(last) if depth + 1 >= self.max_depth => match self.emitter_ahead(ray, last) {
+                Ahead::Emitter(hit) => Next::Hit(hit),
+                Ahead::Escaped => Next::Escaped,
+                Ahead::Blocked => Next::Blocked,
+            },
+            _ => self.accel.intersect(ray).map_or(Next::Escaped, Next::Hit),
+        }
+    }
+
+    /// The radiance `ray` brings from what it found: an area light's front, or the
+    /// environment.
+    fn emission_along(&self, ray: &RaySegment, next: &Next) -> Rgb {
+        let scene = self.scene;
+        match next {
+            Next::Hit(hit) => {
+                let mesh = &scene.meshes[hit.mesh as usize];
+                match mesh.emitter.map(|ei| &scene.emitters[ei]) {
+                    Some(Emitter::Area(area)) => {
+                        let p = ray.origin + ray.dir * hit.t;
+                        let sp = mesh.surface_with_normal(hit.triangle as usize, hit.b1, hit.b2, p, hit.face_normal);
+                        area.eval(sp.ns, ray.dir, sp.uv)
+                    }
+                    _ => Rgb::ZERO,
+                }
+            }
+            Next::Escaped => scene.environment.map_or(Rgb::ZERO, |ei| scene.emitters[ei].eval_env(ray.dir)),
+            Next::Blocked => Rgb::ZERO,
         }
     }
 
@@ -297,28 +343,35 @@ impl<'a> PathTracer<'a> {
         // The emitters' weights at the previous vertex, for the same MIS.
         let mut prev_weights = Weights::default();
         let mut depth: u32 = 0;
+        // What the ray of a delta lobe found when its emission was gathered (see below), for
+        // the path to go on from if the lobe is then picked; and whether it was, so that the
+        // emission of the vertex it finds is already counted.
+        let mut gathered: Option<(RaySegment, Next)> = None;
+        let mut emission_counted = false;
         loop {
-            let ahead = match &self.last_ray {
-                _ if depth == 0 => first,
-                Some(last) if depth + 1 >= self.max_depth => match self.emitter_ahead(&ray, last) {
-                    Ahead::Emitter(hit) => Some(hit),
-                    Ahead::Escaped => None,
-                    Ahead::Blocked => break,
-                },
-                _ => self.accel.intersect(&ray),
+            let next = if depth == 0 {
+                first.map_or(Next::Escaped, Next::Hit)
+            } else if emission_counted && let Some((_, next)) = gathered.take() {
+                next
+            } else {
+                self.trace_next(&ray, depth)
             };
-            let show_emitters = depth > 0 || !cfg.hide_emitters;
-            let Some(hit) = ahead else {
-                if show_emitters && let Some(ei) = scene.environment {
-                    let (le, env_pdf) = scene.emitters[ei].eval_pdf_env(prev_n, ray.dir, !prev_delta);
-                    let w = if prev_delta {
-                        1.0
-                    } else {
-                        power_heuristic(prev_pdf, self.selection.pdf(&prev_weights, ei) * env_pdf)
-                    };
-                    l += throughput * le * w;
+            let show_emitters = (depth > 0 || !cfg.hide_emitters) && !emission_counted;
+            let hit = match next {
+                Next::Hit(hit) => hit,
+                Next::Blocked => break,
+                Next::Escaped => {
+                    if show_emitters && let Some(ei) = scene.environment {
+                        let (le, env_pdf) = scene.emitters[ei].eval_pdf_env(prev_n, ray.dir, !prev_delta);
+                        let w = if prev_delta {
+                            1.0
+                        } else {
+                            power_heuristic(prev_pdf, self.selection.pdf(&prev_weights, ei) * env_pdf)
+                        };
+                        l += throughput * le * w;
+                    }
+                    break;
                 }
-                break;
             };
             let mesh = &scene.meshes[hit.mesh as usize];
             let p = ray.origin + ray.dir * hit.t;
@@ -395,6 +448,22 @@ impl<'a> PathTracer<'a> {
             if depth + 2 >= self.max_depth && !self.emission_on_rays {
                 break;
             }
+            // A delta lobe picked at random among others (a plastic's coating) sees its
+            // emission on every visit: traced here, weighed by the lobe's whole weight. If the
+            // lobe is then picked, the path goes on along the same ray, and the emission of the
+            // vertex it finds is not counted again. Against counting it only when picked (with
+            // weight over probability), this takes away the variance of the pick from
+            // reflections of lights and of the environment in the coating.
+            gathered = None;
+            if self.emission_on_rays
+                && let Some((wo, lobe_weight)) = bsdf.delta_lobe(sp.uv, wi)
+            {
+                let d = frame.to_world(wo);
+                let r = RaySegment { origin: offset_origin(p, sp.ng, d), dir: d, t_min: 0.0, t_max: f32::INFINITY };
+                let next = self.trace_next(&r, depth + 1);
+                l += throughput * finite_or_zero(lobe_weight) * self.emission_along(&r, &next);
+                gathered = Some((r, next));
+            }
             let u_lobe = sampler.next_1d();
             let u = sampler.next_2d();
             let Some(bs) = bsdf.sample(sp.uv, wi, u_lobe, u) else { break };
@@ -404,10 +473,16 @@ impl<'a> PathTracer<'a> {
             }
             throughput *= weight;
             eta *= bs.eta;
-            // Unit to rounding (bs.wo is, and the frame is orthonormal), as Mitsuba's spawned
-            // rays are: renormalising cost a sqrt and a division a bounce.
-            let d = frame.to_world(bs.wo);
-            ray = RaySegment { origin: offset_origin(p, sp.ng, d), dir: d, t_min: 0.0, t_max: f32::INFINITY };
+            emission_counted = bs.delta && gathered.is_some();
+            ray = match &gathered {
+                Some((r, _)) if emission_counted => *r,
+                _ => {
+                    // Unit to rounding (bs.wo is, and the frame is orthonormal), as Mitsuba's
+                    // spawned rays are: renormalising cost a sqrt and a division a bounce.
+                    let d = frame.to_world(bs.wo);
+                    RaySegment { origin: offset_origin(p, sp.ng, d), dir: d, t_min: 0.0, t_max: f32::INFINITY }
+                }
+            };
             prev_pdf = bs.pdf;
             prev_delta = bs.delta;
             prev_n = side_n;
@@ -509,6 +584,50 @@ mod tests {
         let (closest, shadow) = rays_per_path(area);
         assert_eq!(closest, 1.0);
         assert!(shadow > 1.0 && shadow < 1.5, "{shadow}");
+    }
+
+    #[test]
+    fn a_coating_reflects_a_light_on_every_visit_and_counts_it_once() {
+        // A plastic floor seen at 45 degrees, and the mirror image of a small light in it. At
+        // max_depth 2 a camera ray gathers the light's emission through the coating (F Le) and
+        // the direct light on the base. With the coating black, the same base term alone.
+        let li = |specular: f32| {
+            let xml = format!(
+                r#"<scene version="3.0.0">
+                <integrator type="path"><integer name="max_depth" value="2"/></integrator>
+                <sensor type="perspective"><float name="fov" value="10"/>
+                    <transform name="to_world"><lookat origin="0, -2, 2" target="0, 0, 0" up="0, 0, 1"/></transform>
+                    <film type="hdrfilm"><integer name="width" value="4"/><integer name="height" value="4"/></film>
+                </sensor>
+                <shape type="rectangle"><transform name="to_world"><scale value="5"/></transform>
+                    <bsdf type="plastic"><float name="specular_reflectance" value="{specular}"/></bsdf></shape>
+                <shape type="rectangle">
+                    <transform name="to_world"><scale value="0.3"/><lookat origin="0, 2, 2" target="0, 0, 0" up="0, 0, 1"/></transform>
+                    <emitter type="area"><rgb name="radiance" value="5, 5, 5"/></emitter></shape>
+            </scene>"#
+            );
+            let scene = load_string(&xml, std::path::Path::new("/virtual/scene.xml"), &LoadOptions::default()).unwrap();
+            let accel = crate::accel::build(&scene.meshes);
+            let tracer = PathTracer::new(&scene, accel.as_ref(), vec![true; scene.meshes.len()]);
+            (0..20_000u64)
+                .map(|i| tracer.li(&scene.camera.ray(Vec2::splat(0.5)), &mut Sampler::new(3, i, 0)).0.x as f64)
+                .collect::<Vec<f64>>()
+        };
+        let mean_err = |v: &[f64]| {
+            let m = v.iter().sum::<f64>() / v.len() as f64;
+            let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64;
+            (m, (var / v.len() as f64).sqrt())
+        };
+        let reflection =
+            5.0 * crate::bsdf::fresnel::dielectric(std::f32::consts::FRAC_1_SQRT_2, 1.49 / 1.000277).f as f64;
+        let (coated, black) = (li(1.0), li(0.0));
+        // Every visit has the reflection (the rest, light on the base, is not negative).
+        assert!(coated.iter().all(|&x| x >= reflection * (1.0 - 1e-4)), "a visit without the reflection");
+        // Counted once: the means differ by the reflection alone.
+        let ((m1, e1), (m0, e0)) = (mean_err(&coated), mean_err(&black));
+        let diff = m1 - m0;
+        assert!((diff - reflection).abs() < 4.0 * (e1 * e1 + e0 * e0).sqrt() + 1e-4, "{diff} vs {reflection}");
+        assert!(m0 > 0.01 && e0 < 0.05 * m0, "the base is lit: {m0} +- {e0}");
     }
 
     #[test]
