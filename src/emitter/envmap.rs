@@ -33,6 +33,7 @@ use crate::scene::props::Props;
 use crate::texture::image::load_rgb;
 use glam::{Mat3, Vec2, Vec3};
 use std::f32::consts::PI;
+use std::sync::OnceLock;
 use wide::f32x4;
 
 /// Reads an environment map's image: linear RGB, at least 2x3 pixels; the error names the file.
@@ -71,8 +72,9 @@ pub struct EnvMap {
     /// Cells in proportion to the mean of their corner weights.
     dist: Distribution2D,
     /// The same, times a factor for the cosine to the surface normal (see [`NormalBins`]), for
-    /// samples from a surface; only for a rigid `to_world`, which keeps angles.
-    bins: Option<NormalBins>,
+    /// samples from a surface; only for a rigid `to_world`, which keeps angles. Built on first
+    /// use (about 8 ms for 384 bins): an envmap that is only seen, never sampled, needs none.
+    bins: OnceLock<Option<NormalBins>>,
     /// Integral of the bilinear weights over \[0,1\]^2 (0: a black map).
     norm: f32,
     /// See [`Self::effective_solid_angle`].
@@ -149,10 +151,6 @@ impl EnvMap {
         let dist = Distribution2D::new(&cells, cw, ch);
         let to_local = to_world.inverse();
         let rigid = crate::math::is_orthonormal(to_local);
-        // The bins hold world-space normals, so that a lookup needs no rotation.
-        let bins = rigid.then(|| {
-            NormalBins::new(&cells, cw, ch, |x, y| (to_world * grid_direction(x, y, width, height)).normalize())
-        });
         let texels = data.iter().zip(&weights).map(|(v, &w)| f32x4::from([v.x, v.y, v.z, w])).collect();
         let (width_f, rows_f) = (width as f32, (height - 1) as f32);
         let half_texel = 0.5 / width_f;
@@ -169,7 +167,7 @@ impl EnvMap {
             to_local,
             rigid,
             dist,
-            bins,
+            bins: OnceLock::new(),
             norm,
             spread,
             mean_luminance,
@@ -223,8 +221,24 @@ impl EnvMap {
     /// normal) or a map without bins.
     #[inline]
     fn bin(&self, n: Vec3) -> Option<(&NormalBins, usize)> {
-        let bins = self.bins.as_ref()?;
-        (n != Vec3::ZERO).then(|| (bins, bin_of(n)))
+        if n == Vec3::ZERO {
+            return None;
+        }
+        Some((self.bins.get_or_init(|| self.build_bins()).as_ref()?, bin_of(n)))
+    }
+
+    /// The normal bins of the map's cells (the mean of each cell's corner weights), or `None`
+    /// when `to_world` is not a rotation.
+    fn build_bins(&self) -> Option<NormalBins> {
+        if !self.rigid {
+            return None;
+        }
+        let (cw, ch) = (self.width, self.height - 1);
+        // (The same sums, in the same order, as the unbinned distribution's cells.)
+        let cells: Vec<f32> = (0..cw * ch).map(|c| self.corners(c % cw, c / cw).iter().sum::<f32>() * 0.25).collect();
+        // The bins hold world-space normals, so that a lookup needs no rotation.
+        let (to_world, width, height) = (self.to_world, self.width, self.height);
+        Some(NormalBins::new(&cells, cw, ch, |x, y| (to_world * grid_direction(x, y, width, height)).normalize()))
     }
 
     /// What the interpolated weight in cell (xi, yi) is multiplied by to give the density on
@@ -500,7 +514,7 @@ mod tests {
             })
             .collect();
         let e = EnvMap::from_pixels(&px, w, h, 1.0, Mat3::from_rotation_y(0.4) * Mat3::from_rotation_z(0.2));
-        let bins = e.bins.as_ref().expect("a rigid map has bins");
+        let bins = e.bins.get_or_init(|| e.build_bins()).as_ref().expect("a rigid map has bins");
         assert_eq!(bins.scale(0, 0, 0), bins.scale(0, 3, 3), "one block");
         e
     }
