@@ -1,6 +1,9 @@
 //! `path`: unidirectional path tracing with next-event estimation of every emitter and
 //! multiple importance sampling (power heuristic) against BSDF sampling, with Mitsuba 3's
-//! depth and Russian roulette conventions.
+//! depth and Russian roulette conventions. Where a BSDF picks at random between a delta lobe
+//! and smooth ones (a plastic's coating), the emission along the delta lobe is gathered at
+//! every visit ([`crate::bsdf::Bsdf::delta_lobe`]), which Mitsuba's path tracer does not do:
+//! the same expectation, less noise.
 //!
 //! Parameters (`<integrator type="path">`): `max_depth` (integer, -1 = unbounded; 1 = only
 //! emitters seen directly, 2 = direct lighting), `rr_depth` (integer, 5: from this depth a path
