@@ -20,7 +20,8 @@
 //! the estimate unbiased). On the cross-check scenes lit by the envmap alone this lowers the
 //! mean squared error at equal samples by about 1.16x. A map with nothing above its mean (a
 //! uniform one) keeps the plain weights. An estimate with no BSDF-sampled counterpart uses
-//! [`EnvMap::sample_covering`].
+//! [`EnvMap::sample_covering`]. From a surface, the cells are weighted further by a factor for
+//! their cosine to the surface's normal, per bin of normals ([`super::envmap_bins`]).
 
 use super::EmitterSample;
 use super::constant::{pdf_about_normal, sample_about_normal};
@@ -345,8 +346,8 @@ impl EnvMap {
 
     /// Draws a direction in proportion to the sampling weights (the brightness above the
     /// map's mean, see the module's notes, or the brightness when nothing is above it) and,
-    /// from a surface of normal `n` (zero for none), to a bound on the cosine to `n`, which
-    /// leaves out what is below the surface's horizon (see [`NormalBins`]).
+    /// from a surface of normal `n` (zero for none), to a factor for the cosine to `n`, which
+    /// leaves out nearly all that is below the surface's horizon (see [`NormalBins`]).
     pub fn sample(&self, n: Vec3, u: Vec2) -> Option<EmitterSample> {
         if self.norm <= 0.0 {
             return None;

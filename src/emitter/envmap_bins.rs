@@ -64,9 +64,9 @@ pub struct NormalBins {
     lit: Vec<bool>,
 }
 
-/// A normal bin's cube-map face and cell: index k = (face x E + i) x E + j, with the face 2 x
-/// axis + (1 when the normal points down that axis), and (i, j) the cell of the two other
-/// coordinates over the major one (in axis order).
+/// The bin of normal `n` (of any length): index k = (face x E + i) x E + j, with the face 2 x
+/// axis + (1 when the normal points down that axis), and (i, j) the cube-map cell of the two
+/// other coordinates over the major one (in axis order).
 #[inline]
 pub fn bin_of(n: Vec3) -> usize {
     let a = n.abs();
