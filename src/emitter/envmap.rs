@@ -238,8 +238,7 @@ impl EnvMap {
         // (The same sums, in the same order, as the unbinned distribution's cells.)
         let cells: Vec<f32> = (0..cw * ch).map(|c| self.corners(c % cw, c / cw).iter().sum::<f32>() * 0.25).collect();
         // The bins hold world-space normals, so that a lookup needs no rotation.
-        let (to_world, width, height) = (self.to_world, self.width, self.height);
-        Some(NormalBins::new(&cells, cw, ch, |x, y| (to_world * grid_direction(x, y, width, height)).normalize()))
+        Some(NormalBins::new(&cells, cw, ch, |x, y| (self.to_world * self.direction_at(x, y).0).normalize()))
     }
 
     /// What the interpolated weight in cell (xi, yi) is multiplied by to give the density on
@@ -273,6 +272,15 @@ impl EnvMap {
         // IEEE operation as u - (-1)), without a floor.
         let x = if u < 0.0 { u + 1.0 } else { u } * self.width_f;
         (Vec2::new(x.min(self.width_f), v * self.rows_f), sin_theta)
+    }
+
+    /// The emitter-space unit direction at grid coordinates (x, y), and its sin(theta): the
+    /// inverse of [`Self::grid_coords`].
+    #[inline]
+    fn direction_at(&self, x: f32, y: f32) -> (Vec3, f32) {
+        let (st, ct) = sin_cos_turns(0.5 * (y / self.rows_f));
+        let (sp, cp) = sin_cos_turns(x / self.width_f + self.half_texel);
+        (Vec3::new(sp * st, ct, -cp * st), st)
     }
 
     /// Mean luminance of the radiance over the sphere of directions (over the pixels, each
@@ -362,15 +370,11 @@ impl EnvMap {
         let corners = self.corners(xi, yi);
         let f = sample_bilinear(r, corners);
         let (x, y) = (xi as u32 as f32 + f.x, yi as u32 as f32 + f.y);
-        let uu = x / self.width_f + self.half_texel;
-        let v = y / self.rows_f;
-        let (st, ct) = sin_cos_turns(0.5 * v);
-        let (sp, cp) = sin_cos_turns(uu);
+        let (local, st) = self.direction_at(x, y);
         let density = bilinear(corners, f.x, f.y) * scale;
         if st <= 1e-7 || density <= 0.0 {
             return None;
         }
-        let local = Vec3::new(sp * st, ct, -cp * st);
         let wi = self.to_world * local;
         let wi = if self.rigid { wi } else { wi.normalize() };
         let pdf = density / (2.0 * PI * PI * st);
@@ -402,14 +406,6 @@ impl EnvMap {
     pub fn pdf(&self, n: Vec3, d: Vec3) -> f32 {
         self.eval_pdf(n, d).1
     }
-}
-
-/// The emitter-space unit direction at grid coordinates (x, y) of a `width x height` map
-/// (as [`EnvMap::sample`] maps a sampled point).
-fn grid_direction(x: f32, y: f32, width: usize, height: usize) -> Vec3 {
-    let (st, ct) = sin_cos_turns(0.5 * y / (height - 1) as f32);
-    let (sp, cp) = sin_cos_turns(x / width as f32 + 0.5 / width as f32);
-    Vec3::new(sp * st, ct, -cp * st)
 }
 
 #[cfg(test)]
@@ -530,7 +526,7 @@ mod tests {
             let y = (j as f32 + 0.5) / 16.0;
             let sin_theta = (PI * y / (e.height - 1) as f32).sin() as f64;
             for i in 0..nx {
-                let d = e.to_world * grid_direction((i as f32 + 0.5) / 16.0, y, e.width, e.height);
+                let d = e.to_world * e.direction_at((i as f32 + 0.5) / 16.0, y).0;
                 sum += f(d) as f64 * sin_theta;
             }
         }

@@ -138,22 +138,13 @@ impl LastRay {
 
 /// What a path's next ray finds.
 enum Next {
-    /// A surface.
+    /// A surface (for the ray towards a path's last vertex, an emitter, unoccluded: see
+    /// [`PathTracer::emitter_ahead`]).
     Hit(Hit),
     /// Nothing: the ray leaves the scene.
     Escaped,
-    /// Something that does not matter: the ray is the path's last, and does not reach an
-    /// emitter (see [`PathTracer::emitter_ahead`]).
-    Blocked,
-}
-
-/// What the ray towards a path's last vertex finds, which only matters for its emission.
-enum Ahead {
-    /// An emitter, unoccluded.
-    Emitter(Hit),
-    /// Nothing: the ray leaves the scene.
-    Escaped,
-    /// A surface that emits nothing, or one in front of the emitter.
+    /// Only for the ray towards a path's last vertex, which matters just for its emission: a
+    /// surface that emits nothing, or one in front of the emitter.
     Blocked,
 }
 
@@ -183,18 +174,18 @@ impl<'a> PathTracer<'a> {
     /// a traversal of the emitters alone, and a shadow ray stops at the first surface it
     /// meets. Same result as the scene's closest hit, up to a surface within the shadow rays'
     /// epsilon of the emitter.
-    fn emitter_ahead(&self, ray: &RaySegment, last: &LastRay) -> Ahead {
+    fn emitter_ahead(&self, ray: &RaySegment, last: &LastRay) -> Next {
         match last.emitters.as_ref().and_then(|emitters| emitters.intersect(ray)) {
             Some(mut hit) => {
                 let shadow = RaySegment { t_max: hit.t * (1.0 - SHADOW_EPSILON), ..*ray };
                 if self.accel.occluded(&shadow) {
-                    return Ahead::Blocked;
+                    return Next::Blocked;
                 }
                 hit.mesh = last.index[hit.mesh as usize];
-                Ahead::Emitter(hit)
+                Next::Hit(hit)
             }
-            None if self.scene.environment.is_some() && !self.accel.occluded(ray) => Ahead::Escaped,
-            None => Ahead::Blocked,
+            None if self.scene.environment.is_some() && !self.accel.occluded(ray) => Next::Escaped,
+            None => Next::Blocked,
         }
     }
 
@@ -203,11 +194,7 @@ impl<'a> PathTracer<'a> {
     #[inline]
     fn trace_next(&self, ray: &RaySegment, depth: u32) -> Next {
         match &self.last_ray {
-            Some(last) if depth + 1 >= self.max_depth => match self.emitter_ahead(ray, last) {
-                Ahead::Emitter(hit) => Next::Hit(hit),
-                Ahead::Escaped => Next::Escaped,
-                Ahead::Blocked => Next::Blocked,
-            },
+            Some(last) if depth + 1 >= self.max_depth => self.emitter_ahead(ray, last),
             _ => self.accel.intersect(ray).map_or(Next::Escaped, Next::Hit),
         }
     }
@@ -710,13 +697,13 @@ mod tests {
             let ray = RaySegment { origin, dir, t_min: 0.0, t_max: f32::INFINITY };
             let closest = accel.intersect(&ray);
             match (tracer.emitter_ahead(&ray, last), closest) {
-                (Ahead::Emitter(h), Some(c)) => {
+                (Next::Hit(h), Some(c)) => {
                     assert_eq!((h.mesh, h.t), (c.mesh, c.t));
                     assert!(scene.meshes[c.mesh as usize].emitter.is_some());
                     seen[0] += 1;
                 }
-                (Ahead::Escaped, None) => seen[1] += 1,
-                (Ahead::Blocked, Some(c)) => {
+                (Next::Escaped, None) => seen[1] += 1,
+                (Next::Blocked, Some(c)) => {
                     assert!(scene.meshes[c.mesh as usize].emitter.is_none(), "{ray:?}");
                     seen[2] += 1;
                 }
