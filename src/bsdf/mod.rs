@@ -70,6 +70,12 @@ pub trait Bsdf: Send + Sync + Debug {
     fn delta_lobe(&self, _uv: Vec2, _wi: Vec3) -> Option<(Vec3, Rgb)> {
         None
     }
+
+    /// True when [`Bsdf::delta_lobe`] can return a lobe (for some side and point), so that the
+    /// path tracer asks only surfaces that have one.
+    fn has_delta_lobe(&self) -> bool {
+        false
+    }
 }
 
 /// A surface that absorbs all light: for geometry that is only intersected (tests,

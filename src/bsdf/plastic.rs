@@ -148,6 +148,10 @@ impl Bsdf for Plastic {
         true
     }
 
+    fn has_delta_lobe(&self) -> bool {
+        true
+    }
+
     fn albedo(&self, uv: Vec2, _wi: Vec3) -> Rgb {
         self.diffuse_reflectance.eval(uv)
     }
@@ -197,13 +201,15 @@ mod tests {
             let (wo, weight) = p.delta_lobe(Vec2::ZERO, wi).expect("a coating");
             // u_lobe 0 picks the coating (its probability is positive).
             let s = p.sample(Vec2::ZERO, wi, 0.0, Vec2::splat(0.5)).unwrap();
-            assert!(s.delta && (s.wo - wo).length() < 1e-6, "{wi}");
+            // Exactly: the path tracer goes on along the ray it gathered along.
+            assert!(s.delta && s.wo == wo, "{wi}");
             assert!((s.weight * s.pdf - weight).abs().max_element() < 1e-6, "{} vs {weight}", s.weight * s.pdf);
             let f_i = fresnel::dielectric(wi.z, 1.49 / 1.000277).f;
             assert!((weight - Rgb::new(0.9, 0.8, 1.0) * f_i).abs().max_element() < 1e-6);
         }
         assert!(p.delta_lobe(Vec2::ZERO, Vec3::new(0.0, 0.6, -0.8)).is_none(), "one-sided");
         assert!(bsdf("diffuse", vec![]).delta_lobe(Vec2::ZERO, Vec3::Z).is_none());
+        assert!(p.has_delta_lobe() && !bsdf("diffuse", vec![]).has_delta_lobe());
     }
 
     #[test]

@@ -106,6 +106,10 @@ impl Bsdf for TwoSided {
         self.front.has_smooth() || self.back.has_smooth()
     }
 
+    fn has_delta_lobe(&self) -> bool {
+        self.front.has_delta_lobe() || self.back.has_delta_lobe()
+    }
+
     fn albedo(&self, uv: Vec2, wi: Vec3) -> Rgb {
         if wi.z >= 0.0 { self.front.albedo(uv, wi) } else { self.back.albedo(uv, flip(wi)) }
     }
@@ -170,8 +174,13 @@ mod tests {
             assert_eq!((wo, w), front.delta_lobe(Vec2::ZERO, wi).unwrap());
             let (back_wo, back_w) = coated.delta_lobe(Vec2::ZERO, flip(wi)).unwrap();
             assert_eq!((back_wo, back_w), (flip(wo), w));
+            // The back's coating sample (u_lobe 0 picks it) goes exactly that way.
+            let s = coated.sample(Vec2::ZERO, flip(wi), 0.0, Vec2::splat(0.5)).unwrap();
+            assert!(s.delta && s.wo == back_wo, "{wi}");
         }
         assert!(coated.delta_lobe(Vec2::ZERO, Vec3::X).is_none(), "grazing: neither side");
+        assert!(coated.has_delta_lobe());
+        assert!(!twosided(vec![node("bsdf", "diffuse", vec![])]).unwrap().has_delta_lobe());
     }
 
     #[test]

@@ -104,6 +104,10 @@ pub struct PathTracer<'a> {
     accel: &'a dyn Accel,
     /// Per mesh: counts towards `mask.Y`.
     masked: Vec<bool>,
+    /// Per mesh: its BSDF has a delta lobe whose emission is gathered at every visit, and rays
+    /// can find emission ([`crate::bsdf::Bsdf::delta_lobe`]; asking every BSDF cost about 1%
+    /// of cbox's instructions).
+    gathers: Vec<bool>,
     /// The shadow catcher's mesh, if any.
     catcher: Option<u32>,
     /// Bounds (min, max) of every other mesh: a catcher's shadow ray that misses them all is
@@ -158,6 +162,7 @@ impl<'a> PathTracer<'a> {
             scene,
             accel,
             masked,
+            gathers: scene.meshes.iter().map(|m| emission_on_rays && m.bsdf.has_delta_lobe()).collect(),
             catcher: None,
             occluder_bounds: Vec::new(),
             selection: EmitterSelection::new(&scene.emitters, &scene.meshes),
@@ -336,32 +341,38 @@ impl<'a> PathTracer<'a> {
         // What the ray of a delta lobe found when its emission was gathered (see below), for
         // the path to go on from if the lobe is then picked; and whether it was, so that the
         // emission of the vertex it finds is already counted.
-        let mut gathered: Option<(RaySegment, Next)> = None;
+        let mut gathered: Option<Next> = None;
         let mut emission_counted = false;
         loop {
-            let next = if depth == 0 {
-                first.map_or(Next::Escaped, Next::Hit)
-            } else if emission_counted && let Some((_, next)) = gathered.take() {
-                next
-            } else {
-                self.trace_next(&ray, depth)
+            // The closest hit straight from the accelerator on the common path (going through
+            // `Next` there cost 3-4% more instructions on cbox and glass: the hit is moved
+            // twice); `None` when the ray escapes.
+            let ahead = match &self.last_ray {
+                _ if depth == 0 => first,
+                _ if emission_counted => match gathered.take() {
+                    Some(Next::Hit(hit)) => Some(hit),
+                    // (Its emission was gathered: nothing more to add.)
+                    _ => break,
+                },
+                Some(last) if depth + 1 >= self.max_depth => match self.emitter_ahead(&ray, last) {
+                    Next::Hit(hit) => Some(hit),
+                    Next::Escaped => None,
+                    Next::Blocked => break,
+                },
+                _ => self.accel.intersect(&ray),
             };
             let show_emitters = (depth > 0 || !cfg.hide_emitters) && !emission_counted;
-            let hit = match next {
-                Next::Hit(hit) => hit,
-                Next::Blocked => break,
-                Next::Escaped => {
-                    if show_emitters && let Some(ei) = scene.environment {
-                        let (le, env_pdf) = scene.emitters[ei].eval_pdf_env(prev_n, ray.dir, !prev_delta);
-                        let w = if prev_delta {
-                            1.0
-                        } else {
-                            power_heuristic(prev_pdf, self.selection.pdf(&prev_weights, ei) * env_pdf)
-                        };
-                        l += throughput * le * w;
-                    }
-                    break;
+            let Some(hit) = ahead else {
+                if show_emitters && let Some(ei) = scene.environment {
+                    let (le, env_pdf) = scene.emitters[ei].eval_pdf_env(prev_n, ray.dir, !prev_delta);
+                    let w = if prev_delta {
+                        1.0
+                    } else {
+                        power_heuristic(prev_pdf, self.selection.pdf(&prev_weights, ei) * env_pdf)
+                    };
+                    l += throughput * le * w;
                 }
+                break;
             };
             let mesh = &scene.meshes[hit.mesh as usize];
             let p = ray.origin + ray.dir * hit.t;
@@ -445,14 +456,14 @@ impl<'a> PathTracer<'a> {
             // weight over probability), this takes away the variance of the pick from
             // reflections of lights and of the environment in the coating.
             gathered = None;
-            if self.emission_on_rays
+            if self.gathers[hit.mesh as usize]
                 && let Some((wo, lobe_weight)) = bsdf.delta_lobe(sp.uv, wi)
             {
                 let d = frame.to_world(wo);
                 let r = RaySegment { origin: offset_origin(p, sp.ng, d), dir: d, t_min: 0.0, t_max: f32::INFINITY };
                 let next = self.trace_next(&r, depth + 1);
                 l += throughput * finite_or_zero(lobe_weight) * self.emission_along(&r, &next);
-                gathered = Some((r, next));
+                gathered = Some(next);
             }
             let u_lobe = sampler.next_1d();
             let u = sampler.next_2d();
@@ -463,16 +474,13 @@ impl<'a> PathTracer<'a> {
             }
             throughput *= weight;
             eta *= bs.eta;
+            // (When the gathered lobe is picked, this is the ray it was gathered along, bit for
+            // bit: the sample has the lobe's direction exactly.)
             emission_counted = bs.delta && gathered.is_some();
-            ray = match &gathered {
-                Some((r, _)) if emission_counted => *r,
-                _ => {
-                    // Unit to rounding (bs.wo is, and the frame is orthonormal), as Mitsuba's
-                    // spawned rays are: renormalising cost a sqrt and a division a bounce.
-                    let d = frame.to_world(bs.wo);
-                    RaySegment { origin: offset_origin(p, sp.ng, d), dir: d, t_min: 0.0, t_max: f32::INFINITY }
-                }
-            };
+            // Unit to rounding (bs.wo is, and the frame is orthonormal), as Mitsuba's spawned
+            // rays are: renormalising cost a sqrt and a division a bounce.
+            let d = frame.to_world(bs.wo);
+            ray = RaySegment { origin: offset_origin(p, sp.ng, d), dir: d, t_min: 0.0, t_max: f32::INFINITY };
             prev_pdf = bs.pdf;
             prev_delta = bs.delta;
             prev_n = side_n;
