@@ -34,10 +34,11 @@ pub fn set_bits(mut mask: u32) -> impl Iterator<Item = u32> {
 /// a handful of shapes).
 #[derive(Clone, Copy, Debug)]
 pub struct ChildBoxes {
-    /// Lower corners of the eight boxes, per axis (empty slots: +inf).
-    pub lo: [f32x8; 3],
-    /// Upper corners of the eight boxes, per axis (empty slots: -inf).
-    pub hi: [f32x8; 3],
+    /// `bounds[0]`: the lower corners of the eight boxes, per axis (empty slots: +inf);
+    /// `bounds[1]`: the upper corners (empty slots: -inf). One array, so that a ray picks its
+    /// near and far planes by index, the same offsets at every node (selecting between two
+    /// fields cost a compare and two conditional moves per axis and node).
+    pub bounds: [[f32x8; 3]; 2],
 }
 
 /// One node: the decoded child boxes and obvhs' child metadata.
@@ -56,9 +57,6 @@ pub struct DecodedNode {
     pub imask: u8,
     /// Bit i set when child i is a leaf.
     pub leaf_slots: u8,
-    /// Number of the node's first leaf child in the BVH's leaf numbering: leaves are counted
-    /// node by node, in slot order.
-    pub first_leaf: u32,
     /// Per slot: how many of the slots before it hold the same kind of child (internal or
     /// leaf), so that a child's node index or leaf number is one addition (a population count
     /// is a dozen instructions on baseline x86-64, which has no `popcnt`).
@@ -87,32 +85,11 @@ fn round_up(x: f64) -> f32 {
 impl DecodedCwBvh {
     /// Decodes every node of `bvh`.
     pub fn new(bvh: &CwBvh) -> Self {
-        let mut leaves = 0;
-        let nodes = bvh
-            .nodes
-            .iter()
-            .map(|n| {
-                let d = decode(n, leaves);
-                leaves += d.leaf_slots.count_ones();
-                d
-            })
-            .collect();
-        Self { nodes }
-    }
-
-    /// Every leaf in the leaf numbering: (first primitive, number of primitives), the
-    /// primitives indexing the BVH's leaf order.
-    pub fn leaves(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
-        self.nodes.iter().flat_map(|n| {
-            set_bits(n.leaf_slots as u32).map(move |c| {
-                let bits = n.leaf_bits(c);
-                (n.primitive_base_idx + bits.trailing_zeros(), bits.count_ones())
-            })
-        })
+        Self { nodes: bvh.nodes.iter().map(decode).collect() }
     }
 }
 
-fn decode(n: &CwBvhNode, first_leaf: u32) -> DecodedNode {
+fn decode(n: &CwBvhNode) -> DecodedNode {
     let e = n.compute_extent();
     let (p, e) = ([n.p.x, n.p.y, n.p.z], [e.x, e.y, e.z]);
     let q_lo = [&n.child_min_x, &n.child_min_y, &n.child_min_z];
@@ -131,13 +108,12 @@ fn decode(n: &CwBvhNode, first_leaf: u32) -> DecodedNode {
     let used = (0..8).filter(|&c| n.child_meta[c] != 0).fold(0u8, |m, c| m | (1 << c));
     let leaf_slots = used & !n.imask;
     DecodedNode {
-        boxes: ChildBoxes { lo: lo.map(f32x8::from), hi: hi.map(f32x8::from) },
+        boxes: ChildBoxes { bounds: [lo.map(f32x8::from), hi.map(f32x8::from)] },
         child_meta: n.child_meta,
         child_base_idx: n.child_base_idx,
         primitive_base_idx: n.primitive_base_idx,
         imask: n.imask,
         leaf_slots,
-        first_leaf,
         rank: ranks(n.imask, leaf_slots),
     }
 }
@@ -190,7 +166,7 @@ impl ChildBoxes {
                 (lo[a][i], hi[a][i]) = (b.min[a], b.max[a]);
             }
         }
-        Self { lo: lo.map(f32x8::from), hi: hi.map(f32x8::from) }
+        Self { bounds: [lo.map(f32x8::from), hi.map(f32x8::from)] }
     }
 
     /// Bit c set when the ray enters box c within \[t_min, t_max\].
@@ -205,7 +181,7 @@ impl ChildBoxes {
         let mut t_near = f32x8::splat(r.t_min);
         let mut t_far = f32x8::splat(t_max);
         for a in 0..3 {
-            let (near, far) = if r.negative[a] { (self.hi[a], self.lo[a]) } else { (self.lo[a], self.hi[a]) };
+            let (near, far) = (self.bounds[r.negative[a] as usize][a], self.bounds[!r.negative[a] as usize][a]);
             let (o, inv) = (f32x8::splat(r.origin[a]), f32x8::splat(r.inv_dir[a]));
             // No NaN can arise (the inverse direction is finite and non-zero), so the fast
             // min/max are exact.
@@ -231,6 +207,18 @@ impl DecodedNode {
     fn leaf_bits(&self, c: u32) -> u32 {
         let meta = self.child_meta[c as usize & 7] as u32;
         (meta >> 5) << (meta & 0x1f)
+    }
+
+    /// The primitives of the leaf in slot `c` (indices in the BVH's leaf order), read straight
+    /// from the node: its offset above `primitive_base_idx` is the metadata's low five bits and
+    /// its count the number of ones in the top three (a lookup in a per-leaf table instead was
+    /// one more dependent load per leaf).
+    #[inline(always)]
+    pub fn leaf_primitives(&self, c: u32) -> std::ops::Range<u32> {
+        let meta = self.child_meta[c as usize & 7] as u32;
+        let first = self.primitive_base_idx + (meta & 0x1f);
+        // Ones in the 3-bit value x: nibble x of 0x32212110 (no `popcnt` on baseline x86-64).
+        first..first + ((0x3221_2110u32 >> (4 * (meta >> 5))) & 0xf)
     }
 
     /// The primitives of the leaves in `slots`, highest first (the order of obvhs' loop).
@@ -522,12 +510,12 @@ mod tests {
         for (n, d) in bvh.nodes.iter().zip(&dec.nodes) {
             for c in 0..8 {
                 if n.is_child_empty(c) {
-                    assert!(d.boxes.lo[0].to_array()[c] > d.boxes.hi[0].to_array()[c]);
+                    assert!(d.boxes.bounds[0][0].to_array()[c] > d.boxes.bounds[1][0].to_array()[c]);
                     continue;
                 }
                 let b = n.child_aabb(c);
                 for a in 0..3 {
-                    let (l, h) = (d.boxes.lo[a].to_array()[c], d.boxes.hi[a].to_array()[c]);
+                    let (l, h) = (d.boxes.bounds[0][a].to_array()[c], d.boxes.bounds[1][a].to_array()[c]);
                     assert!(l <= b.min[a] && h >= b.max[a]);
                     let ulps = |x: f32, y: f32| (x.to_bits() as i64 - y.to_bits() as i64).abs();
                     assert!(ulps(l, b.min[a]) <= 1 && ulps(h, b.max[a]) <= 1);
@@ -539,6 +527,9 @@ mod tests {
             for c in set_bits(d.leaf_slots as u32) {
                 let (bits, index) = ((child_bits8 >> (8 * c)) & 0xff, (bit_index8 >> (8 * c)) & 0xff);
                 assert_eq!(d.leaf_bits(c), (bits << index) as u32);
+                let range = d.leaf_primitives(c);
+                assert_eq!(range.start, d.primitive_base_idx + index as u32);
+                assert_eq!(range.len() as u32, bits.count_ones());
             }
         }
     }
@@ -565,7 +556,8 @@ mod tests {
                     let (mut t0, mut t1) = (0.0f64, 2.5f64);
                     for a in 0..3 {
                         let (o, dv) = (o[a] as f64, dir[a] as f64);
-                        let (l, h) = (d.boxes.lo[a].to_array()[c] as f64, d.boxes.hi[a].to_array()[c] as f64);
+                        let (l, h) =
+                            (d.boxes.bounds[0][a].to_array()[c] as f64, d.boxes.bounds[1][a].to_array()[c] as f64);
                         if dv == 0.0 {
                             if o < l || o > h {
                                 t1 = -1.0;

@@ -59,7 +59,7 @@ impl ObvhsAccel {
             clustered.triangles.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
         let ordered_ids = clustered.triangles.iter().map(|&i| ids[i as usize]).collect();
         let bvh = DecodedCwBvh::new(&clustered.bvh);
-        Self { tris: TriangleBlocks::new(&bvh, clustered.clusters, &ordered), bvh, ids: ordered_ids, analytic }
+        Self { tris: TriangleBlocks::new(clustered.clusters, &ordered), bvh, ids: ordered_ids, analytic }
     }
 
     /// Number of primitives (triangles and analytic shapes).

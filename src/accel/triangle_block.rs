@@ -6,7 +6,7 @@
 //! the same products, sums and division in the same order), lane by lane, so a leaf reports
 //! bit for bit the distances the scalar test gives: images do not change, only their cost.
 
-use super::decoded_cwbvh::{DecodedCwBvh, DecodedNode, set_bits};
+use super::decoded_cwbvh::{DecodedNode, set_bits};
 use glam::Vec3A;
 use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
@@ -114,25 +114,23 @@ pub struct LeafHit {
     pub b2: f32,
 }
 
-/// The triangles of a scene, one block per cluster, with the BVH's leaves (each one to three
-/// clusters, in the leaf numbering of [`DecodedCwBvh::leaves`]).
+/// The triangles of a scene, one block per cluster, in the order of the BVH's primitives (a
+/// leaf's clusters are [`DecodedNode::leaf_primitives`]).
 #[derive(Debug, Default)]
 pub struct TriangleBlocks {
     blocks: Vec<LeafBlock>,
     /// Per cluster (block): its first triangle, in the clusters' triangle order, and how many
     /// it holds.
     clusters: Vec<(u32, u32)>,
-    /// Per leaf: its first cluster and how many it holds.
-    leaves: Vec<(u32, u32)>,
 }
 
 impl TriangleBlocks {
     /// Packs `tris` (cluster after cluster, as `clusters` lists them) into one block per
-    /// cluster; the clusters are the primitives of `bvh`.
-    pub fn new(bvh: &DecodedCwBvh, clusters: Vec<(u32, u32)>, tris: &[RtTriangle]) -> Self {
+    /// cluster.
+    pub fn new(clusters: Vec<(u32, u32)>, tris: &[RtTriangle]) -> Self {
         let blocks =
             clusters.iter().map(|&(first, n)| LeafBlock::pack(&tris[first as usize..(first + n) as usize])).collect();
-        Self { blocks, clusters, leaves: bvh.leaves().collect() }
+        Self { blocks, clusters }
     }
 
     /// The scalar triangle `t` (in the clusters' triangle order) of cluster `c`.
@@ -142,17 +140,13 @@ impl TriangleBlocks {
         self.blocks[c as usize].triangle((t - first) as usize)
     }
 
-    /// The clusters of the leaves `slots` of `node`, with their blocks.
+    /// The blocks of the clusters of the leaf in slot `c` of `node`, with each one's (first
+    /// triangle, count).
     #[inline(always)]
-    fn clusters_of<'a>(
-        &'a self,
-        node: &'a DecodedNode,
-        slots: u32,
-    ) -> impl Iterator<Item = (&'a LeafBlock, (u32, u32))> + 'a {
-        leaves_of(node, slots).flat_map(move |leaf| {
-            let (first, n) = self.leaves[leaf as usize];
-            (first..first + n).map(move |c| (&self.blocks[c as usize], self.clusters[c as usize]))
-        })
+    fn leaf_clusters(&self, node: &DecodedNode, c: u32) -> impl Iterator<Item = (&LeafBlock, &(u32, u32))> {
+        let r = node.leaf_primitives(c);
+        let range = r.start as usize..r.end as usize;
+        self.blocks[range.clone()].iter().zip(&self.clusters[range])
     }
 
     /// The nearest triangle closer than `t_max` in the leaves `slots` of `node`. Among equal
@@ -162,18 +156,21 @@ impl TriangleBlocks {
     pub fn closest(&self, r: &BlockRay, node: &DecodedNode, slots: u32, t_max: f32) -> Option<LeafHit> {
         let mut best: Option<LeafHit> = None;
         let mut limit = t_max;
-        for (block, (first, n)) in self.clusters_of(node, slots) {
-            let (t, bits, [u, v]) = block.hits(r, limit, n);
-            let t = t.to_array();
-            for lane in set_bits(bits) {
-                let lane = lane as usize;
-                let (p, tl) = (first + lane as u32, t[lane]);
-                // Strictly closer, or as close and a higher triangle.
-                if best.is_none_or(|b| tl < b.t || (tl == b.t && p > b.primitive)) {
-                    let (b1, b2) = (u.as_array()[lane], v.as_array()[lane]);
-                    best = Some(LeafHit { primitive: p, t: tl, b1, b2 });
-                    // Later clusters may tie with this hit and win it by a higher index.
-                    limit = tl.next_up();
+        // (Plain loops: the same as a flat_map over the leaves, with less iterator state.)
+        for c in set_bits(slots) {
+            for (block, &(first, n)) in self.leaf_clusters(node, c) {
+                let (t, bits, [u, v]) = block.hits(r, limit, n);
+                let t = t.to_array();
+                for lane in set_bits(bits) {
+                    let lane = lane as usize;
+                    let (p, tl) = (first + lane as u32, t[lane]);
+                    // Strictly closer, or as close and a higher triangle.
+                    if best.is_none_or(|b| tl < b.t || (tl == b.t && p > b.primitive)) {
+                        let (b1, b2) = (u.as_array()[lane], v.as_array()[lane]);
+                        best = Some(LeafHit { primitive: p, t: tl, b1, b2 });
+                        // Later clusters may tie with this hit and win it by a higher index.
+                        limit = tl.next_up();
+                    }
                 }
             }
         }
@@ -183,19 +180,14 @@ impl TriangleBlocks {
     /// True when a triangle in the leaves `slots` of `node` is met closer than `t_max`.
     #[inline(always)]
     pub fn any(&self, r: &BlockRay, node: &DecodedNode, slots: u32, t_max: f32) -> bool {
-        self.clusters_of(node, slots).any(|(block, (_, n))| block.hits(r, t_max, n).1 != 0)
+        set_bits(slots).any(|c| self.leaf_clusters(node, c).any(|(block, &(_, n))| block.hits(r, t_max, n).1 != 0))
     }
-}
-
-/// The leaf numbers of the leaf children in `slots`.
-#[inline(always)]
-fn leaves_of(node: &DecodedNode, slots: u32) -> impl Iterator<Item = u32> {
-    set_bits(slots).map(|c| node.first_leaf + node.rank[c as usize & 7] as u32)
 }
 
 #[cfg(test)]
 mod tests {
     use super::super::clusters::ClusteredBvh;
+    use super::super::decoded_cwbvh::DecodedCwBvh;
     use super::*;
     use obvhs::triangle::Triangle;
 
@@ -220,7 +212,7 @@ mod tests {
         let ordered: Vec<RtTriangle> =
             clustered.triangles.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
         let dec = DecodedCwBvh::new(&clustered.bvh);
-        let blocks = TriangleBlocks::new(&dec, clustered.clusters, &ordered);
+        let blocks = TriangleBlocks::new(clustered.clusters, &ordered);
         for (c, &(first, n)) in blocks.clusters.iter().enumerate() {
             for t in first..first + n {
                 assert!(blocks.triangle(c as u32, t) == ordered[t as usize]);
@@ -238,9 +230,9 @@ mod tests {
                 let subset = node.leaf_slots as u32 & ((next().abs() * 256.0) as u32);
                 for slots in [node.leaf_slots as u32, subset] {
                     let (mut expect, mut any): (Option<(u32, f32)>, bool) = (None, false);
-                    for leaf in leaves_of(node, slots) {
-                        let (fc, nc) = blocks.leaves[leaf as usize];
-                        for &(first, n) in &blocks.clusters[fc as usize..(fc + nc) as usize] {
+                    for c in set_bits(slots) {
+                        let r = node.leaf_primitives(c);
+                        for &(first, n) in &blocks.clusters[r.start as usize..r.end as usize] {
                             for p in first..first + n {
                                 let t = ordered[p as usize].intersect(&ray);
                                 any |= t < ray.tmax;
