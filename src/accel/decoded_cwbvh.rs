@@ -250,6 +250,13 @@ const POPCOUNT8: [u8; 256] = {
 const LANE_BITS: i32x8 = i32x8::new([1, 2, 4, 8, 16, 32, 64, 128]);
 const LANE_INDEX: i32x8 = i32x8::new([0, 1, 2, 3, 4, 5, 6, 7]);
 
+/// The key `ranks_far_to_near` orders an entered child by: its distance's bits (sign
+/// cleared) above, its slot in the low three bits.
+#[inline(always)]
+fn order_key(t_near: f32, slot: u32) -> i32 {
+    ((t_near.to_bits() as i32) & 0x7fff_fff8) | slot as i32
+}
+
 /// Per slot, the child's place (0 = farthest) among the children entered (the bits of
 /// `entered`) at distances `t_near`; slots not entered get the count entered. Without a
 /// branch: a child's place is the number of entered children with a greater key. A key is
@@ -309,6 +316,13 @@ impl<T: Copy, const N: usize> Stack<T, N> {
         // SAFETY: every place from 0 to count - 1 was written just now (checked above), so
         // are all entries up to the new top and the one returned.
         unsafe { self.data[base + count - 1].assume_init() }
+    }
+
+    /// Pushes one entry (a panic, not a write out of bounds, if the stack is full).
+    #[inline(always)]
+    fn push(&mut self, v: T) {
+        self.data[self.len].write(v);
+        self.len += 1;
     }
 
     #[inline(always)]
@@ -372,12 +386,23 @@ impl DecodedCwBvh {
                 },
                 1 => node = n.inner_child(inner.trailing_zeros()),
                 _ => {
-                    // Pushed farthest first, without a sort's branches; the nearest (the top)
-                    // is visited now instead.
                     let count = POPCOUNT8[inner as usize & 0xff] as usize;
-                    let places = ranks_far_to_near(t_near, inner);
-                    let entries = std::array::from_fn(|c| (n.inner_child(c as u32), near[c]));
-                    node = stack.push_placed(entries, places, count).0;
+                    if count == 2 {
+                        // The commonest case of several: the farther pushed, the nearer
+                        // visited, by the keys of `ranks_far_to_near` (so in its order), with a
+                        // compare instead of its eight.
+                        let (a, b) = (inner.trailing_zeros(), 31 - inner.leading_zeros());
+                        let (ka, kb) = (order_key(near[a as usize], a), order_key(near[b as usize], b));
+                        let (visit, push) = if ka < kb { (a, b) } else { (b, a) };
+                        stack.push((n.inner_child(push), near[push as usize]));
+                        node = n.inner_child(visit);
+                    } else {
+                        // Pushed farthest first, without a sort's branches; the nearest (the
+                        // top) is visited now instead.
+                        let places = ranks_far_to_near(t_near, inner);
+                        let entries = std::array::from_fn(|c| (n.inner_child(c as u32), near[c]));
+                        node = stack.push_placed(entries, places, count).0;
+                    }
                 }
             }
         }
@@ -480,6 +505,21 @@ mod tests {
                 }
             }
             assert_eq!(seen, (1 << count) - 1, "{t:?} {entered:08b} {places:?}");
+        }
+    }
+
+    #[test]
+    fn two_children_go_in_the_order_of_the_general_placement() {
+        let mut s = Sampler::new(8, 0, 0);
+        for trial in 0..20_000 {
+            let a = (s.next_1d() * 8.0) as u32 & 7;
+            let b = (a + 1 + (s.next_1d() * 7.0) as u32 % 7) & 7;
+            let t: [f32; 8] =
+                std::array::from_fn(|_| if trial % 2 == 0 { (s.next_1d() * 3.0).floor() } else { s.next_1d() * 10.0 });
+            let places = ranks_far_to_near(f32x8::from(t), (1 << a) | (1 << b));
+            // Place 1 is the top (visited), place 0 below it (pushed).
+            let visited = if order_key(t[a as usize], a) < order_key(t[b as usize], b) { a } else { b };
+            assert_eq!(places[visited as usize], 1, "{t:?} {a} {b} {places:?}");
         }
     }
 
