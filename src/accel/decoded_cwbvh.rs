@@ -58,8 +58,8 @@ pub struct DecodedNode {
     /// Bit i set when child i is a leaf.
     pub leaf_slots: u8,
     /// Per slot: how many of the slots before it hold the same kind of child (internal or
-    /// leaf), so that a child's node index or leaf number is one addition (a population count
-    /// is a dozen instructions on baseline x86-64, which has no `popcnt`).
+    /// leaf), so that an internal child's node index is one addition (a population count is a
+    /// dozen instructions on baseline x86-64, which has no `popcnt`).
     pub rank: [u8; 8],
 }
 
