@@ -57,9 +57,9 @@ pub struct DecodedNode {
     pub imask: u8,
     /// Bit i set when child i is a leaf.
     pub leaf_slots: u8,
-    /// Per slot: how many of the slots before it hold the same kind of child (internal or
-    /// leaf), so that an internal child's node index is one addition (a population count is a
-    /// dozen instructions on baseline x86-64, which has no `popcnt`).
+    /// Per slot: how many of the slots before it hold internal children, so that an internal
+    /// child's node index is one addition (a population count is a dozen instructions on
+    /// baseline x86-64, which has no `popcnt`).
     pub rank: [u8; 8],
 }
 
@@ -114,16 +114,13 @@ fn decode(n: &CwBvhNode) -> DecodedNode {
         primitive_base_idx: n.primitive_base_idx,
         imask: n.imask,
         leaf_slots,
-        rank: ranks(n.imask, leaf_slots),
+        rank: ranks(n.imask),
     }
 }
 
-/// [`DecodedNode::rank`] for the given internal and leaf slots.
-fn ranks(imask: u8, leaf_slots: u8) -> [u8; 8] {
-    std::array::from_fn(|c| {
-        let kind = if imask & (1 << c) != 0 { imask } else { leaf_slots };
-        (kind & ((1u16 << c) - 1) as u8).count_ones() as u8
-    })
+/// [`DecodedNode::rank`] for the internal slots `imask`.
+fn ranks(imask: u8) -> [u8; 8] {
+    std::array::from_fn(|c| (imask & ((1u16 << c) - 1) as u8).count_ones() as u8)
 }
 
 /// Per-ray constants of the node test.
@@ -217,8 +214,7 @@ impl DecodedNode {
     pub fn leaf_primitives(&self, c: u32) -> std::ops::Range<u32> {
         let meta = self.child_meta[c as usize & 7] as u32;
         let first = self.primitive_base_idx + (meta & 0x1f);
-        // Ones in the 3-bit value x: nibble x of 0x32212110 (no `popcnt` on baseline x86-64).
-        first..first + ((0x3221_2110u32 >> (4 * (meta >> 5))) & 0xf)
+        first..first + POPCOUNT8[(meta >> 5) as usize] as u32
     }
 
     /// The primitives of the leaves in `slots`, highest first (the order of obvhs' loop).
@@ -250,11 +246,14 @@ const POPCOUNT8: [u8; 256] = {
 const LANE_BITS: i32x8 = i32x8::new([1, 2, 4, 8, 16, 32, 64, 128]);
 const LANE_INDEX: i32x8 = i32x8::new([0, 1, 2, 3, 4, 5, 6, 7]);
 
-/// The key `ranks_far_to_near` orders an entered child by: its distance's bits (sign
-/// cleared) above, its slot in the low three bits.
+/// The bits of a distance an ordering key keeps: all but the sign and the low three, which
+/// hold the slot.
+const KEY_MASK: i32 = 0x7fff_fff8;
+
+/// The key `ranks_far_to_near` orders an entered child by, for one child.
 #[inline(always)]
 fn order_key(t_near: f32, slot: u32) -> i32 {
-    ((t_near.to_bits() as i32) & 0x7fff_fff8) | slot as i32
+    ((t_near.to_bits() as i32) & KEY_MASK) | slot as i32
 }
 
 /// Per slot, the child's place (0 = farthest) among the children entered (the bits of
@@ -269,7 +268,7 @@ fn order_key(t_near: f32, slot: u32) -> i32 {
 fn ranks_far_to_near(t_near: f32x8, entered: u32) -> [i32; 8] {
     let lanes = (i32x8::splat(entered as i32) & LANE_BITS).simd_ne(i32x8::ZERO);
     let bits: i32x8 = bytemuck::cast(t_near);
-    let keys = (lanes & ((bits & i32x8::splat(0x7fff_fff8)) | LANE_INDEX)) | !lanes;
+    let keys = (lanes & ((bits & i32x8::splat(KEY_MASK)) | LANE_INDEX)) | !lanes;
     let mut rank = i32x8::ZERO;
     for key in keys.to_array() {
         // Lanes whose key is below `key` move one place nearer (a true compare is -1).
@@ -456,16 +455,11 @@ mod tests {
     use std::time::Duration;
 
     #[test]
-    fn ranks_count_the_earlier_slots_of_the_same_kind() {
+    fn ranks_count_the_earlier_internal_slots() {
         for imask in 0..=255u8 {
-            for leaves in [0u8, 0xff, 0x5a, 0x81] {
-                let leaves = leaves & !imask;
-                let r = ranks(imask, leaves);
-                for (c, &rank) in r.iter().enumerate() {
-                    let kind = if imask & (1 << c) != 0 { imask } else { leaves };
-                    let below = (0..c).filter(|&k| kind & (1 << k) != 0).count();
-                    assert_eq!(rank as usize, below, "imask {imask:08b}, leaves {leaves:08b}, slot {c}");
-                }
+            for (c, &rank) in ranks(imask).iter().enumerate() {
+                let below = (0..c).filter(|&k| imask & (1 << k) != 0).count();
+                assert_eq!(rank as usize, below, "imask {imask:08b}, slot {c}");
             }
         }
     }

@@ -344,9 +344,9 @@ impl<'a> PathTracer<'a> {
         let mut gathered: Option<Next> = None;
         let mut emission_counted = false;
         loop {
-            // The closest hit straight from the accelerator on the common path (going through
-            // `Next` there cost 3-4% more instructions on cbox and glass: the hit is moved
-            // twice); `None` when the ray escapes.
+            // What `trace_next` finds, as the closest hit straight from the accelerator on the
+            // common path (going through `Next` there cost 3-4% more instructions on cbox and
+            // glass: the hit is moved twice); `None` when the ray escapes.
             let ahead = match &self.last_ray {
                 _ if depth == 0 => first,
                 _ if emission_counted => match gathered.take() {
