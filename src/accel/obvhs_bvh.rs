@@ -87,6 +87,10 @@ pub fn to_ray(r: &RaySegment) -> Ray {
 impl Accel for ObvhsAccel {
     fn intersect(&self, seg: &RaySegment) -> Option<Hit> {
         let mut ray = to_ray(seg);
+        // Scenes of analytic shapes only (most cross-check scenes) skip the triangles' setup.
+        if self.bvh.nodes.is_empty() {
+            return self.analytic.closest(&ray);
+        }
         let br = BlockRay::new(&ray);
         let mut best = None;
         self.bvh.traverse_nearest(&ray, |node, slots, t_max| match self.tris.closest(&br, node, slots, t_max) {
@@ -114,6 +118,9 @@ impl Accel for ObvhsAccel {
 
     fn occluded(&self, seg: &RaySegment) -> bool {
         let ray = to_ray(seg);
+        if self.bvh.nodes.is_empty() {
+            return self.analytic.any(&ray);
+        }
         let br = BlockRay::new(&ray);
         let mut blocked = false;
         self.bvh.traverse_nearest(&ray, |node, slots, t_max| {

@@ -18,6 +18,9 @@ use wide::f32x4;
 
 /// Entries of Mitsuba's filter lookup table (`MI_FILTER_RESOLUTION + 1`).
 const TABLE: usize = 32;
+/// The table's storage: its entries, then zeros up to a power of two, so that an index masked
+/// with `TABLE_SLOTS - 1` needs no bounds check.
+const TABLE_SLOTS: usize = 64;
 
 /// The most pixels along one axis a sample can reach (radius 16 at the largest stddev, 4).
 pub const FOOTPRINT: usize = 34;
@@ -48,8 +51,9 @@ impl Taps {
     #[inline]
     pub fn clipped(&self, lo: i64, hi: i64) -> (i64, &[f32]) {
         let len = self.len as i64;
-        let a = (lo - self.first).clamp(0, len);
-        let b = (hi - self.first).clamp(a, len);
+        // (max then min: `clamp` would also check its bounds' order, which holds here.)
+        let a = (lo - self.first).max(0).min(len);
+        let b = (hi - self.first).max(a).min(len);
         (self.first + a, &self.weights[a as usize..b as usize])
     }
 }
@@ -63,8 +67,9 @@ pub enum Filter {
     Gaussian {
         /// Standard deviation in pixels.
         stddev: f32,
-        /// Profile values at `radius * i / 31`, then a 0 for every offset beyond the table.
-        table: [f32; TABLE + 1],
+        /// Profile values at `radius * i / 31`, then a 0 for every offset beyond the table
+        /// (index [`TABLE`] and the padding after it).
+        table: [f32; TABLE_SLOTS],
         /// 31 / radius: table index per pixel of offset.
         scale: f32,
     },
@@ -80,7 +85,7 @@ impl Filter {
     /// Mitsuba's gaussian with the given standard deviation (radius 4 stddev).
     pub fn gaussian(stddev: f32) -> Self {
         let r = 4.0 * stddev;
-        let mut table = [0.0f32; TABLE + 1];
+        let mut table = [0.0f32; TABLE_SLOTS];
         for (i, v) in table[..TABLE].iter_mut().enumerate() {
             *v = gaussian_profile(r * i as f32 / (TABLE - 1) as f32, stddev);
         }
@@ -151,10 +156,11 @@ impl Filter {
                 let (scale, pos) = (f32x4::splat(*scale), f32x4::splat(pos));
                 for c in 0..out.len.div_ceil(4) {
                     let x = (base + f32x4::splat(4.0 * c as f32) + f32x4::splat(0.5)) - pos;
-                    // In 0..=TABLE (min returns the bound for a NaN), so the truncation is exact.
+                    // In 0..=TABLE (min returns the bound for a NaN), so the truncation is exact
+                    // and the mask changes nothing.
                     let idx = (x.abs() * scale).min(f32x4::splat(TABLE as f32)).fast_trunc_int().to_array();
                     for (w, i) in out.weights[4 * c..4 * c + 4].iter_mut().zip(idx) {
-                        *w = table[i as usize];
+                        *w = table[i as usize & (TABLE_SLOTS - 1)];
                     }
                 }
             }
