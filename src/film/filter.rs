@@ -59,6 +59,9 @@ impl Taps {
 }
 
 /// A separable pixel reconstruction filter.
+// One per scene: keeping the gaussian's table inline (264 bytes) spares every sample a
+// pointer load.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum Filter {
     /// Uniform over the pixel.
