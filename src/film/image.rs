@@ -35,13 +35,19 @@ pub struct Aov {
     pub shadow_without: f32,
 }
 
-/// One sample's values in the order of [`CHANNELS`], then a 1 that sums to the filter weight,
-/// packed in two 8-lane vectors so that splatting into a pixel is two multiply-adds.
+/// One sample's values, packed in two 8-lane vectors so that splatting into a pixel is two
+/// multiply-adds: `[R, G, B, weight 1, A, Z, mask.Y, catcher]` and then `[normal.XYZ,
+/// albedo.RGB, shadow with, shadow without]`. The second half is all zero for a ray that hits
+/// nothing (and the first but for the radiance and the weight), so its splat can skip it.
 #[derive(Clone, Copy, Debug)]
 pub struct SampleValues([f32x8; 2]);
 
 /// Lane of the weight in [`SampleValues`] and [`PixelSum`].
-const WEIGHT_LANE: usize = 12;
+const WEIGHT_LANE: usize = 3;
+/// Lanes of the [`CHANNELS`] in [`SampleValues`] and [`PixelSum`].
+const CHANNEL_LANES: [usize; 12] = [0, 1, 2, 4, 5, 6, 8, 9, 10, 11, 12, 13];
+/// Lanes of the shadow catcher's coverage and of its light with and without the occluders.
+const CATCHER_LANES: [usize; 3] = [7, 14, 15];
 
 impl SampleValues {
     /// The 16 lanes as plain floats.
@@ -55,9 +61,17 @@ impl SampleValues {
     pub fn new(l: Rgb, a: &Aov) -> Self {
         let (n, al) = (a.normal, a.albedo);
         Self([
-            f32x8::from([l.x, l.y, l.z, a.hit, a.depth, a.mask, n.x, n.y]),
-            f32x8::from([n.z, al.x, al.y, al.z, 1.0, a.catcher, a.shadow_with, a.shadow_without]),
+            f32x8::from([l.x, l.y, l.z, 1.0, a.hit, a.depth, a.mask, a.catcher]),
+            f32x8::from([n.x, n.y, n.z, al.x, al.y, al.z, a.shadow_with, a.shadow_without]),
         ])
+    }
+
+    /// True when lanes 8..16 are all zero (either sign), so that adding them times any finite
+    /// weight changes no sum: a sum is never -0.0 (it starts at +0.0, and a sum that rounds to
+    /// zero is +0.0), and x + (+-0.0) = x for every other x.
+    #[inline]
+    pub fn upper_is_zero(&self) -> bool {
+        self.0[1].simd_eq(f32x8::ZERO).to_bitmask() == 0xff
     }
 }
 
@@ -81,12 +95,15 @@ impl PixelSum {
         bytemuck::cast_mut(&mut self.0)
     }
 
-    /// Adds one sample with filter weight `w`.
+    /// Adds one sample with filter weight `w` (only its first 8 lanes when `FULL` is false,
+    /// for a sample whose [`SampleValues::upper_is_zero`]).
     #[inline]
-    pub fn add(&mut self, w: f32, v: &SampleValues) {
+    pub fn add<const FULL: bool>(&mut self, w: f32, v: &SampleValues) {
         let w = f32x8::splat(w);
         self.0[0] += w * v.0[0];
-        self.0[1] += w * v.0[1];
+        if FULL {
+            self.0[1] += w * v.0[1];
+        }
     }
 
     /// Adds another pixel's sums.
@@ -98,13 +115,13 @@ impl PixelSum {
 
     /// Sum of filter weights.
     pub fn weight(&self) -> f32 {
-        self.0[1].to_array()[WEIGHT_LANE - 8]
+        self.lanes()[WEIGHT_LANE]
     }
 
     /// The weighted sums of the channels, in the order of [`CHANNELS`].
     pub fn channels(&self) -> [f32; 12] {
-        let (a, b) = (self.0[0].to_array(), self.0[1].to_array());
-        std::array::from_fn(|i| if i < 8 { a[i] } else { b[i - 8] })
+        let lanes = self.lanes();
+        CHANNEL_LANES.map(|i| lanes[i])
     }
 }
 
@@ -149,7 +166,8 @@ impl FilmImage {
     pub fn add_catcher_channels(&mut self, sums: &[PixelSum]) {
         let (mut cover, mut shadow) = (Vec::with_capacity(sums.len()), Vec::with_capacity(sums.len()));
         for s in sums {
-            let [_, _, _, _, w, c, with, without] = s.0[1].to_array();
+            let [c, with, without] = CATCHER_LANES.map(|i| s.lanes()[i]);
+            let w = s.weight();
             let c = if w > 0.0 { c / w } else { 0.0 };
             let ratio = if without > 0.0 { (with / without).clamp(0.0, 1.0) } else { 1.0 };
             cover.push(if c.is_finite() { c.clamp(0.0, 1.0) } else { 0.0 });
