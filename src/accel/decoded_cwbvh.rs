@@ -85,7 +85,7 @@ fn round_up(x: f64) -> f32 {
 impl DecodedCwBvh {
     /// Decodes every node of `bvh`.
     pub fn new(bvh: &CwBvh) -> Self {
-        Self { nodes: bvh.nodes.iter().map(decode).collect() }
+        Self { nodes: super::huge_pages::collect(bvh.nodes.iter().map(decode)) }
     }
 }
 

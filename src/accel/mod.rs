@@ -8,6 +8,7 @@ pub mod cutout;
 pub mod decoded_cwbvh;
 #[cfg(feature = "embree")]
 pub mod embree_bvh;
+pub mod huge_pages;
 pub mod obvhs_bvh;
 pub mod triangle_block;
 

@@ -57,7 +57,7 @@ impl ObvhsAccel {
         let clustered = ClusteredBvh::new(&tris);
         let ordered: Vec<RtTriangle> =
             clustered.triangles.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
-        let ordered_ids = clustered.triangles.iter().map(|&i| ids[i as usize]).collect();
+        let ordered_ids = super::huge_pages::collect(clustered.triangles.iter().map(|&i| ids[i as usize]));
         let bvh = DecodedCwBvh::new(&clustered.bvh);
         Self { tris: TriangleBlocks::new(clustered.clusters, &ordered), bvh, ids: ordered_ids, analytic }
     }

@@ -128,8 +128,9 @@ impl TriangleBlocks {
     /// Packs `tris` (cluster after cluster, as `clusters` lists them) into one block per
     /// cluster.
     pub fn new(clusters: Vec<(u32, u32)>, tris: &[RtTriangle]) -> Self {
-        let blocks =
-            clusters.iter().map(|&(first, n)| LeafBlock::pack(&tris[first as usize..(first + n) as usize])).collect();
+        let blocks = super::huge_pages::collect(
+            clusters.iter().map(|&(first, n)| LeafBlock::pack(&tris[first as usize..(first + n) as usize])),
+        );
         Self { blocks, clusters }
     }
 
