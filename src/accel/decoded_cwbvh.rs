@@ -11,6 +11,7 @@
 //! obvhs' octant order). It hands a node's entered leaves over together, so that their
 //! triangles are tested a SIMD block at a time ([`super::triangle_block`]).
 
+use super::huge_pages::HugeVec;
 use obvhs::cwbvh::CwBvh;
 use obvhs::cwbvh::node::CwBvhNode;
 use obvhs::ray::Ray;
@@ -67,7 +68,7 @@ pub struct DecodedNode {
 #[derive(Default)]
 pub struct DecodedCwBvh {
     /// Nodes; node 0 is the root.
-    pub nodes: Vec<DecodedNode>,
+    pub nodes: HugeVec<DecodedNode>,
 }
 
 /// Rounds `x` to an f32 no greater than it.
@@ -85,7 +86,7 @@ fn round_up(x: f64) -> f32 {
 impl DecodedCwBvh {
     /// Decodes every node of `bvh`.
     pub fn new(bvh: &CwBvh) -> Self {
-        Self { nodes: super::huge_pages::collect(bvh.nodes.iter().map(decode)) }
+        Self { nodes: HugeVec::collect(bvh.nodes.iter().map(decode)) }
     }
 }
 

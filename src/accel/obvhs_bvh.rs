@@ -7,6 +7,7 @@
 use super::analytic::AnalyticShapes;
 use super::clusters::ClusteredBvh;
 use super::decoded_cwbvh::{DecodedCwBvh, Leaves};
+use super::huge_pages::HugeVec;
 use super::triangle_block::{BlockRay, TriangleBlocks};
 use super::{Accel, Hit, RaySegment};
 use crate::shape::Mesh;
@@ -31,7 +32,7 @@ pub struct ObvhsAccel {
     tris: TriangleBlocks,
     /// Mesh, triangle and unit normal ([`Mesh::face_normal`]) of each triangle, in the
     /// clusters' order ([`ClusteredBvh::triangles`]).
-    ids: Vec<PrimitiveId>,
+    ids: HugeVec<PrimitiveId>,
     analytic: AnalyticShapes,
 }
 
@@ -52,12 +53,17 @@ impl ObvhsAccel {
         }
         let analytic = AnalyticShapes::new(meshes);
         if tris.is_empty() {
-            return Self { bvh: DecodedCwBvh::default(), tris: TriangleBlocks::default(), ids: Vec::new(), analytic };
+            return Self {
+                bvh: DecodedCwBvh::default(),
+                tris: TriangleBlocks::default(),
+                ids: HugeVec::default(),
+                analytic,
+            };
         }
         let clustered = ClusteredBvh::new(&tris);
         let ordered: Vec<RtTriangle> =
             clustered.triangles.iter().map(|&i| RtTriangle::from(&tris[i as usize])).collect();
-        let ordered_ids = super::huge_pages::collect(clustered.triangles.iter().map(|&i| ids[i as usize]));
+        let ordered_ids = HugeVec::collect(clustered.triangles.iter().map(|&i| ids[i as usize]));
         let bvh = DecodedCwBvh::new(&clustered.bvh);
         Self { tris: TriangleBlocks::new(clustered.clusters, &ordered), bvh, ids: ordered_ids, analytic }
     }
@@ -113,6 +119,10 @@ impl Accel for ObvhsAccel {
             });
             ray.tmax = h.t;
         }
+        // (Meshes alone, the dataset's scenes, skip the shapes' call.)
+        if self.analytic.is_empty() {
+            return hit;
+        }
         self.analytic.closest(&ray).or(hit)
     }
 
@@ -131,7 +141,7 @@ impl Accel for ObvhsAccel {
                 Leaves::Continue(t_max)
             }
         });
-        blocked || self.analytic.any(&ray)
+        blocked || (!self.analytic.is_empty() && self.analytic.any(&ray))
     }
 }
 

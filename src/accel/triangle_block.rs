@@ -7,6 +7,7 @@
 //! bit for bit the distances the scalar test gives: images do not change, only their cost.
 
 use super::decoded_cwbvh::{DecodedNode, set_bits};
+use super::huge_pages::HugeVec;
 use glam::Vec3A;
 use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
@@ -118,7 +119,7 @@ pub struct LeafHit {
 /// leaf's clusters are [`DecodedNode::leaf_primitives`]).
 #[derive(Debug, Default)]
 pub struct TriangleBlocks {
-    blocks: Vec<LeafBlock>,
+    blocks: HugeVec<LeafBlock>,
     /// Per cluster (block): its first triangle, in the clusters' triangle order, and how many
     /// it holds.
     clusters: Vec<(u32, u32)>,
@@ -128,7 +129,7 @@ impl TriangleBlocks {
     /// Packs `tris` (cluster after cluster, as `clusters` lists them) into one block per
     /// cluster.
     pub fn new(clusters: Vec<(u32, u32)>, tris: &[RtTriangle]) -> Self {
-        let blocks = super::huge_pages::collect(
+        let blocks = HugeVec::collect(
             clusters.iter().map(|&(first, n)| LeafBlock::pack(&tris[first as usize..(first + n) as usize])),
         );
         Self { blocks, clusters }
