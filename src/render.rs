@@ -9,7 +9,7 @@ use crate::film::Aov;
 use crate::film::FilmImage;
 use crate::film::filter::Taps;
 use crate::film::image::{PixelSum, SampleValues};
-use crate::film::splat::Splatter;
+use crate::film::splat::{Block, Splatter};
 use crate::integrator::path::{BATCH, PathTracer};
 use crate::math::Rgb;
 use crate::sampler::{MAX_SPP, PixelStreams, Sampler};
@@ -136,7 +136,8 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
                         let (px, wxs) = fx.clipped(xlo, xhi);
                         let (py, wys) = fy.clipped(ylo, yhi);
                         let start = (py - buf.y0) * side + px - buf.x0;
-                        splatter.splat(&mut buf.sums, start as usize, side as usize, wxs, wys, &values);
+                        let at = Block { start: start as usize, stride: side as usize, wxs, wys };
+                        splatter.splat(&mut buf.sums, &at, &values);
                     }
                     s0 += n as u32;
                 }

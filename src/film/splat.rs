@@ -39,52 +39,40 @@ impl Splatter {
         Self { avx: false }
     }
 
-    /// Splats `v` with weights `wys[row] * wxs[col]` into `sums` from `start`, rows `stride`
-    /// apart. Panics (bounds check) if the block does not fit in `sums`.
+    /// Splats `v` into `sums` over the block `at`. Panics (bounds check) if the block does not
+    /// fit in `sums`.
     #[inline]
-    pub fn splat(
-        &self,
-        sums: &mut [PixelSum],
-        start: usize,
-        stride: usize,
-        wxs: &[f32],
-        wys: &[f32],
-        v: &SampleValues,
-    ) {
+    pub fn splat(&self, sums: &mut [PixelSum], at: &Block, v: &SampleValues) {
         let full = !v.upper_is_zero();
         #[cfg(target_arch = "x86_64")]
         if self.avx {
             // SAFETY: `avx` is true only where the CPU reported AVX at run time.
-            unsafe {
-                if full {
-                    splat_avx::<true>(sums, start, stride, wxs, wys, v)
-                } else {
-                    splat_avx::<false>(sums, start, stride, wxs, wys, v)
-                }
-            };
+            unsafe { if full { splat_avx::<true>(sums, at, v) } else { splat_avx::<false>(sums, at, v) } };
             return;
         }
-        if full {
-            splat_portable::<true>(sums, start, stride, wxs, wys, v)
-        } else {
-            splat_portable::<false>(sums, start, stride, wxs, wys, v)
-        }
+        if full { splat_portable::<true>(sums, at, v) } else { splat_portable::<false>(sums, at, v) }
     }
+}
+
+/// The pixels one sample reaches: weights `wys[row] * wxs[col]` at `sums[start + row * stride
+/// + col]`.
+pub struct Block<'a> {
+    /// Index of the block's first pixel.
+    pub start: usize,
+    /// Pixels from one row to the next.
+    pub stride: usize,
+    /// Weights along x.
+    pub wxs: &'a [f32],
+    /// Weights along y.
+    pub wys: &'a [f32],
 }
 
 /// The splat in plain code, of all 16 lanes (`FULL`) or the lower 8.
 #[inline(always)]
-fn splat_portable<const FULL: bool>(
-    sums: &mut [PixelSum],
-    start: usize,
-    stride: usize,
-    wxs: &[f32],
-    wys: &[f32],
-    v: &SampleValues,
-) {
-    for (dy, &wy) in wys.iter().enumerate() {
-        let row = &mut sums[start + dy * stride..][..wxs.len()];
-        for (sum, &wx) in row.iter_mut().zip(wxs) {
+fn splat_portable<const FULL: bool>(sums: &mut [PixelSum], at: &Block, v: &SampleValues) {
+    for (dy, &wy) in at.wys.iter().enumerate() {
+        let row = &mut sums[at.start + dy * at.stride..][..at.wxs.len()];
+        for (sum, &wx) in row.iter_mut().zip(at.wxs) {
             sum.add::<FULL>(wx * wy, v);
         }
     }
@@ -94,14 +82,8 @@ fn splat_portable<const FULL: bool>(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
 #[inline]
-unsafe fn splat_avx<const FULL: bool>(
-    sums: &mut [PixelSum],
-    start: usize,
-    stride: usize,
-    wxs: &[f32],
-    wys: &[f32],
-    v: &SampleValues,
-) {
+unsafe fn splat_avx<const FULL: bool>(sums: &mut [PixelSum], at: &Block, v: &SampleValues) {
+    let Block { start, stride, wxs, wys } = *at;
     use std::arch::x86_64::{
         __m256, _mm256_add_ps, _mm256_broadcast_ss, _mm256_loadu_ps, _mm256_mul_ps, _mm256_set1_ps, _mm256_storeu_ps,
     };
@@ -177,8 +159,9 @@ mod tests {
             let wxs: Vec<f32> = (0..nx).map(|i| if i == 0 { 0.0 } else { r() }).collect();
             let wys: Vec<f32> = (0..ny).map(|_| r()).collect();
             let start = (k % 5) * 41;
-            Splatter::detect().splat(&mut a, start, 40, &wxs, &wys, &v);
-            Splatter::portable().splat(&mut b, start, 40, &wxs, &wys, &v);
+            let at = Block { start, stride: 40, wxs: &wxs, wys: &wys };
+            Splatter::detect().splat(&mut a, &at, &v);
+            Splatter::portable().splat(&mut b, &at, &v);
             for (dy, &wy) in wys.iter().enumerate() {
                 for (dx, &wx) in wxs.iter().enumerate() {
                     all[start + dy * 40 + dx].add::<true>(wx * wy, &v);
