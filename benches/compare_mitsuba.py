@@ -7,6 +7,12 @@ Not a test: a measurement to run by hand, on an otherwise idle machine.
     .venv/bin/python benches/compare_mitsuba.py                       # all scenes, 64 spp
     .venv/bin/python benches/compare_mitsuba.py --spp 256 cbox glass  # some scenes
     .venv/bin/python benches/compare_mitsuba.py --variants scalar_rgb llvm_ad_rgb
+    .venv/bin/python benches/compare_mitsuba.py --spp 256 --dog 0 cbox   # + a generator dog
+
+`--dog ID` adds a scene of the dataset generator: sample ID of the default config, written
+by `dynadog mitsuba-scene` (PLY meshes, PNG texture; the placement shift and the shadow
+catcher left out), whose reference is rendered here by Mitsuba (`--dog-ref-spp` per half,
+two halves, with --ref-variant; cached in the system's temporary folder by id and spp).
 
 For every scene in tests/scenes/ it renders, at the same spp, on the same cores:
 
@@ -95,10 +101,30 @@ def read_rgb(path):
     return np.asarray(bmp, np.float64)[..., :3]
 
 
-def reference(scene):
-    a = read_rgb(os.path.join(REFERENCE, f"{scene}.a.exr"))
-    b = read_rgb(os.path.join(REFERENCE, f"{scene}.b.exr"))
+def reference(scene, folder=REFERENCE):
+    a = read_rgb(os.path.join(folder, f"{scene}.a.exr"))
+    b = read_rgb(os.path.join(folder, f"{scene}.b.exr"))
     return 0.5 * (a + b), 0.25 * (a - b) ** 2
+
+
+def dog_scene(exe, sample_id, ref_spp, variant):
+    """Writes the generator's sample `sample_id` as a Mitsuba scene and renders its reference
+    halves with Mitsuba (once: kept in the temporary folder); returns (xml path, folder of
+    dog.a.exr and dog.b.exr)."""
+    folder = os.path.join(tempfile.gettempdir(), f"dynadog-dog-scene-{sample_id}-{ref_spp}-{variant}")
+    xml = os.path.join(folder, "dog.xml")
+    p = subprocess.run([exe, "mitsuba-scene", "--out", folder, "--id", str(sample_id)], capture_output=True, text=True)
+    if p.returncode != 0:
+        sys.exit(f"dynadog mitsuba-scene failed: {p.stderr.strip()}")
+    for half, seed in (("a", 1000), ("b", 2001)):
+        out = os.path.join(folder, f"dog.{half}.exr")
+        if os.path.exists(out):
+            continue
+        print(f"rendering the dog's reference, half {half}: {ref_spp} spp with {variant} ...", flush=True)
+        t, err = run_mitsuba(variant, xml, ref_spp, seed, out, False)
+        if err:
+            sys.exit(f"Mitsuba could not render the dog's reference: {err}")
+    return xml, folder
 
 
 def mse(img, ref, ref_var):
@@ -196,9 +222,16 @@ def main():
     ap.add_argument("--variants", nargs="+", default=["scalar_rgb"], help="Mitsuba variants, e.g. scalar_rgb llvm_ad_rgb")
     ap.add_argument("--warmup", action="store_true", help="render once untimed before timing Mitsuba (JIT variants)")
     ap.add_argument("--json", help="also write the results to this file")
+    ap.add_argument("--dog", type=int, help="also compare on sample DOG of the dataset generator (see above)")
+    ap.add_argument("--dog-ref-spp", type=int, default=4096, help="samples per pixel of each half of the dog's reference")
+    ap.add_argument("--ref-variant", default="llvm_ad_rgb", help="Mitsuba variant that renders the dog's reference")
     args = ap.parse_args()
 
     scenes = args.scenes or sorted(f[:-4] for f in os.listdir(SCENES) if f.endswith(".xml"))
+    extra = {}
+    if args.dog is not None:
+        extra["dog"] = dog_scene(args.dynadog, args.dog, args.dog_ref_spp, args.ref_variant)
+        scenes = scenes + ["dog"]
     exe = args.dynadog
     have_dynadog = os.path.exists(exe)
     if not have_dynadog:
@@ -212,8 +245,12 @@ def main():
     print(head)
     print("-" * len(head))
     for scene in scenes:
-        path = os.path.join(SCENES, scene + ".xml")
-        ref, ref_var = reference(scene)
+        if scene in extra:
+            path, ref_folder = extra[scene]
+            ref, ref_var = reference(scene, ref_folder)
+        else:
+            path = os.path.join(SCENES, scene + ".xml")
+            ref, ref_var = reference(scene)
         row = {"scene": scene, "spp": args.spp}
         line = f"{scene:18s}"
         seeds = [args.seed + k for k in range(max(1, args.seeds))]

@@ -227,6 +227,26 @@ enum Command {
         #[arg(short, long)]
         quiet: bool,
     },
+    /// Write one sample of the dataset generator as a Mitsuba 3 XML scene (PLY meshes, PNG
+    /// texture, EXR environment beside it), to render the same dog in Mitsuba or dynadog. The
+    /// placement's principal-point shift and the shadow catcher are left out.
+    MitsubaScene {
+        /// Output folder (the scene is OUT/dog.xml).
+        #[arg(long)]
+        out: PathBuf,
+        /// Settings file of the dataset (default: the bundled defaults).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Sample id.
+        #[arg(long, default_value_t = 0)]
+        id: u64,
+        /// Root seed of the dataset.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Samples per pixel (the scene's default).
+        #[arg(long)]
+        spp: Option<u32>,
+    },
     /// Rebuild manifest.jsonl, coco.json and contact_sheet.png of a dataset after a sharded
     /// run; with several folders, the first receives the samples of the others first.
     Merge {
@@ -452,6 +472,21 @@ fn run(cli: Cli) -> Result<()> {
             if let Some(p) = &csv {
                 dynadog::output::write_text(p, &report.csv())?;
             }
+            Ok(())
+        }
+        Command::MitsubaScene { out, config, id, seed, spp } => {
+            use dynadog::dataset::config::DatasetConfig;
+            let mut cfg = match &config {
+                Some(p) => DatasetConfig::read(p)?,
+                None => DatasetConfig::default(),
+            };
+            cfg.seed = seed.unwrap_or(cfg.seed);
+            cfg.spp = spp.unwrap_or(cfg.spp);
+            cfg.count = cfg.count.max(id + 1);
+            cfg.validate()?;
+            let generator = dynadog::dataset::run::generator(&cfg)?;
+            let path = dynadog::dataset::mitsuba_export::write_sample_scene(&generator, id, &out, "dog")?;
+            eprintln!("sample {id} -> {}", path.display());
             Ok(())
         }
         Command::Merge { dirs } => {

@@ -514,3 +514,59 @@ fn a_users_gltf_dog_is_generated_and_labelled_like_the_model() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `dynadog mitsuba-scene` writes a sample so that dynadog renders the XML to the generator's
+/// own image (without the placement shift, which the file leaves out), up to the rounding of
+/// normals read back, with every kind of light the generator makes (constant ambient, sun,
+/// panel, environment map) and the ground.
+#[test]
+fn a_sample_written_for_mitsuba_renders_to_the_generators_image() {
+    use dynadog::dataset::mitsuba_export::{mitsuba_seed, write_sample_scene};
+    use dynadog::render::{RenderOptions, render};
+    use dynadog::scene::loader::{LoadOptions, load_file};
+    let dir = scratch("mitsuba_scene");
+    let sky = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/assets/envmap.exr");
+    let toml = format!(
+        "seed = 5\nwidth = 48\nheight = 32\nspp = 2\nmax_depth = 3\n[ground]\nshadow_catcher = true\n\
+         [lights]\narea_probability = 0.6\nenvmaps = [{sky:?}]\nenvmap_probability = 0.5\n"
+    );
+    let cfg_path = dir.join("export.toml");
+    std::fs::write(&cfg_path, toml).unwrap();
+    let cfg = DatasetConfig::read(&cfg_path).unwrap();
+    let g = generator(&cfg).unwrap();
+    let (mut envmaps, mut constants, mut panels) = (0, 0, 0);
+    for id in 0..6u64 {
+        let out = dir.join(format!("sample{id}"));
+        let xml = write_sample_scene(&g, id, &out, "dog").unwrap();
+        let text = std::fs::read_to_string(&xml).unwrap();
+        envmaps += text.contains("type=\"envmap\"") as u32;
+        constants += text.contains("type=\"constant\"") as u32;
+        panels += text.contains("type=\"area\"") as u32;
+        assert!(text.contains("id=\"ground"), "the ground is exported");
+        let loaded = load_file(&xml, &LoadOptions::default()).unwrap();
+        let mut frame = g.frame(&g.draw(id).unwrap()).unwrap();
+        frame.scene.camera.shift = glam::Vec2::ZERO;
+        let seed = Some(mitsuba_seed(frame.scene.sampler.seed));
+        let a = render(&frame.scene, &RenderOptions { seed, ..Default::default() }).unwrap();
+        let b = render(&loaded, &RenderOptions::default()).unwrap();
+        // Coverage, depth and albedo are exact. The loader normalises the dog's vertex normals
+        // and the sun's direction again, as Mitsuba does, which moves them by an ulp or two:
+        // the radiance moves by as much (at most 2.7e-6 of itself in these six samples).
+        let channel = |img: &dynadog::film::FilmImage, ch: &str| img.channel(ch).unwrap().to_vec();
+        for ch in ["A", "Z", "albedo.R", "albedo.G", "albedo.B"] {
+            let bits = |v: Vec<f32>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(channel(&a, ch)), bits(channel(&b, ch)), "sample {id}, channel {ch}");
+        }
+        for ch in ["R", "G", "B", "normal.X", "normal.Y", "normal.Z"] {
+            for (p, q) in channel(&a, ch).iter().zip(channel(&b, ch)) {
+                assert!((p - q).abs() <= 1e-5 * p.abs().max(0.01), "sample {id}, channel {ch}: {p} against {q}");
+            }
+        }
+        assert!(a.channel("A").unwrap().iter().any(|&v| v > 0.0), "sample {id}: the dog is in view");
+    }
+    assert!(envmaps > 0 && constants > 0 && panels > 0, "{envmaps} envmaps, {constants} constants, {panels} panels");
+    // The command line writes the scene and its files.
+    let cli = exe().args(["mitsuba-scene", "--out"]).arg(dir.join("cli")).args(["--id", "2"]).output().unwrap();
+    assert!(cli.status.success(), "{}", String::from_utf8_lossy(&cli.stderr));
+    assert!(dir.join("cli/dog.xml").exists() && dir.join("cli/dog_dog.ply").exists());
+}

@@ -2,7 +2,8 @@
 //! ([`draw`]), place it like a dog in a photo ([`frame`]), path-trace it, trace its labels
 //! ([`labels`]), composite it over a photo ([`crate::composite`]) and write its files
 //! ([`files`]); [`run`] drives samples in parallel, resumably and by shards, and
-//! [`manifest`] builds the per-dataset files (manifest, [`coco`], [`sheet`]).
+//! [`manifest`] builds the per-dataset files (manifest, [`coco`], [`sheet`]). A sample's scene
+//! can also be written for Mitsuba ([`mitsuba_export`]).
 
 pub mod coco;
 pub mod config;
@@ -12,6 +13,7 @@ pub mod frame;
 pub mod joint_map;
 pub mod labels;
 pub mod manifest;
+pub mod mitsuba_export;
 pub mod run;
 pub mod sample;
 pub mod shard;

@@ -84,6 +84,27 @@ impl Generator {
         Err(Error::msg(format!("no background image could be read ({n} tried)")))
     }
 
+    /// The draw of sample `id`: every random choice it makes.
+    pub fn draw(&self, id: u64) -> Result<SampleDraw> {
+        let durations: Vec<(String, f32)> = match &self.user_dog {
+            Some(u) => u.animations.clone(),
+            None => self.clips.iter().map(|(n, c)| (n.clone(), c.duration())).collect(),
+        };
+        draw_sample(&self.cfg, &self.model, &durations, self.prior.records.len(), self.backgrounds.files.len(), id)
+    }
+
+    /// The posed, placed and lit scene of draw `d`.
+    pub fn frame(&self, d: &SampleDraw) -> Result<Frame> {
+        let posed = match &self.user_dog {
+            Some(u) => u.pose(&d.clip, d.time, d.root.transform(glam::Vec3::ZERO))?,
+            None => {
+                let clip = self.clips.iter().find(|(n, _)| *n == d.clip).map(|(_, c)| c);
+                parametric_dog(&self.model, clip.ok_or_else(|| Error::msg("clip"))?, d)?
+            }
+        };
+        build_frame(&self.cfg, posed, &self.prior, &self.envmaps, d)
+    }
+
     /// Makes sample `id`.
     pub fn make(&self, id: u64) -> Result<SampleOutput> {
         self.make_timed(id).map(|(s, _)| s)
@@ -98,21 +119,9 @@ impl Generator {
             clock = Instant::now();
         };
         let cfg = &self.cfg;
-        let model = &self.model;
-        let durations: Vec<(String, f32)> = match &self.user_dog {
-            Some(u) => u.animations.clone(),
-            None => self.clips.iter().map(|(n, c)| (n.clone(), c.duration())).collect(),
-        };
-        let d = draw_sample(cfg, model, &durations, self.prior.records.len(), self.backgrounds.files.len(), id)?;
+        let d = self.draw(id)?;
         lap(&mut times.draw);
-        let posed = match &self.user_dog {
-            Some(u) => u.pose(&d.clip, d.time, d.root.transform(glam::Vec3::ZERO))?,
-            None => {
-                let clip = self.clips.iter().find(|(n, _)| *n == d.clip).map(|(_, c)| c);
-                parametric_dog(model, clip.ok_or_else(|| Error::msg("clip"))?, &d)?
-            }
-        };
-        let frame = build_frame(cfg, posed, &self.prior, &self.envmaps, &d)?;
+        let frame = self.frame(&d)?;
         lap(&mut times.frame);
         let Frame { scene, dog, placement, camera_origin, .. } = &frame;
         let accel = crate::accel::build_with(&scene.meshes, self.backend)?;

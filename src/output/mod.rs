@@ -1,9 +1,10 @@
-//! Writers: the EXR of all channels, and the tonemapped PNG of the beauty. Every writer goes
+//! Writers: the EXR of all channels, the tonemapped PNG of the beauty, and meshes (PLY, glTF). Every writer goes
 //! through [`atomic_write`], so a failed or interrupted write never leaves a half-written file
 //! under the final name.
 
 pub mod exr;
 pub mod gltf;
+pub mod ply;
 pub mod png;
 
 use crate::error::{Error, Result};

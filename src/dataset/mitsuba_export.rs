@@ -1,0 +1,201 @@
+//! A sample's scene as a Mitsuba 3 XML scene, for rendering a dog of the generator in Mitsuba
+//! (`dynadog mitsuba-scene`; `benches/compare_mitsuba.py --dog` compares the two renderers on
+//! it). Written beside the XML: the dog, the ground and the light panel as PLY meshes, the
+//! dog's texture as an 8-bit sRGB PNG and the environment as an EXR.
+//!
+//! Everything is written exactly: floats as the decimal of their f32 value, matrices whole (the
+//! camera's and the environment's rotation), UVs unflipped (`flip_tex_coords` false), the
+//! texture clamped as the generator's, meshes without normals flat (`face_normals`), shapes
+//! and emitters in the scene's order (which decides the light picked for a random number).
+//! dynadog renders the file to the generator's image up to the last bits, where normals and the
+//! sun's direction are normalised again on loading (a test checks coverage, depth and albedo
+//! bit for bit and the radiance to 1e-5). Left out: the placement's principal-point
+//! shift (an exact translation of the image; the dog is rendered where it was before the move)
+//! and the shadow catcher (the ground is rendered as an ordinary surface); the sampler's seed is
+//! the sample's render seed cut to 32 bits ([`mitsuba_seed`]).
+
+use super::frame::{DOG_ID, GROUND_ID};
+use super::sample::Generator;
+use crate::emitter::Emitter;
+use crate::error::{Error, Result};
+use crate::film::FilmImage;
+use crate::math::Rgb;
+use glam::{Mat3, Mat4};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The exact decimal of `x` (its f64 value, which every parser reads back to the same f32).
+fn num(x: f32) -> String {
+    format!("{}", x as f64)
+}
+
+fn rgb(c: Rgb) -> String {
+    format!("{}, {}, {}", num(c.x), num(c.y), num(c.z))
+}
+
+/// The sampler seed written for a render seed: its low 32 bits, as Mitsuba reads the seed as a
+/// 32-bit integer (the generator's seeds are 64-bit).
+pub fn mitsuba_seed(seed: u64) -> u64 {
+    seed & 0xffff_ffff
+}
+
+/// A `<matrix>` of `m`, row by row.
+fn matrix(m: &Mat4) -> String {
+    let rows: Vec<String> = (0..4).map(|r| (0..4).map(|c| num(m.col(c)[r])).collect::<Vec<_>>().join(" ")).collect();
+    format!("<matrix value=\"{}\"/>", rows.join("  "))
+}
+
+/// Writes sample `id`'s scene into `dir` as `NAME.xml` with its files `NAME_*`; returns the
+/// XML's path. `<default>`s `spp` and `seed` carry the sample's values.
+pub fn write_sample_scene(generator: &Generator, id: u64, dir: &Path, name: &str) -> Result<PathBuf> {
+    if generator.user_dog.is_some() {
+        return Err(Error::msg("mitsuba-scene: only the parametric dog is exported (not a --dog of your own)"));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| Error::file(dir, format!("cannot create: {e}")))?;
+    let (cfg, d) = (&generator.cfg, generator.draw(id)?);
+    let frame = generator.frame(&d)?;
+    let scene = &frame.scene;
+    let cam = &scene.camera;
+    let mut x = String::new();
+    let w = &mut x;
+    // (Writing into a String cannot fail.)
+    let _ = writeln!(w, "<!-- dynadog sample {id} (seed {}), written by `dynadog mitsuba-scene` -->", cfg.seed);
+    let _ = writeln!(w, "<scene version=\"3.0.0\">");
+    let _ = writeln!(w, "    <default name=\"spp\" value=\"{}\"/>", scene.sampler.spp);
+    let _ = writeln!(w, "    <default name=\"seed\" value=\"{}\"/>", mitsuba_seed(scene.sampler.seed));
+    let _ = writeln!(w, "    <integrator type=\"path\">");
+    let _ = writeln!(w, "        <integer name=\"max_depth\" value=\"{}\"/>", scene.integrator.max_depth);
+    let _ = writeln!(w, "        <integer name=\"rr_depth\" value=\"{}\"/>", scene.integrator.rr_depth);
+    let _ = writeln!(w, "        <boolean name=\"hide_emitters\" value=\"{}\"/>", scene.integrator.hide_emitters);
+    let _ = writeln!(w, "    </integrator>");
+    let _ = writeln!(w, "    <sensor type=\"perspective\">");
+    let _ = writeln!(w, "        <float name=\"fov\" value=\"{}\"/>", num(cfg.camera.fov));
+    let _ = writeln!(w, "        <string name=\"fov_axis\" value=\"x\"/>");
+    let _ = writeln!(w, "        <float name=\"near_clip\" value=\"{}\"/>", num(cam.near_clip));
+    let _ = writeln!(w, "        <float name=\"far_clip\" value=\"{}\"/>", num(cam.far_clip));
+    let _ = writeln!(w, "        <transform name=\"to_world\">{}</transform>", matrix(&cam.to_world));
+    let _ = writeln!(w, "        <sampler type=\"independent\">");
+    let _ = writeln!(w, "            <integer name=\"sample_count\" value=\"$spp\"/>");
+    let _ = writeln!(w, "            <integer name=\"seed\" value=\"$seed\"/>");
+    let _ = writeln!(w, "        </sampler>");
+    let _ = writeln!(w, "        <film type=\"hdrfilm\">");
+    let _ = writeln!(w, "            <integer name=\"width\" value=\"{}\"/>", scene.film.width);
+    let _ = writeln!(w, "            <integer name=\"height\" value=\"{}\"/>", scene.film.height);
+    let _ = writeln!(w, "        </film>");
+    let _ = writeln!(w, "    </sensor>");
+
+    // Shapes and emitters go in the order the scene holds them, which decides which emitter
+    // light sampling picks for a random number: the meshes that do not emit, then the emitters
+    // (an area light with its mesh). The generator adds the light panel, its only emitting
+    // mesh, last, so the meshes keep their order too.
+    let emitting = |i: usize| scene.emitters.iter().any(|e| matches!(e, Emitter::Area(a) if a.mesh == i));
+    let n = scene.meshes.len();
+    if (0..n).any(|i| emitting(i) && (i + 1..n).any(|j| !emitting(j))) {
+        return Err(Error::msg("mitsuba-scene: an emitting mesh before one that does not emit"));
+    }
+    for i in (0..n).filter(|&i| !emitting(i)) {
+        write_shape(w, generator, &d, scene, i, None, dir, name)?;
+    }
+    for e in &scene.emitters {
+        match e {
+            Emitter::Area(a) => write_shape(w, generator, &d, scene, a.mesh, Some(a.radiance), dir, name)?,
+            Emitter::Constant(c) => {
+                let _ = writeln!(
+                    w,
+                    "    <emitter type=\"constant\"><rgb name=\"radiance\" value=\"{}\"/></emitter>",
+                    rgb(c.radiance)
+                );
+            }
+            Emitter::Directional(s) => {
+                let v = s.direction;
+                let _ = writeln!(w, "    <emitter type=\"directional\">");
+                let _ = writeln!(
+                    w,
+                    "        <vector name=\"direction\" x=\"{}\" y=\"{}\" z=\"{}\"/>",
+                    num(v.x),
+                    num(v.y),
+                    num(v.z)
+                );
+                let _ = writeln!(w, "        <rgb name=\"irradiance\" value=\"{}\"/>", rgb(s.irradiance));
+                let _ = writeln!(w, "    </emitter>");
+            }
+            Emitter::Envmap(_) => {
+                let e = d.envmap.ok_or_else(|| Error::msg("mitsuba-scene: an envmap without its draw"))?;
+                let img = &generator.envmaps[e.index];
+                let exr = format!("{name}_envmap.exr");
+                let count = img.width * img.height;
+                let planes = (0..3).map(|c| img.pixels.iter().take(count).map(|p| p[c]).collect()).collect();
+                let names = ["R", "G", "B"].map(String::from).to_vec();
+                let env = FilmImage { width: img.width as u32, height: img.height as u32, names, planes };
+                crate::output::exr::write_exr(&env, &dir.join(&exr))?;
+                let turn = Mat4::from_mat3(Mat3::from_rotation_y(e.yaw.to_radians()));
+                let _ = writeln!(w, "    <emitter type=\"envmap\">");
+                let _ = writeln!(w, "        <string name=\"filename\" value=\"{exr}\"/>");
+                let _ = writeln!(w, "        <float name=\"scale\" value=\"{}\"/>", num(e.scale));
+                let _ = writeln!(w, "        <transform name=\"to_world\">{}</transform>", matrix(&turn));
+                let _ = writeln!(w, "    </emitter>");
+            }
+            Emitter::Point(_) | Emitter::Spot(_) => {
+                return Err(Error::msg("mitsuba-scene: the generator made a point or spot light, which it never does"));
+            }
+        }
+    }
+    let _ = writeln!(w, "</scene>");
+    let path = dir.join(format!("{name}.xml"));
+    crate::output::write_text(&path, &x)?;
+    Ok(path)
+}
+
+/// Writes mesh `i` of `scene` as a `ply` shape (its file beside the XML), with its BSDF, and
+/// an area emitter of `radiance` when it has one.
+#[allow(clippy::too_many_arguments)]
+fn write_shape(
+    w: &mut String,
+    generator: &Generator,
+    d: &super::draw::SampleDraw,
+    scene: &crate::scene::Scene,
+    i: usize,
+    radiance: Option<Rgb>,
+    dir: &Path,
+    name: &str,
+) -> Result<()> {
+    let mesh = &scene.meshes[i];
+    let id = mesh.id.clone().unwrap_or_else(|| format!("mesh{i}"));
+    let ply = format!("{name}_{id}.ply");
+    crate::output::ply::write_ply(mesh, &dir.join(&ply))?;
+    let _ = writeln!(w, "    <shape type=\"ply\" id=\"{id}\">");
+    let _ = writeln!(w, "        <string name=\"filename\" value=\"{ply}\"/>");
+    let _ = writeln!(w, "        <boolean name=\"flip_tex_coords\" value=\"false\"/>");
+    if mesh.normals.is_empty() {
+        // Flat-shaded, as the generator's mesh: without this Mitsuba would make vertex normals.
+        let _ = writeln!(w, "        <boolean name=\"face_normals\" value=\"true\"/>");
+    }
+    match mesh.id.as_deref() {
+        Some(DOG_ID) => {
+            let png = format!("{name}_dog_texture.png");
+            let size = generator.model.texture.size;
+            let texels = generator.model.texture.synthesize(&d.dog.texture);
+            crate::output::png::write_rgb8(&texels, size as u32, size as u32, &dir.join(&png))?;
+            let _ = writeln!(w, "        <bsdf type=\"diffuse\">");
+            let _ = writeln!(w, "            <texture type=\"bitmap\" name=\"reflectance\">");
+            let _ = writeln!(w, "                <string name=\"filename\" value=\"{png}\"/>");
+            let _ = writeln!(w, "                <string name=\"wrap_mode\" value=\"clamp\"/>");
+            let _ = writeln!(w, "            </texture>");
+            let _ = writeln!(w, "        </bsdf>");
+        }
+        Some(GROUND_ID) => {
+            let a = Rgb::splat(generator.cfg.ground.albedo);
+            let _ =
+                writeln!(w, "        <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>", rgb(a));
+        }
+        // The light panel: black, emitting on its front.
+        _ => {
+            let _ = writeln!(w, "        <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"0, 0, 0\"/></bsdf>");
+        }
+    }
+    if let Some(r) = radiance {
+        let _ = writeln!(w, "        <emitter type=\"area\"><rgb name=\"radiance\" value=\"{}\"/></emitter>", rgb(r));
+    }
+    let _ = writeln!(w, "    </shape>");
+    Ok(())
+}
