@@ -321,9 +321,21 @@ impl AnalyticShapes {
     }
 
     /// The closest hit within the ray's \[tmin, tmax\] (surface coordinates are recomputed from
-    /// the shape, so the barycentrics are 0).
-    #[inline]
+    /// the shape, so the barycentrics are 0). Without shapes (scenes of meshes alone, the
+    /// dataset's) a backend pays this test, not a call.
+    #[inline(always)]
     pub fn closest(&self, ray: &Ray) -> Option<Hit> {
+        if self.prims.is_empty() { None } else { self.search_closest(ray) }
+    }
+
+    /// True when a shape blocks the ray.
+    #[inline(always)]
+    pub fn any(&self, ray: &Ray) -> bool {
+        !self.prims.is_empty() && self.search_any(ray)
+    }
+
+    #[inline]
+    fn search_closest(&self, ray: &Ray) -> Option<Hit> {
         let (idx, t) = match self.search.entered(ray) {
             None => self.bvh.closest(ray, |r, id| self.prims[id].intersect(r))?,
             Some(entered) => {
@@ -346,9 +358,8 @@ impl AnalyticShapes {
         Some(Hit { t, mesh: prim.mesh, triangle: 0, b1: 0.0, b2: 0.0, face_normal: prim.face_normal })
     }
 
-    /// True when a shape blocks the ray.
     #[inline]
-    pub fn any(&self, ray: &Ray) -> bool {
+    fn search_any(&self, ray: &Ray) -> bool {
         match self.search.entered(ray) {
             None => self.bvh.any(ray, |r, id| self.prims[id].intersect(r)),
             Some(entered) => set_bits(entered).any(|i| self.prims[i as usize].intersect(ray) < ray.tmax),

@@ -119,10 +119,6 @@ impl Accel for ObvhsAccel {
             });
             ray.tmax = h.t;
         }
-        // (Meshes alone, the dataset's scenes, skip the shapes' call.)
-        if self.analytic.is_empty() {
-            return hit;
-        }
         self.analytic.closest(&ray).or(hit)
     }
 
@@ -141,7 +137,7 @@ impl Accel for ObvhsAccel {
                 Leaves::Continue(t_max)
             }
         });
-        blocked || (!self.analytic.is_empty() && self.analytic.any(&ray))
+        blocked || self.analytic.any(&ray)
     }
 }
 
