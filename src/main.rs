@@ -476,10 +476,7 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::MitsubaScene { out, config, id, seed, spp } => {
             use dynadog::dataset::config::DatasetConfig;
-            let mut cfg = match &config {
-                Some(p) => DatasetConfig::read(p)?,
-                None => DatasetConfig::default(),
-            };
+            let mut cfg = DatasetConfig::read_or_default(config.as_deref())?;
             cfg.seed = seed.unwrap_or(cfg.seed);
             cfg.spp = spp.unwrap_or(cfg.spp);
             cfg.count = cfg.count.max(id + 1);
@@ -516,10 +513,7 @@ fn run(cli: Cli) -> Result<()> {
             let backend: dynadog::accel::Backend = backend.parse()?;
             use dynadog::dataset::config::DatasetConfig;
             use dynadog::dataset::shard::Shard;
-            let mut cfg = match &config {
-                Some(p) => DatasetConfig::read(p)?,
-                None => DatasetConfig::default(),
-            };
+            let mut cfg = DatasetConfig::read_or_default(config.as_deref())?;
             cfg.count = count.unwrap_or(cfg.count);
             cfg.seed = seed.unwrap_or(cfg.seed);
             cfg.spp = spp.unwrap_or(cfg.spp);

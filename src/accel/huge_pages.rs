@@ -36,7 +36,7 @@ impl<T: Copy> HugeVec<T> {
     pub fn collect(items: impl ExactSizeIterator<Item = T>) -> Self {
         let cap = items.len();
         let bytes = cap.checked_mul(size_of::<T>()).expect("HugeVec size overflows");
-        let mut v = Self { ptr: NonNull::dangling(), len: 0, layout: None };
+        let mut v = Self::default();
         if bytes == 0 {
             return v;
         }

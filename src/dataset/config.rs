@@ -255,6 +255,11 @@ pub const MAX_SPP: u32 = 1 << 16;
 pub const MAX_COUNT: u64 = 1 << 32;
 
 impl DatasetConfig {
+    /// [`Self::read`] of `path`, or the defaults without one.
+    pub fn read_or_default(path: Option<&Path>) -> Result<Self> {
+        path.map_or_else(|| Ok(Self::default()), Self::read)
+    }
+
     /// Reads a TOML file; unknown keys and bad values are errors naming the file and line.
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::file(path, format!("cannot read: {e}")))?;

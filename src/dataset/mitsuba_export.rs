@@ -14,13 +14,16 @@
 //! and the shadow catcher (the ground is rendered as an ordinary surface); the sampler's seed is
 //! the sample's render seed cut to 32 bits ([`mitsuba_seed`]).
 
+use super::draw::SampleDraw;
 use super::frame::{DOG_ID, GROUND_ID};
 use super::sample::Generator;
 use crate::emitter::Emitter;
+use crate::emitter::envmap::EnvMap;
 use crate::error::{Error, Result};
 use crate::film::FilmImage;
 use crate::math::Rgb;
-use glam::{Mat3, Mat4};
+use crate::scene::Scene;
+use glam::Mat4;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -93,12 +96,13 @@ pub fn write_sample_scene(generator: &Generator, id: u64, dir: &Path, name: &str
     if (0..n).any(|i| emitting(i) && (i + 1..n).any(|j| !emitting(j))) {
         return Err(Error::msg("mitsuba-scene: an emitting mesh before one that does not emit"));
     }
+    let out = Export { generator, draw: &d, scene, dir, name };
     for i in (0..n).filter(|&i| !emitting(i)) {
-        write_shape(w, generator, &d, scene, i, None, dir, name)?;
+        out.shape(w, i, None)?;
     }
     for e in &scene.emitters {
         match e {
-            Emitter::Area(a) => write_shape(w, generator, &d, scene, a.mesh, Some(a.radiance), dir, name)?,
+            Emitter::Area(a) => out.shape(w, a.mesh, Some(a.radiance))?,
             Emitter::Constant(c) => {
                 let _ = writeln!(
                     w,
@@ -119,22 +123,7 @@ pub fn write_sample_scene(generator: &Generator, id: u64, dir: &Path, name: &str
                 let _ = writeln!(w, "        <rgb name=\"irradiance\" value=\"{}\"/>", rgb(s.irradiance));
                 let _ = writeln!(w, "    </emitter>");
             }
-            Emitter::Envmap(_) => {
-                let e = d.envmap.ok_or_else(|| Error::msg("mitsuba-scene: an envmap without its draw"))?;
-                let img = &generator.envmaps[e.index];
-                let exr = format!("{name}_envmap.exr");
-                let count = img.width * img.height;
-                let planes = (0..3).map(|c| img.pixels.iter().take(count).map(|p| p[c]).collect()).collect();
-                let names = ["R", "G", "B"].map(String::from).to_vec();
-                let env = FilmImage { width: img.width as u32, height: img.height as u32, names, planes };
-                crate::output::exr::write_exr(&env, &dir.join(&exr))?;
-                let turn = Mat4::from_mat3(Mat3::from_rotation_y(e.yaw.to_radians()));
-                let _ = writeln!(w, "    <emitter type=\"envmap\">");
-                let _ = writeln!(w, "        <string name=\"filename\" value=\"{exr}\"/>");
-                let _ = writeln!(w, "        <float name=\"scale\" value=\"{}\"/>", num(e.scale));
-                let _ = writeln!(w, "        <transform name=\"to_world\">{}</transform>", matrix(&turn));
-                let _ = writeln!(w, "    </emitter>");
-            }
+            Emitter::Envmap(map) => out.envmap(w, map)?,
             Emitter::Point(_) | Emitter::Spot(_) => {
                 return Err(Error::msg("mitsuba-scene: the generator made a point or spot light, which it never does"));
             }
@@ -146,56 +135,97 @@ pub fn write_sample_scene(generator: &Generator, id: u64, dir: &Path, name: &str
     Ok(path)
 }
 
-/// Writes mesh `i` of `scene` as a `ply` shape (its file beside the XML), with its BSDF, and
-/// an area emitter of `radiance` when it has one.
-#[allow(clippy::too_many_arguments)]
-fn write_shape(
-    w: &mut String,
-    generator: &Generator,
-    d: &super::draw::SampleDraw,
-    scene: &crate::scene::Scene,
-    i: usize,
-    radiance: Option<Rgb>,
-    dir: &Path,
-    name: &str,
-) -> Result<()> {
-    let mesh = &scene.meshes[i];
-    let id = mesh.id.clone().unwrap_or_else(|| format!("mesh{i}"));
-    let ply = format!("{name}_{id}.ply");
-    crate::output::ply::write_ply(mesh, &dir.join(&ply))?;
-    let _ = writeln!(w, "    <shape type=\"ply\" id=\"{id}\">");
-    let _ = writeln!(w, "        <string name=\"filename\" value=\"{ply}\"/>");
-    let _ = writeln!(w, "        <boolean name=\"flip_tex_coords\" value=\"false\"/>");
-    if mesh.normals.is_empty() {
-        // Flat-shaded, as the generator's mesh: without this Mitsuba would make vertex normals.
-        let _ = writeln!(w, "        <boolean name=\"face_normals\" value=\"true\"/>");
+/// What the files of one exported scene come from and where they go.
+struct Export<'a> {
+    generator: &'a Generator,
+    draw: &'a SampleDraw,
+    scene: &'a Scene,
+    dir: &'a Path,
+    name: &'a str,
+}
+
+impl Export<'_> {
+    /// The name (as the XML refers to it) and path of the file `NAME_suffix`.
+    fn file(&self, suffix: &str) -> (String, PathBuf) {
+        let file = format!("{}_{suffix}", self.name);
+        let path = self.dir.join(&file);
+        (file, path)
     }
-    match mesh.id.as_deref() {
-        Some(DOG_ID) => {
-            let png = format!("{name}_dog_texture.png");
-            let size = generator.model.texture.size;
-            let texels = generator.model.texture.synthesize(&d.dog.texture);
-            crate::output::png::write_rgb8(&texels, size as u32, size as u32, &dir.join(&png))?;
-            let _ = writeln!(w, "        <bsdf type=\"diffuse\">");
-            let _ = writeln!(w, "            <texture type=\"bitmap\" name=\"reflectance\">");
-            let _ = writeln!(w, "                <string name=\"filename\" value=\"{png}\"/>");
-            let _ = writeln!(w, "                <string name=\"wrap_mode\" value=\"clamp\"/>");
-            let _ = writeln!(w, "            </texture>");
-            let _ = writeln!(w, "        </bsdf>");
+
+    /// Writes mesh `i` as a `ply` shape (its file beside the XML), with its BSDF, and an area
+    /// emitter of `radiance` when it has one.
+    fn shape(&self, w: &mut String, i: usize, radiance: Option<Rgb>) -> Result<()> {
+        let mesh = &self.scene.meshes[i];
+        let id = mesh.id.clone().unwrap_or_else(|| format!("mesh{i}"));
+        let (ply, ply_path) = self.file(&format!("{id}.ply"));
+        crate::output::ply::write_ply(mesh, &ply_path)?;
+        let _ = writeln!(w, "    <shape type=\"ply\" id=\"{id}\">");
+        let _ = writeln!(w, "        <string name=\"filename\" value=\"{ply}\"/>");
+        let _ = writeln!(w, "        <boolean name=\"flip_tex_coords\" value=\"false\"/>");
+        if mesh.normals.is_empty() {
+            // Flat-shaded, as the generator's mesh: without this Mitsuba would make vertex normals.
+            let _ = writeln!(w, "        <boolean name=\"face_normals\" value=\"true\"/>");
         }
-        Some(GROUND_ID) => {
-            let a = Rgb::splat(generator.cfg.ground.albedo);
+        match mesh.id.as_deref() {
+            Some(DOG_ID) => {
+                let (png, png_path) = self.file("dog_texture.png");
+                let model = &self.generator.model;
+                let size = model.texture.size as u32;
+                crate::output::png::write_rgb8(
+                    &model.texture.synthesize(&self.draw.dog.texture),
+                    size,
+                    size,
+                    &png_path,
+                )?;
+                let _ = writeln!(w, "        <bsdf type=\"diffuse\">");
+                let _ = writeln!(w, "            <texture type=\"bitmap\" name=\"reflectance\">");
+                let _ = writeln!(w, "                <string name=\"filename\" value=\"{png}\"/>");
+                let _ = writeln!(w, "                <string name=\"wrap_mode\" value=\"clamp\"/>");
+                let _ = writeln!(w, "            </texture>");
+                let _ = writeln!(w, "        </bsdf>");
+            }
+            Some(GROUND_ID) => {
+                let a = Rgb::splat(self.generator.cfg.ground.albedo);
+                let _ = writeln!(
+                    w,
+                    "        <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>",
+                    rgb(a)
+                );
+            }
+            // The light panel: black, emitting on its front.
+            _ => {
+                let _ =
+                    writeln!(w, "        <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"0, 0, 0\"/></bsdf>");
+            }
+        }
+        if let Some(r) = radiance {
             let _ =
-                writeln!(w, "        <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"{}\"/></bsdf>", rgb(a));
+                writeln!(w, "        <emitter type=\"area\"><rgb name=\"radiance\" value=\"{}\"/></emitter>", rgb(r));
         }
-        // The light panel: black, emitting on its front.
-        _ => {
-            let _ = writeln!(w, "        <bsdf type=\"diffuse\"><rgb name=\"reflectance\" value=\"0, 0, 0\"/></bsdf>");
-        }
+        let _ = writeln!(w, "    </shape>");
+        Ok(())
     }
-    if let Some(r) = radiance {
-        let _ = writeln!(w, "        <emitter type=\"area\"><rgb name=\"radiance\" value=\"{}\"/></emitter>", rgb(r));
+
+    /// Writes the environment `map` (its image as an EXR beside the XML) with the scale and
+    /// orientation it was built with.
+    fn envmap(&self, w: &mut String, map: &EnvMap) -> Result<()> {
+        let e = self.draw.envmap.ok_or_else(|| Error::msg("mitsuba-scene: an envmap without its draw"))?;
+        let img = &self.generator.envmaps[e.index];
+        let (exr, exr_path) = self.file("envmap.exr");
+        let count = img.width * img.height;
+        let planes = (0..3).map(|c| img.pixels.iter().take(count).map(|p| p[c]).collect()).collect();
+        let names = ["R", "G", "B"].map(String::from).to_vec();
+        let env = FilmImage { width: img.width as u32, height: img.height as u32, names, planes };
+        crate::output::exr::write_exr(&env, &exr_path)?;
+        let _ = writeln!(w, "    <emitter type=\"envmap\">");
+        let _ = writeln!(w, "        <string name=\"filename\" value=\"{exr}\"/>");
+        let _ = writeln!(w, "        <float name=\"scale\" value=\"{}\"/>", num(map.scale()));
+        let _ = writeln!(
+            w,
+            "        <transform name=\"to_world\">{}</transform>",
+            matrix(&Mat4::from_mat3(map.to_world()))
+        );
+        let _ = writeln!(w, "    </emitter>");
+        Ok(())
     }
-    let _ = writeln!(w, "    </shape>");
-    Ok(())
 }

@@ -406,6 +406,16 @@ impl EnvMap {
     pub fn pdf(&self, n: Vec3, d: Vec3) -> f32 {
         self.eval_pdf(n, d).1
     }
+
+    /// The radiance scale it was built with.
+    pub fn scale(&self) -> f32 {
+        self.scale
+    }
+
+    /// The map's orientation: image directions to world directions.
+    pub fn to_world(&self) -> Mat3 {
+        self.to_world
+    }
 }
 
 #[cfg(test)]
