@@ -12,7 +12,8 @@ Not a test: a measurement to run by hand, on an otherwise idle machine.
 `--dog ID` adds a scene of the dataset generator: sample ID of the default config, written
 by `dynadog mitsuba-scene` (PLY meshes, PNG texture; the placement shift and the shadow
 catcher left out), whose reference is rendered here by Mitsuba (`--dog-ref-spp` per half,
-two halves, with --ref-variant; cached in the system's temporary folder by id and spp).
+two halves, with --ref-variant; cached in the system's temporary folder by id, spp and
+variant, and rendered again when the exported scene's files change).
 
 For every scene in tests/scenes/ it renders, at the same spp, on the same cores:
 
@@ -60,6 +61,7 @@ that cannot be loaded are reported and skipped.
 """
 
 import argparse
+import hashlib
 import json
 import os
 import re
@@ -116,12 +118,28 @@ def dog_scene(exe, sample_id, ref_spp, variant):
     p = subprocess.run([exe, "mitsuba-scene", "--out", folder, "--id", str(sample_id)], capture_output=True, text=True)
     if p.returncode != 0:
         sys.exit(f"dynadog mitsuba-scene failed: {p.stderr.strip()}")
-    for half, seed in (("a", 1000), ("b", 2001)):
-        out = os.path.join(folder, f"dog.{half}.exr")
+    halves = [os.path.join(folder, f"dog.{half}.exr") for half in "ab"]
+    # The cached reference belongs to the scene files it was rendered from: a build that
+    # writes the scene differently gets a new one.
+    digest = hashlib.sha256()
+    for name in sorted(os.listdir(folder)):
+        path = os.path.join(folder, name)
+        if path not in halves and name != "scene.sha256":
+            digest.update(name.encode() + b"\0")
+            with open(path, "rb") as f:
+                digest.update(f.read())
+    key_path = os.path.join(folder, "scene.sha256")
+    if not os.path.exists(key_path) or open(key_path).read() != digest.hexdigest():
+        for out in halves:
+            if os.path.exists(out):
+                os.remove(out)
+        with open(key_path, "w") as f:
+            f.write(digest.hexdigest())
+    for out, seed in zip(halves, (1000, 2001)):
         if os.path.exists(out):
             continue
-        print(f"rendering the dog's reference, half {half}: {ref_spp} spp with {variant} ...", flush=True)
-        t, err = run_mitsuba(variant, xml, ref_spp, seed, out, False)
+        print(f"rendering the dog's reference, {os.path.basename(out)}: {ref_spp} spp with {variant} ...", flush=True)
+        _, err = run_mitsuba(variant, xml, ref_spp, seed, out, False)
         if err:
             sys.exit(f"Mitsuba could not render the dog's reference: {err}")
     return xml, folder
