@@ -71,6 +71,15 @@ pub trait Bsdf: Send + Sync + Debug {
         None
     }
 
+    /// For a glossy BSDF, whose reflection of light from `wi` gathers about one direction (a
+    /// rough metal's, about the mirror direction): that axis (local frame) and the lobe's
+    /// roughness alpha, at which emitters that can aim their samples (the envmap, see
+    /// [`crate::emitter::Aim`]) aim them instead of about the normal. `None` (the default) for
+    /// lobes spread like the diffuse cosine, or no reflection from that side.
+    fn glossy_lobe(&self, _uv: Vec2, _wi: Vec3) -> Option<(Vec3, f32)> {
+        None
+    }
+
     /// True when [`Bsdf::delta_lobe`] can return a lobe (for some side and point), so that the
     /// path tracer asks only surfaces that have one.
     fn has_delta_lobe(&self) -> bool {

@@ -102,6 +102,11 @@ impl Bsdf for RoughConductor {
         true
     }
 
+    fn glossy_lobe(&self, _uv: Vec2, wi: Vec3) -> Option<(Vec3, f32)> {
+        // The mirror direction; the wider of an anisotropic lobe's two roughnesses.
+        (wi.z > 0.0).then(|| (Vec3::new(-wi.x, -wi.y, wi.z), self.distr.alpha_u.max(self.distr.alpha_v)))
+    }
+
     fn albedo(&self, uv: Vec2, _wi: Vec3) -> Rgb {
         self.specular_reflectance.eval(uv) * self.ior.fresnel(uv, 1.0)
     }

@@ -114,6 +114,16 @@ impl Bsdf for TwoSided {
         if wi.z >= 0.0 { self.front.albedo(uv, wi) } else { self.back.albedo(uv, flip(wi)) }
     }
 
+    fn glossy_lobe(&self, uv: Vec2, wi: Vec3) -> Option<(Vec3, f32)> {
+        if wi.z > 0.0 {
+            self.front.glossy_lobe(uv, wi)
+        } else if wi.z < 0.0 {
+            self.back.glossy_lobe(uv, flip(wi)).map(|(axis, alpha)| (flip(axis), alpha))
+        } else {
+            None
+        }
+    }
+
     fn delta_lobe(&self, uv: Vec2, wi: Vec3) -> Option<(Vec3, Rgb)> {
         if wi.z > 0.0 {
             self.front.delta_lobe(uv, wi)

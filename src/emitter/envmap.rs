@@ -21,11 +21,13 @@
 //! mean squared error at equal samples by about 1.16x. A map with nothing above its mean (a
 //! uniform one) keeps the plain weights. An estimate with no BSDF-sampled counterpart uses
 //! [`EnvMap::sample_covering`]. From a surface, the cells are weighted further by a factor for
-//! their cosine to the surface's normal, per bin of normals ([`super::envmap_bins`]).
+//! their cosine to the surface's normal, or a power of their cosine to a glossy lobe's axis,
+//! per bin of axes ([`super::envmap_bins`], [`super::aim`]).
 
 use super::EmitterSample;
+use super::aim::{Aim, LOBES};
 use super::constant::{pdf_about_normal, sample_about_normal};
-use super::envmap_bins::{NormalBins, bin_of};
+use super::envmap_bins::{Blocks, NormalBins, bin_of};
 use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::math::distribution::{Distribution2D, bilinear, sample_bilinear};
@@ -36,6 +38,14 @@ use glam::{Mat3, Vec2, Vec3};
 use std::f32::consts::PI;
 use std::sync::OnceLock;
 use wide::f32x4;
+
+/// The sampling tables from a surface, each built on first use: the blocks of the map's cells,
+/// and per lobe of [`Aim`] the bins over them.
+#[derive(Debug, Default)]
+struct Bins {
+    blocks: OnceLock<Option<Blocks>>,
+    lobes: [OnceLock<Option<NormalBins>>; LOBES],
+}
 
 /// Reads an environment map's image: linear RGB, at least 2x3 pixels; the error names the file.
 pub fn load_image(path: &std::path::Path) -> Result<crate::texture::image::RgbImage> {
@@ -72,10 +82,14 @@ pub struct EnvMap {
     rigid: bool,
     /// Cells in proportion to the mean of their corner weights.
     dist: Distribution2D,
-    /// The same, times a factor for the cosine to the surface normal (see [`NormalBins`]), for
-    /// samples from a surface; only for a rigid `to_world`, which keeps angles. Built on first
-    /// use (about 8 ms for 384 bins): an envmap that is only seen, never sampled, needs none.
-    bins: OnceLock<Option<NormalBins>>,
+    /// The same, times a factor for the cosine to the surface normal or a power of it to a
+    /// glossy lobe's axis (see [`NormalBins`]), one table per lobe of [`Aim`], for samples from
+    /// a surface; only for a rigid `to_world`, which keeps angles. Each is built on first use
+    /// (about 8 ms for 384 bins): an envmap that is only seen, never sampled, needs none, and
+    /// scenes without rough metals need only the cosine's.
+    /// (Boxed, with the blocks they share: four tables' headers would make every emitter as
+    /// large.)
+    bins: Box<Bins>,
     /// Integral of the bilinear weights over \[0,1\]^2 (0: a black map).
     norm: f32,
     /// See [`Self::effective_solid_angle`].
@@ -168,7 +182,7 @@ impl EnvMap {
             to_local,
             rigid,
             dist,
-            bins: OnceLock::new(),
+            bins: Box::default(),
             norm,
             spread,
             mean_luminance,
@@ -218,19 +232,26 @@ impl EnvMap {
         (Rgb::new(r, g, b) * self.scale, w, (xi, yi))
     }
 
-    /// The normal bin of a world-space surface normal, or `None` for no surface (a zero
-    /// normal) or a map without bins.
+    /// The tables of an aim's lobe and the bin of its world-space axis, or `None` for no
+    /// surface (a zero axis) or a map without bins.
     #[inline]
-    fn bin(&self, n: Vec3) -> Option<(&NormalBins, usize)> {
-        if n == Vec3::ZERO {
+    fn bin(&self, aim: &Aim) -> Option<(&NormalBins, usize)> {
+        if aim.axis == Vec3::ZERO {
             return None;
         }
-        Some((self.bins.get_or_init(|| self.build_bins()).as_ref()?, bin_of(n)))
+        let lobe = aim.lobe as usize % LOBES;
+        Some((self.bins.lobes[lobe].get_or_init(|| self.build_bins(lobe as u32)).as_ref()?, bin_of(aim.axis)))
     }
 
-    /// The normal bins of the map's cells (the mean of each cell's corner weights), or `None`
-    /// when `to_world` is not a rotation.
-    fn build_bins(&self) -> Option<NormalBins> {
+    /// The bins of the lobe cos^(2^lobe) over the map's blocks, or `None` when `to_world` is
+    /// not a rotation.
+    fn build_bins(&self, lobe: u32) -> Option<NormalBins> {
+        Some(NormalBins::new(self.bins.blocks.get_or_init(|| self.build_blocks()).as_ref()?, lobe))
+    }
+
+    /// The blocks of the map's cells (the mean of each cell's corner weights), or `None` when
+    /// `to_world` is not a rotation.
+    fn build_blocks(&self) -> Option<Blocks> {
         if !self.rigid {
             return None;
         }
@@ -238,14 +259,14 @@ impl EnvMap {
         // (The same sums, in the same order, as the unbinned distribution's cells.)
         let cells: Vec<f32> = (0..cw * ch).map(|c| self.corners(c % cw, c / cw).iter().sum::<f32>() * 0.25).collect();
         // The bins hold world-space normals, so that a lookup needs no rotation.
-        Some(NormalBins::new(&cells, cw, ch, |x, y| (self.to_world * self.direction_at(x, y).0).normalize()))
+        Some(Blocks::new(&cells, cw, ch, |x, y| (self.to_world * self.direction_at(x, y).0).normalize()))
     }
 
     /// What the interpolated weight in cell (xi, yi) is multiplied by to give the density on
-    /// the unit square of [`Self::sample`] from a surface of normal `n`.
+    /// the unit square of [`Self::sample`] aimed by `aim`.
     #[inline]
-    fn density_scale(&self, n: Vec3, xi: usize, yi: usize) -> f32 {
-        match self.bin(n) {
+    fn density_scale(&self, aim: &Aim, xi: usize, yi: usize) -> f32 {
+        match self.bin(aim) {
             Some((bins, k)) => bins.scale(k, xi, yi),
             None => 1.0 / self.norm,
         }
@@ -332,14 +353,14 @@ impl EnvMap {
         std::array::from_fn(|k| self.lookup(gx[k].min(self.width_f), gy[k]).0)
     }
 
-    /// Radiance from world direction `d` and the density of [`Self::sample`] from a surface
-    /// of normal `n` for it, sharing the direction-to-texel mapping.
+    /// Radiance from world direction `d` and the density of [`Self::sample`] aimed by `aim`
+    /// for it, sharing the direction-to-texel mapping.
     #[inline]
-    pub fn eval_pdf(&self, n: Vec3, d: Vec3) -> (Rgb, f32) {
+    pub fn eval_pdf(&self, aim: &Aim, d: Vec3) -> (Rgb, f32) {
         let l = self.local(d);
         let (g, sin_theta) = self.grid_coords(l);
         let (value, weight, (xi, yi)) = self.lookup_cell(g.x, g.y);
-        (value, self.pdf_of(weight * self.density_scale(n, xi, yi), sin_theta))
+        (value, self.pdf_of(weight * self.density_scale(aim, xi, yi), sin_theta))
     }
 
     /// Solid-angle density at a direction of sin(theta) `st` whose density on the unit square
@@ -354,13 +375,14 @@ impl EnvMap {
 
     /// Draws a direction in proportion to the sampling weights (the brightness above the
     /// map's mean, see the module's notes, or the brightness when nothing is above it) and,
-    /// from a surface of normal `n` (zero for none), to a factor for the cosine to `n`, which
-    /// leaves out nearly all that is below the surface's horizon (see [`NormalBins`]).
-    pub fn sample(&self, n: Vec3, u: Vec2) -> Option<EmitterSample> {
+    /// from a surface ([`Aim::NONE`] for none), to a factor for the cosine to its normal, which
+    /// leaves out nearly all that is below the surface's horizon, or for a power of the cosine
+    /// to a glossy lobe's axis (see [`NormalBins`]).
+    pub fn sample(&self, aim: &Aim, u: Vec2) -> Option<EmitterSample> {
         if self.norm <= 0.0 {
             return None;
         }
-        let ((xi, yi), r, scale) = match self.bin(n) {
+        let ((xi, yi), r, scale) = match self.bin(aim) {
             Some((bins, k)) => bins.sample_cell(k, u)?,
             None => {
                 let (cell, r) = self.dist.sample_cell(u);
@@ -388,23 +410,23 @@ impl EnvMap {
     /// mixture's density, positive wherever radiance arrives from above the surface. Without
     /// compensation, just [`Self::sample`].
     pub fn sample_covering(&self, n: Vec3, u: Vec2) -> Option<EmitterSample> {
+        let aim = Aim::surface(n);
         if !self.compensated {
-            return self.sample(n, u);
+            return self.sample(&aim, u);
         }
         let wi = if u.x < 0.5 {
-            self.sample(n, Vec2::new(u.x * 2.0, u.y))?.wi
+            self.sample(&aim, Vec2::new(u.x * 2.0, u.y))?.wi
         } else {
             sample_about_normal(n, Vec2::new(u.x * 2.0 - 1.0, u.y)).0
         };
-        let (value, pdf_env) = self.eval_pdf(n, wi);
+        let (value, pdf_env) = self.eval_pdf(&aim, wi);
         let pdf = 0.5 * (pdf_env + pdf_about_normal(n, wi));
         (pdf > 0.0 && pdf.is_finite()).then_some(EmitterSample { wi, dist: f32::INFINITY, value, pdf, delta: false })
     }
 
-    /// Solid-angle density of [`Self::sample`] from a surface of normal `n` for world
-    /// direction `d`.
-    pub fn pdf(&self, n: Vec3, d: Vec3) -> f32 {
-        self.eval_pdf(n, d).1
+    /// Solid-angle density of [`Self::sample`] aimed by `aim` for world direction `d`.
+    pub fn pdf(&self, aim: &Aim, d: Vec3) -> f32 {
+        self.eval_pdf(aim, d).1
     }
 
     /// The radiance scale it was built with.
@@ -521,7 +543,7 @@ mod tests {
             })
             .collect();
         let e = EnvMap::from_pixels(&px, w, h, 1.0, Mat3::from_rotation_y(0.4) * Mat3::from_rotation_z(0.2));
-        let bins = e.bins.get_or_init(|| e.build_bins()).as_ref().expect("a rigid map has bins");
+        let bins = e.bins.lobes[0].get_or_init(|| e.build_bins(0)).as_ref().expect("a rigid map has bins");
         assert_eq!(bins.scale(0, 0, 0), bins.scale(0, 3, 3), "one block");
         e
     }
@@ -546,13 +568,24 @@ mod tests {
     /// Normals to sample from: none, and surfaces facing several ways.
     const NORMALS: [Vec3; 4] = [Vec3::ZERO, Vec3::Y, Vec3::new(0.36, -0.48, 0.8), Vec3::NEG_X];
 
+    /// Aims to sample with: none, about each normal, and about glossy lobes' axes of every
+    /// width.
+    fn aims() -> Vec<Aim> {
+        let mut aims: Vec<Aim> =
+            NORMALS.iter().map(|&n| if n == Vec3::ZERO { Aim::NONE } else { Aim::surface(n) }).collect();
+        let (n, axis) = (NORMALS[2], Vec3::new(0.8, 0.1, 0.59).normalize());
+        aims.extend((0..LOBES as u8).map(|lobe| Aim { normal: n, axis, lobe }));
+        aims.push(Aim { normal: Vec3::Y, axis: Vec3::new(-0.2, 0.9, 0.1).normalize(), lobe: 3 });
+        aims
+    }
+
     #[test]
     fn sampling_matches_pdf_and_pdf_integrates_to_one() {
         for e in [test_map(), blocked_map()] {
-            for n in NORMALS {
-                let total = integrate_over_grid(&e, |d| e.pdf(n, d));
-                assert!((total - 1.0).abs() < 1e-3, "n {n}: {total}");
-                check_warp_against_pdf(|u| e.sample(n, u).map(|s| s.wi).unwrap_or(Vec3::Z), |d| e.pdf(n, d));
+            for aim in aims() {
+                let total = integrate_over_grid(&e, |d| e.pdf(&aim, d));
+                assert!((total - 1.0).abs() < 1e-3, "{aim:?}: {total}");
+                check_warp_against_pdf(|u| e.sample(&aim, u).map(|s| s.wi).unwrap_or(Vec3::Z), |d| e.pdf(&aim, d));
             }
         }
     }
@@ -570,16 +603,16 @@ mod tests {
                 let frame = crate::math::Frame::from_normal(n);
                 let power = |a: f32, b: f32| a * a / (a * a + b * b);
                 for _ in 0..count {
-                    if let Some(s) = e.sample(Vec3::ZERO, rng.next_2d()) {
+                    if let Some(s) = e.sample(&Aim::NONE, rng.next_2d()) {
                         below_unbinned += (s.wi.dot(n) < -0.2) as usize;
                     }
-                    if let Some(s) = e.sample(n, rng.next_2d()) {
+                    if let Some(s) = e.sample(&Aim::surface(n), rng.next_2d()) {
                         below += (s.wi.dot(n) < -0.2) as usize;
                         let cos = n.dot(s.wi).max(0.0);
                         sum += (lum(s.value) * cos / s.pdf * power(s.pdf, cos / PI)) as f64;
                     }
                     let l = crate::math::sampling::square_to_cosine_hemisphere(rng.next_2d());
-                    let (value, pdf) = e.eval_pdf(n, frame.to_world(l));
+                    let (value, pdf) = e.eval_pdf(&Aim::surface(n), frame.to_world(l));
                     let bsdf_pdf = l.z / PI;
                     if bsdf_pdf > 0.0 {
                         sum += (lum(value) * l.z / bsdf_pdf * power(bsdf_pdf, pdf)) as f64;
@@ -604,7 +637,7 @@ mod tests {
         let e = test_map();
         assert!(e.compensated, "the test map has light above its mean");
         let n = Vec3::new(0.3, 0.8, 0.2).normalize();
-        let mixture = |d: Vec3| 0.5 * (e.pdf(n, d) + n.dot(d).max(0.0) / PI);
+        let mixture = |d: Vec3| 0.5 * (e.pdf(&Aim::surface(n), d) + n.dot(d).max(0.0) / PI);
         check_warp_against_pdf(|u| e.sample_covering(n, u).map(|s| s.wi).unwrap_or(Vec3::Z), mixture);
         // On their own, the covering samples estimate the irradiance; the compensated ones
         // alone would miss the light from below the mean.
@@ -623,16 +656,16 @@ mod tests {
         };
         let covering = estimate(&|u| e.sample_covering(n, u));
         assert!((covering / exact - 1.0).abs() < 0.01, "{covering} vs {exact}");
-        let compensated = estimate(&|u| e.sample(n, u));
+        let compensated = estimate(&|u| e.sample(&Aim::surface(n), u));
         assert!(compensated < 0.9 * exact, "{compensated} vs {exact}");
     }
 
     #[test]
     fn sample_reports_the_radiance_and_pdf_of_its_direction() {
-        for (e, n) in [test_map(), blocked_map()].iter().flat_map(|e| NORMALS.map(|n| (e, n))) {
+        for (e, aim) in [test_map(), blocked_map()].iter().flat_map(|e| aims().into_iter().map(move |a| (e, a))) {
             for k in 0..200 {
                 let u = Vec2::new((k as f32 * 0.618).fract(), (k as f32 * 0.377 + 0.1).fract());
-                if let Some(s) = e.sample(n, u) {
+                if let Some(s) = e.sample(&aim, u) {
                     assert!((s.value - e.eval(s.wi)).length() <= 1e-3 * (1.0 + s.value.length()));
                     // On a cell's edge, the sample's density is its cell's, and the normal bins
                     // scale two cells (of two blocks) by different factors. Those points have
@@ -641,10 +674,45 @@ mod tests {
                     if [g.x, g.y].iter().any(|c| (c - c.round()).abs() < 1e-3) {
                         continue;
                     }
-                    let p = e.pdf(n, s.wi);
-                    assert!((p - s.pdf).abs() <= 1e-2 * s.pdf, "n {n}: {p} vs {}", s.pdf);
+                    let p = e.pdf(&aim, s.wi);
+                    assert!((p - s.pdf).abs() <= 1e-2 * s.pdf, "{aim:?}: {p} vs {}", s.pdf);
                 }
             }
         }
+    }
+
+    #[test]
+    fn samples_aimed_at_a_glossy_lobe_gather_near_its_axis_and_mis_with_them_is_unbiased() {
+        // The integral of L times a Phong-like lobe cos^8 about an axis, above a surface, by
+        // MIS (power heuristic) of a sample aimed at the lobe and a uniform one over the sphere;
+        // and how near the axis the aimed samples fall, for each lobe width.
+        let lum = crate::math::spectrum::luminance;
+        let e = blocked_map();
+        let (n, axis) = (Vec3::new(0.1, 0.9, 0.3).normalize(), Vec3::new(-0.5, 0.75, 0.1).normalize());
+        let lobe = |d: Vec3| if n.dot(d) > 0.0 { axis.dot(d).max(0.0).powi(8) } else { 0.0 };
+        let exact = integrate_over_grid(&e, |d| lum(e.eval(d)) * lobe(d));
+        let power = |a: f32, b: f32| a * a / (a * a + b * b);
+        let uniform_pdf = 1.0 / (4.0 * PI);
+        let mut mean_cos = Vec::new();
+        for lobe_index in 0..LOBES as u8 {
+            let aim = Aim { normal: n, axis, lobe: lobe_index };
+            let mut rng = crate::sampler::Sampler::new(31, lobe_index as u64, 0);
+            let count = 400_000;
+            let (mut sum, mut cos_sum, mut drawn) = (0.0f64, 0.0f64, 0usize);
+            for _ in 0..count {
+                if let Some(s) = e.sample(&aim, rng.next_2d()) {
+                    sum += (lum(s.value) * lobe(s.wi) / s.pdf * power(s.pdf, uniform_pdf)) as f64;
+                    cos_sum += axis.dot(s.wi) as f64;
+                    drawn += 1;
+                }
+                let d = crate::math::sampling::square_to_uniform_sphere(rng.next_2d());
+                let (value, pdf) = e.eval_pdf(&aim, d);
+                sum += (lum(value) * lobe(d) / uniform_pdf * power(uniform_pdf, pdf)) as f64;
+            }
+            let estimate = sum / count as f64;
+            assert!((estimate / exact - 1.0).abs() < 0.01, "{aim:?}: {estimate} vs {exact}");
+            mean_cos.push(cos_sum / drawn as f64);
+        }
+        assert!(mean_cos.windows(2).all(|w| w[1] > w[0]), "{mean_cos:?}");
     }
 }

@@ -1,17 +1,18 @@
-//! Per-normal sampling tables of the environment map, so that next-event estimation from a
+//! Per-direction sampling tables of the environment map, so that next-event estimation from a
 //! surface spends (nearly) no samples below the surface's horizon, and weighs the rest by
-//! their cosine to the normal, as the diffuse integrand L cos does.
+//! their cosine to the normal, as the diffuse integrand L cos does, or by a power of their
+//! cosine to a glossy lobe's axis ([`super::aim`]).
 //!
-//! The sphere of surface normals is cut into bins: a cube map in world space,
+//! The sphere of axes (normals, or lobe axes) is cut into bins: a cube map in world space,
 //! [`BINS_PER_EDGE`]^2 cells a face. The map's cells are grouped into blocks, at most
 //! [`MAX_BLOCKS_X`] x [`MAX_BLOCKS_Y`] of them. Each bin and each block gets a cone that holds
 //! all its directions. For each bin and block, the *factor* is the cosine between the two
-//! cones' axes, but at least [`FLOOR`] times the largest cosine between any normal of the bin
-//! and any direction of the block (see [`factor`]):
-//! - a block some normal of the bin sees above its horizon keeps a positive weight;
+//! cones' axes, to the power k of the lobe, but at least [`FLOOR`] times the k-th power of the
+//! largest cosine between any axis of the bin and any direction of the block (see [`factor`]):
+//! - a block some axis of the bin sees above its horizon keeps a positive weight;
 //! - a block all of them see below gets none.
 //!
-//! A sample from a point whose normal falls in bin k picks a block in proportion to
+//! A sample from a point whose axis falls in bin k picks a block in proportion to
 //! factor x (the block's weight), then a cell of the block in proportion to its weight. So the
 //! density is the map's own (unbinned) density times factor x (the map's total over the bin's
 //! weighted total).
@@ -19,11 +20,13 @@
 //! The estimate stays unbiased for every BSDF: MIS weighs each sample with the densities of
 //! both strategies, and BSDF samples cover the directions a bin leaves out. The envmap's MIS
 //! compensation already relies on the same thing. An estimate without BSDF samples (the
-//! shadow catcher's) still reaches every direction above the surface, through the floor.
+//! shadow catcher's) aims about the normal with the cosine, and still reaches every direction
+//! above the surface, through the floor.
 //!
 //! Measured on the cross-check scenes lit by the envmap (12 seeds at 256 spp, against the
 //! references): the mean squared error at equal samples fell 1.48x on mesh_normals and 1.24x
-//! on envmap_spheres.
+//! on envmap_spheres with the cosine about the normal; the glossy lobes' gain is in
+//! [`super::aim`].
 
 use crate::math::distribution::{AliasSlot, Distribution1D, pick};
 use glam::{Vec2, Vec3};
@@ -157,25 +160,52 @@ impl Cone {
 /// Share of the bound a block keeps at least (see [`factor`]).
 const FLOOR: f32 = 0.1;
 
-/// The factor of a bin's normals `n` and a block's directions `d`: the cosine between their
-/// axes (a block's weight is then near the diffuse integrand's, L cos), but never below
-/// [`FLOOR`] times the largest cosine between any normal and direction of the two. So a block
-/// some normal of the bin sees above its horizon is still drawn, which the shadow catcher's
-/// estimate needs (it has no BSDF samples to cover what the bins leave out); against the plain
-/// bound, the axes' cosine lowered the error on the envmap scenes by 4-5%.
-fn factor(n: Cone, d: Cone) -> f32 {
+/// The factor of a bin's axes `n` and a block's directions `d` for the lobe cos^k, k =
+/// 2^`lobe`: the
+/// cosine between their axes to the power k (a block's weight is then near the integrand's, L
+/// cos for the diffuse k = 1), but never below [`FLOOR`] times the k-th power of the largest
+/// cosine between any axis and direction of the two. So a block some normal of the bin sees
+/// above its horizon is still drawn, which the shadow catcher's estimate needs (it has no BSDF
+/// samples to cover what the bins leave out); against the plain bound, the axes' cosine lowered
+/// the error on the envmap scenes by 4-5%.
+fn factor(n: Cone, d: Cone, lobe: u32) -> f32 {
     // With theta the angle between the axes and r the sum of the half-angles, the bound is
     // cos(max(theta - r, 0)), and 0 from theta - r = pi/2 on; the radii are below pi/2 each,
     // so r < pi and cos(theta - r) = cos(theta) cos(r) + sin(theta) sin(r) needs no acos.
     let c = n.axis.dot(d.axis).clamp(-1.0, 1.0);
     let (cos_r, sin_r) = (n.cos * d.cos - n.sin * d.sin, n.sin * d.cos + n.cos * d.sin);
     let bound = if c >= cos_r { 1.0 } else { (c * cos_r + (1.0 - c * c).sqrt() * sin_r).max(0.0) };
-    c.max(FLOOR * bound)
+    // (For k = 1 the same value as c.max(FLOOR * bound), the bound being non-negative.)
+    power_of_lobe(c.max(0.0), lobe).max(FLOOR * power_of_lobe(bound, lobe))
 }
 
-impl NormalBins {
-    /// The tables for cell weights `cells` (row-major, `cw x ch`), where `direction(x, y)` is
-    /// the map's unit world direction at grid coordinates (x, y) (cell (i, j) spans x in
+/// x^(2^lobe), by squaring (powi is a library call).
+fn power_of_lobe(mut x: f32, lobe: u32) -> f32 {
+    for _ in 0..lobe {
+        x *= x;
+    }
+    x
+}
+
+/// What the tables of every lobe share: the map's cells grouped in blocks, each block's
+/// table of its cells, total weight and cone of directions.
+#[derive(Debug)]
+pub struct Blocks {
+    shift_x: u32,
+    shift_y: u32,
+    shift_blocks_x: u32,
+    block_count: usize,
+    /// The map's number of cells.
+    cell_count: f64,
+    /// Per block, its cells in proportion to their weights (see [`NormalBins`]).
+    cell_slots: Vec<AliasSlot>,
+    sums: Vec<f64>,
+    cones: Vec<Cone>,
+}
+
+impl Blocks {
+    /// The blocks of cell weights `cells` (row-major, `cw x ch`), where `direction(x, y)` is the
+    /// map's unit world direction at grid coordinates (x, y) (cell (i, j) spans x in
     /// \[i, i+1\], y in \[j, j+1\]).
     pub fn new(cells: &[f32], cw: usize, ch: usize, direction: impl Fn(f32, f32) -> Vec3) -> Self {
         let shift = |n: usize| n.next_power_of_two().trailing_zeros();
@@ -200,11 +230,20 @@ impl NormalBins {
             cones.push(block_cone(&direction, x0.min(cw) as f32, y0 as f32, x1.max(x0.min(cw) + 1) as f32, y1 as f32));
         }
         let cell_count = (cw * ch) as f64;
+        Self { shift_x, shift_y, shift_blocks_x, block_count, cell_count, cell_slots, sums, cones }
+    }
+}
+
+impl NormalBins {
+    /// The tables of the lobe cos^k, k = 2^`lobe`, over the map's `blocks`.
+    pub fn new(blocks: &Blocks, lobe: u32) -> Self {
+        let Blocks { shift_x, shift_y, shift_blocks_x, block_count, cell_count, ref cell_slots, ref sums, ref cones } =
+            *blocks;
         let (mut scales, mut block_slots, mut lit) = (Vec::new(), Vec::new(), Vec::new());
-        for k in 0..BIN_COUNT {
-            let normals = bin_cone(k);
-            let factors: Vec<f32> = cones.iter().map(|&block| factor(normals, block)).collect();
-            let weighted: Vec<f64> = factors.iter().zip(&sums).map(|(&f, &s)| f as f64 * s).collect();
+        for bin in 0..BIN_COUNT {
+            let axes = bin_cone(bin);
+            let factors: Vec<f32> = cones.iter().map(|&block| factor(axes, block, lobe)).collect();
+            let weighted: Vec<f64> = factors.iter().zip(sums).map(|(&f, &s)| f as f64 * s).collect();
             let total: f64 = weighted.iter().sum();
             // A block is picked with weighted / total, its cell with weight / sum, and the
             // point in the cell with bilinear / weight: the density on the unit square is the
@@ -216,6 +255,7 @@ impl NormalBins {
             lit.push(total > 0.0);
         }
         let block_count_f = block_count as f32;
+        let cell_slots = cell_slots.clone();
         Self { shift_x, shift_y, shift_blocks_x, block_count, block_count_f, block_slots, cell_slots, scales, lit }
     }
 
@@ -286,7 +326,7 @@ mod tests {
         // A 100 x 50 map of cells in blocks of 4 x 4 (the last row of blocks half full).
         let (cw, ch) = (100usize, 50usize);
         let direction = lat_long(cw, ch);
-        let bins = NormalBins::new(&vec![1.0; cw * ch], cw, ch, &direction);
+        let bins = NormalBins::new(&Blocks::new(&vec![1.0; cw * ch], cw, ch, &direction), 0);
         assert_eq!((bins.shift_x, bins.shift_y, bins.shift_blocks_x, bins.block_count), (2, 2, 5, 32 * 13));
         let mut rng = crate::sampler::Sampler::new(5, 0, 0);
         let (mut seen_below, mut seen_above) = (0, 0);
@@ -297,7 +337,7 @@ mod tests {
             let (x0, y0) = ((xi & !3) as f32, (yi & !3) as f32);
             let block = block_cone(&direction, x0, y0, (x0 + 4.0).min(cw as f32), (y0 + 4.0).min(ch as f32));
             assert!(inside(block, d), "{d} outside the cone of its block at ({x0}, {y0})");
-            let f = factor(bin_cone(k), block);
+            let f = factor(bin_cone(k), block, 0);
             let cos = n.dot(d);
             assert!(f >= FLOOR * cos - 1e-6, "bin {k}, block at ({x0}, {y0}): factor {f}, cos {cos}");
             if cos > 0.0 {
@@ -318,7 +358,7 @@ mod tests {
         // probabilities.
         let (cw, ch) = (8usize, 8usize);
         let w: Vec<f32> = (0..cw * ch).map(|k| [1.0, 3.0, 0.0, 2.0, 5.0, 1.0, 4.0][k % 7]).collect();
-        let bins = NormalBins::new(&w, cw, ch, lat_long(cw, ch));
+        let bins = NormalBins::new(&Blocks::new(&w, cw, ch, lat_long(cw, ch)), 0);
         let k = bin_of(Vec3::Y);
         let (nx, ny) = (20_000usize, 50usize);
         let mut counts = vec![0usize; cw * ch];
@@ -341,6 +381,46 @@ mod tests {
         assert_eq!(bins.scale(k, 0, 7), 0.0);
         // A bin that sees nothing draws nothing: a map lit only at the bottom row, from above.
         let bottom: Vec<f32> = (0..cw * ch).map(|k| if k >= 7 * cw { 1.0 } else { 0.0 }).collect();
-        assert!(NormalBins::new(&bottom, cw, ch, lat_long(cw, ch)).sample_cell(k, Vec2::splat(0.5)).is_none());
+        assert!(
+            NormalBins::new(&Blocks::new(&bottom, cw, ch, lat_long(cw, ch)), 0)
+                .sample_cell(k, Vec2::splat(0.5))
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn narrower_lobes_draw_nearer_their_axis_and_keep_the_floor_above_the_horizon() {
+        // A uniform 64 x 32 map: the samples' mean cosine to the bin's axis grows with k, as
+        // cos^k's does (1/(k + 2)-ish spread), and every block above all of the bin's axes'
+        // horizons keeps a positive scale.
+        let (cw, ch) = (64usize, 32usize);
+        let direction = lat_long(cw, ch);
+        let axis = Vec3::new(0.3, 0.8, -0.52).normalize();
+        let k_bin = bin_of(axis);
+        let mut means = Vec::new();
+        let blocks = Blocks::new(&vec![1.0; cw * ch], cw, ch, &direction);
+        for lobe in 0..4 {
+            let bins = NormalBins::new(&blocks, lobe);
+            let (n, mut sum) = (40_000usize, 0.0f64);
+            let mut rng = crate::sampler::Sampler::new(11, lobe as u64, 0);
+            for _ in 0..n {
+                let ((x, y), r, _) = bins.sample_cell(k_bin, rng.next_2d()).expect("lit");
+                sum += direction(x as f32 + r.x, y as f32 + r.y).dot(axis) as f64;
+            }
+            means.push(sum / n as f64);
+            let cone = bin_cone(k_bin);
+            for yi in 0..ch {
+                for xi in 0..cw {
+                    let c = direction(xi as f32 + 0.5, yi as f32 + 0.5).dot(cone.axis);
+                    if c > 0.5 {
+                        assert!(bins.scale(k_bin, xi, yi) > 0.0, "lobe {lobe}: cell ({xi}, {yi}) left out");
+                    }
+                }
+            }
+        }
+        // cos^k times the solid angle has mean cosine (k + 1) / (k + 2): 0.67, 0.75, 0.83, 0.9
+        // (less for the bins' and blocks' width).
+        assert!(means.windows(2).all(|w| w[1] > w[0] + 0.03), "{means:?}");
+        assert!(means[0] > 0.55 && means[3] > 0.8, "{means:?}");
     }
 }

@@ -6,6 +6,7 @@
 //! which that strategy would have produced a direction found otherwise ([`Emitter::pdf_env`],
 //! [`AreaLight::pdf_hit`]).
 
+pub mod aim;
 pub mod area;
 pub mod constant;
 pub mod directional;
@@ -22,6 +23,7 @@ use crate::scene::props::Props;
 use crate::shape::Mesh;
 use glam::{Vec2, Vec3};
 
+pub use aim::Aim;
 pub use area::AreaLight;
 pub use constant::ConstantLight;
 pub use directional::DirectionalLight;
@@ -68,15 +70,15 @@ impl Emitter {
         matches!(self, Emitter::Constant(_) | Emitter::Envmap(_))
     }
 
-    /// Draws a direction towards the emitter from `p`, whose surface normal on the side the
-    /// light is gathered from is `n` (zero when there is none). `None` when the emitter
-    /// contributes nothing from there.
+    /// Draws a direction towards the emitter from `p`, aimed by `aim` (the surface normal on
+    /// the side the light is gathered from, zero when there is none, and a glossy lobe's axis
+    /// for the envmap). `None` when the emitter contributes nothing from there.
     #[inline]
-    pub fn sample(&self, meshes: &[Mesh], p: Vec3, n: Vec3, u: Vec2) -> Option<EmitterSample> {
+    pub fn sample(&self, meshes: &[Mesh], p: Vec3, aim: &Aim, u: Vec2) -> Option<EmitterSample> {
         match self {
             Emitter::Area(a) => a.sample(&meshes[a.mesh], p, u),
-            Emitter::Constant(c) => c.sample(n, u),
-            Emitter::Envmap(e) => e.sample(n, u),
+            Emitter::Constant(c) => c.sample(aim.normal, u),
+            Emitter::Envmap(e) => e.sample(aim, u),
             Emitter::Directional(d) => Some(d.sample()),
             Emitter::Point(l) => l.sample(p),
             Emitter::Spot(l) => l.sample(p),
@@ -90,7 +92,7 @@ impl Emitter {
     pub fn sample_covering(&self, meshes: &[Mesh], p: Vec3, n: Vec3, u: Vec2) -> Option<EmitterSample> {
         match self {
             Emitter::Envmap(e) => e.sample_covering(n, u),
-            _ => self.sample(meshes, p, n, u),
+            _ => self.sample(meshes, p, &Aim::surface(n), u),
         }
     }
 
@@ -115,22 +117,22 @@ impl Emitter {
     }
 
     /// Radiance along the escaping direction `d` and, when `want_pdf`, the density with which
-    /// [`Emitter::sample`] from a point with normal `n` produces it (environment emitters).
+    /// [`Emitter::sample`] aimed by `aim` produces it (environment emitters).
     #[inline]
-    pub fn eval_pdf_env(&self, n: Vec3, d: Vec3, want_pdf: bool) -> (Rgb, f32) {
+    pub fn eval_pdf_env(&self, aim: &Aim, d: Vec3, want_pdf: bool) -> (Rgb, f32) {
         match self {
-            Emitter::Envmap(e) if want_pdf => e.eval_pdf(n, d),
-            _ => (self.eval_env(d), if want_pdf { self.pdf_env(n, d) } else { 0.0 }),
+            Emitter::Envmap(e) if want_pdf => e.eval_pdf(aim, d),
+            _ => (self.eval_env(d), if want_pdf { self.pdf_env(aim, d) } else { 0.0 }),
         }
     }
 
-    /// Density with which [`Emitter::sample`] from a point with normal `n` produces the
-    /// escaping direction `d` (environment emitters only).
+    /// Density with which [`Emitter::sample`] aimed by `aim` produces the escaping direction
+    /// `d` (environment emitters only).
     #[inline]
-    pub fn pdf_env(&self, n: Vec3, d: Vec3) -> f32 {
+    pub fn pdf_env(&self, aim: &Aim, d: Vec3) -> f32 {
         match self {
-            Emitter::Constant(c) => c.pdf(n, d),
-            Emitter::Envmap(e) => e.pdf(n, d),
+            Emitter::Constant(c) => c.pdf(aim.normal, d),
+            Emitter::Envmap(e) => e.pdf(aim, d),
             _ => 0.0,
         }
     }

@@ -12,7 +12,7 @@
 
 use crate::accel::{Accel, Hit, RaySegment};
 use crate::camera::perspective::CameraRay;
-use crate::emitter::{Emitter, EmitterSample};
+use crate::emitter::{Aim, Emitter, EmitterSample};
 use crate::error::Result;
 use crate::film::Aov;
 use crate::integrator::emitter_selection::{EmitterSelection, Weights};
@@ -334,7 +334,7 @@ impl<'a> PathTracer<'a> {
         // State of the previous vertex, for MIS of emitters found by BSDF sampling.
         let mut prev_pdf = 1.0f32;
         let mut prev_delta = true;
-        let mut prev_n = Vec3::ZERO;
+        let mut prev_aim = Aim::NONE;
         // The emitters' weights at the previous vertex, for the same MIS.
         let mut prev_weights = Weights::default();
         let mut depth: u32 = 0;
@@ -364,7 +364,7 @@ impl<'a> PathTracer<'a> {
             let show_emitters = (depth > 0 || !cfg.hide_emitters) && !emission_counted;
             let Some(hit) = ahead else {
                 if show_emitters && let Some(ei) = scene.environment {
-                    let (le, env_pdf) = scene.emitters[ei].eval_pdf_env(prev_n, ray.dir, !prev_delta);
+                    let (le, env_pdf) = scene.emitters[ei].eval_pdf_env(&prev_aim, ray.dir, !prev_delta);
                     let w = if prev_delta {
                         1.0
                     } else {
@@ -423,6 +423,12 @@ impl<'a> PathTracer<'a> {
             let bsdf = &mesh.bsdf;
             // The side of the surface light is gathered on.
             let side_n = if wi.z < 0.0 { -sp.ns } else { sp.ns };
+            // Where the envmap aims its samples (the density of a BSDF-sampled ray that escapes
+            // is then looked up with the same aim).
+            let aim = match bsdf.glossy_lobe(sp.uv, wi) {
+                Some((axis, alpha)) => Aim::glossy(side_n, frame.to_world(axis), alpha),
+                None => Aim::surface(side_n),
+            };
 
             // Next-event estimation.
             let mut weights = None;
@@ -433,7 +439,7 @@ impl<'a> PathTracer<'a> {
                 weights = Some(w);
                 let (idx, pick_pdf) = self.selection.pick(&w, u_pick);
                 let u2 = sampler.next_2d();
-                if let Some(es) = scene.emitters[idx].sample(&scene.meshes, p, side_n, u2) {
+                if let Some(es) = scene.emitters[idx].sample(&scene.meshes, p, &aim, u2) {
                     let wo = frame.to_local(es.wi);
                     let (f, bsdf_pdf) = bsdf.eval_pdf(sp.uv, wi, wo);
                     if f != Rgb::ZERO && !self.accel.occluded(&shadow_ray(p, sp.ng, &es)) {
@@ -483,7 +489,7 @@ impl<'a> PathTracer<'a> {
             ray = RaySegment { origin: offset_origin(p, sp.ng, d), dir: d, t_min: 0.0, t_max: f32::INFINITY };
             prev_pdf = bs.pdf;
             prev_delta = bs.delta;
-            prev_n = side_n;
+            prev_aim = aim;
             if !bs.delta {
                 // (Computed above whenever the BSDF has a smooth lobe to sample.)
                 prev_weights = weights.unwrap_or_else(|| self.selection.at(p, side_n));
