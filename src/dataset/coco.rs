@@ -235,7 +235,7 @@ pub struct KeypointSchema {
 }
 
 /// The whole coco.json document: info, licenses (empty), images, annotations (segmentation as
-/// {"size":[h,w],"counts":compressed string}, area = mask area, iscrowd 0, num_keypoints = count
+/// `{"size":[h,w],"counts":compressed string}`, area = mask area, iscrowd 0, num_keypoints = count
 /// with v > 0, keypoints flattened), categories (one: id 1, name "dog", supercategory "animal",
 /// keypoints, skeleton).
 ///

@@ -7,8 +7,8 @@
 //! [`BINS_PER_EDGE`]^2 cells a face. The map's cells are grouped into blocks, at most
 //! [`MAX_BLOCKS_X`] x [`MAX_BLOCKS_Y`] of them. Each bin and each block gets a cone that holds
 //! all its directions. For each bin and block, the *factor* is the cosine between the two
-//! cones' axes, to the power k of the lobe, but at least [`FLOOR`] times the k-th power of the
-//! largest cosine between any axis of the bin and any direction of the block (see [`factor`]):
+//! cones' axes, to the power k of the lobe, but at least `FLOOR` (a tenth) times the k-th power of the
+//! largest cosine between any axis of the bin and any direction of the block (see `factor`):
 //! - a block some axis of the bin sees above its horizon keeps a positive weight;
 //! - a block all of them see below gets none.
 //!

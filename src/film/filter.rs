@@ -71,7 +71,7 @@ pub enum Filter {
         /// Standard deviation in pixels.
         stddev: f32,
         /// Profile values at `radius * i / 31`, then a 0 for every offset beyond the table
-        /// (index [`TABLE`] and the padding after it).
+        /// (index `TABLE` and the padding after it).
         table: [f32; TABLE_SLOTS],
         /// 31 / radius: table index per pixel of offset.
         scale: f32,

@@ -122,7 +122,7 @@ where
     Ok(svg)
 }
 
-/// A set of points for [`scatter`].
+/// A set of points for [`image_scatter`].
 pub struct Points<'a> {
     /// Legend text.
     pub name: String,
