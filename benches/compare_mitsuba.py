@@ -10,8 +10,8 @@ Not a test: a measurement to run by hand, on an otherwise idle machine.
     .venv/bin/python benches/compare_mitsuba.py --spp 256 --dog 0 cbox   # + a generator dog
 
 `--dog ID` adds a scene of the dataset generator: sample ID of the default config, written
-by `dynadog mitsuba-scene` (PLY meshes, PNG texture; the placement shift and the shadow
-catcher left out), whose reference is rendered here by Mitsuba (`--dog-ref-spp` per half,
+by `dynadog mitsuba-scene` (PLY meshes, PNG texture, the placement shift as the principal
+point offset; the shadow catcher left out), whose reference is rendered here by Mitsuba (`--dog-ref-spp` per half,
 two halves, with --ref-variant; cached in the system's temporary folder by id, spp and
 variant, and rendered again when the exported scene's files change).
 

@@ -229,7 +229,7 @@ enum Command {
     },
     /// Write one sample of the dataset generator as a Mitsuba 3 XML scene (PLY meshes, PNG
     /// texture, EXR environment beside it), to render the same dog in Mitsuba or dynadog. The
-    /// placement's principal-point shift and the shadow catcher are left out.
+    /// shadow catcher is left out.
     MitsubaScene {
         /// Output folder (the scene is OUT/dog.xml).
         #[arg(long)]

@@ -534,7 +534,7 @@ fn a_sample_written_for_mitsuba_renders_to_the_generators_image() {
     std::fs::write(&cfg_path, toml).unwrap();
     let cfg = DatasetConfig::read(&cfg_path).unwrap();
     let g = generator(&cfg).unwrap();
-    let (mut envmaps, mut constants, mut panels) = (0, 0, 0);
+    let (mut envmaps, mut constants, mut panels, mut shifted) = (0, 0, 0, 0);
     for id in 0..6u64 {
         let out = dir.join(format!("sample{id}"));
         let xml = write_sample_scene(&g, id, &out, "dog").unwrap();
@@ -544,8 +544,9 @@ fn a_sample_written_for_mitsuba_renders_to_the_generators_image() {
         panels += text.contains("type=\"area\"") as u32;
         assert!(text.contains("id=\"ground"), "the ground is exported");
         let loaded = load_file(&xml, &LoadOptions::default()).unwrap();
-        let mut frame = g.frame(&g.draw(id).unwrap()).unwrap();
-        frame.scene.camera.shift = glam::Vec2::ZERO;
+        let frame = g.frame(&g.draw(id).unwrap()).unwrap();
+        assert_eq!(loaded.camera.shift, frame.scene.camera.shift, "sample {id}: the placement's shift");
+        shifted += (frame.scene.camera.shift != glam::Vec2::ZERO) as u32;
         let seed = Some(mitsuba_seed(frame.scene.sampler.seed));
         let a = render(&frame.scene, &RenderOptions { seed, ..Default::default() }).unwrap();
         let b = render(&loaded, &RenderOptions::default()).unwrap();
@@ -565,6 +566,7 @@ fn a_sample_written_for_mitsuba_renders_to_the_generators_image() {
         assert!(a.channel("A").unwrap().iter().any(|&v| v > 0.0), "sample {id}: the dog is in view");
     }
     assert!(envmaps > 0 && constants > 0 && panels > 0, "{envmaps} envmaps, {constants} constants, {panels} panels");
+    assert!(shifted > 0, "no sample was shifted");
     // The command line writes the scene and its files.
     let cli = exe().args(["mitsuba-scene", "--out"]).arg(dir.join("cli")).args(["--id", "2"]).output().unwrap();
     assert!(cli.status.success(), "{}", String::from_utf8_lossy(&cli.stderr));

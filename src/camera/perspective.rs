@@ -8,6 +8,11 @@
 //!   projected on the view axis, as Mitsuba measures them.
 //! - `to_world` (transform): camera to world; the camera looks down local +Z, local +X is the
 //!   image's left and local +Y its top (what `lookat` builds). It must not scale.
+//! - `principal_point_offset_x`, `principal_point_offset_y` (floats, 0): the principal point's
+//!   offset from the film's centre, in fractions of its width and height. As in Mitsuba 3.9.1,
+//!   the image moves the other way: with an x offset of 0.1, a sphere at the centre of a 64 x 48
+//!   film rendered by Mitsuba moved 6.4 pixels to the left, and with a y offset of 0.1 up by 4.7
+//!   (the centroid of its mask; 4.8 expected).
 //! - nested `film` (see [`crate::film::FilmConfig`]) and `sampler`
 //!   (see [`crate::sampler::SamplerConfig`]).
 
@@ -33,8 +38,9 @@ pub struct Perspective {
     /// Far clip distance.
     pub far_clip: f32,
     /// Principal point offset in film units (fractions of width and height, x right, y down):
-    /// the whole image moves by this much, exactly, as a shifted lens would move it. Not read
-    /// from scene files; the dataset generator uses it to place the dog in the frame.
+    /// the whole image moves by this much, exactly, as a shifted lens would move it. The
+    /// dataset generator uses it to place the dog in the frame; scene files give it as the
+    /// principal point offset (its negative).
     pub shift: Vec2,
     /// True when `to_world`'s linear part is orthonormal to within 1e-6, so that it keeps unit
     /// directions unit (to within about 1e-6) and [`Self::ray`] need not renormalise them.
@@ -139,8 +145,13 @@ impl Perspective {
         if !to_world.is_finite() || (scale - Vec3::ONE).abs().max_element() > 1e-3 {
             return Err(props.error("to_world must be a finite rigid transform (no scaling)"));
         }
+        // (Floats are finite: the parser refuses others.)
+        let offset =
+            Vec2::new(props.float("principal_point_offset_x", 0.0)?, props.float("principal_point_offset_y", 0.0)?);
         props.finish()?;
-        Ok((Self::new(to_world, fov, &axis, film.width, film.height, near, far), film, sampler))
+        let mut camera = Self::new(to_world, fov, &axis, film.width, film.height, near, far);
+        camera.shift = -offset;
+        Ok((camera, film, sampler))
     }
 
     /// The world position of the camera.
@@ -287,6 +298,35 @@ mod tests {
             (0..3).map(|i| m[i][0] * p.x as f64 + m[i][1] * p.y as f64 + m[i][2] * p.z as f64 + m[i][3]).collect();
         let (u, v) = (k[0][0] * c[0] / c[2] + k[0][2], k[1][1] * c[1] / c[2] + k[1][2]);
         assert!((u - after.x as f64 * w as f64).abs() < 1e-3 && (v - after.y as f64 * h as f64).abs() < 1e-3);
+    }
+
+    #[test]
+    fn a_principal_point_offset_moves_the_image_the_other_way_as_in_mitsuba() {
+        let xml = |extra: &str| {
+            format!(
+                r#"<scene version="3.0.0"><sensor type="perspective"><float name="fov" value="40"/>{extra}
+                    <transform name="to_world"><lookat origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/></transform>
+                    <film type="hdrfilm"><integer name="width" value="64"/><integer name="height" value="48"/></film>
+                </sensor></scene>"#
+            )
+        };
+        let camera = |extra: &str| {
+            let path = std::path::Path::new("/virtual/scene.xml");
+            crate::scene::load_string(&xml(extra), path, &Default::default()).map(|s| s.camera)
+        };
+        let centre = camera("").unwrap().project(Vec3::ZERO).unwrap();
+        assert!((centre - Vec2::splat(0.5)).length() < 1e-6);
+        let shifted = camera(
+            r#"<float name="principal_point_offset_x" value="0.1"/><float name="principal_point_offset_y" value="0.1"/>"#,
+        )
+        .unwrap();
+        assert_eq!(shifted.shift, Vec2::new(-0.1, -0.1));
+        // Left by 0.1 of the width (6.4 pixels of 64) and up by 0.1 of the height, as Mitsuba
+        // moved its sphere (see the module's notes).
+        let moved = shifted.project(Vec3::ZERO).unwrap();
+        assert!((moved - Vec2::new(0.4, 0.4)).length() < 1e-6, "{moved}");
+        let err = camera(r#"<float name="principal_point_offset_x" value="inf"/>"#).unwrap_err().to_string();
+        assert!(err.contains("scene.xml:1") && err.contains("not a finite number"), "{err}");
     }
 
     #[test]

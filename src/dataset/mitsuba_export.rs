@@ -9,10 +9,9 @@
 //! and emitters in the scene's order (which decides the light picked for a random number).
 //! dynadog renders the file to the generator's image up to the last bits, where normals and the
 //! sun's direction are normalised again on loading (a test checks coverage, depth and albedo
-//! bit for bit and the radiance to 1e-5). Left out: the placement's principal-point
-//! shift (an exact translation of the image; the dog is rendered where it was before the move)
-//! and the shadow catcher (the ground is rendered as an ordinary surface); the sampler's seed is
-//! the sample's render seed cut to 32 bits ([`mitsuba_seed`]).
+//! bit for bit and the radiance to 1e-5). The placement's shift is the sensor's principal point
+//! offset. Left out: the shadow catcher (the ground is rendered as an ordinary surface); the
+//! sampler's seed is the sample's render seed cut to 32 bits ([`mitsuba_seed`]).
 
 use super::draw::SampleDraw;
 use super::frame::{DOG_ID, GROUND_ID};
@@ -77,6 +76,9 @@ pub fn write_sample_scene(generator: &Generator, id: u64, dir: &Path, name: &str
     let _ = writeln!(w, "        <float name=\"near_clip\" value=\"{}\"/>", num(cam.near_clip));
     let _ = writeln!(w, "        <float name=\"far_clip\" value=\"{}\"/>", num(cam.far_clip));
     let _ = writeln!(w, "        <transform name=\"to_world\">{}</transform>", matrix(&cam.to_world));
+    // The placement's shift: the image moves opposite the principal point (negating is exact).
+    let _ = writeln!(w, "        <float name=\"principal_point_offset_x\" value=\"{}\"/>", num(-cam.shift.x));
+    let _ = writeln!(w, "        <float name=\"principal_point_offset_y\" value=\"{}\"/>", num(-cam.shift.y));
     let _ = writeln!(w, "        <sampler type=\"independent\">");
     let _ = writeln!(w, "            <integer name=\"sample_count\" value=\"$spp\"/>");
     let _ = writeln!(w, "            <integer name=\"seed\" value=\"$seed\"/>");
