@@ -115,20 +115,22 @@ impl Bsdf for TwoSided {
     }
 
     fn glossy_lobe(&self, uv: Vec2, wi: Vec3) -> Option<(Vec3, f32)> {
-        if wi.z > 0.0 {
-            self.front.glossy_lobe(uv, wi)
-        } else if wi.z < 0.0 {
-            self.back.glossy_lobe(uv, flip(wi)).map(|(axis, alpha)| (flip(axis), alpha))
-        } else {
-            None
-        }
+        self.by_side(wi, |bsdf, wi| bsdf.glossy_lobe(uv, wi))
     }
 
     fn delta_lobe(&self, uv: Vec2, wi: Vec3) -> Option<(Vec3, Rgb)> {
+        self.by_side(wi, |bsdf, wi| bsdf.delta_lobe(uv, wi))
+    }
+}
+
+impl TwoSided {
+    /// What `query` of the side `wi` is on answers, a direction and a value (none for `wi` in
+    /// the surface's plane): the back's directions mirrored in and out.
+    fn by_side<T>(&self, wi: Vec3, query: impl Fn(&dyn Bsdf, Vec3) -> Option<(Vec3, T)>) -> Option<(Vec3, T)> {
         if wi.z > 0.0 {
-            self.front.delta_lobe(uv, wi)
+            query(&*self.front, wi)
         } else if wi.z < 0.0 {
-            self.back.delta_lobe(uv, flip(wi)).map(|(wo, w)| (flip(wo), w))
+            query(&*self.back, flip(wi)).map(|(d, v)| (flip(d), v))
         } else {
             None
         }
