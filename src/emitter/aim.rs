@@ -2,8 +2,9 @@
 //! normal, as the diffuse integrand L cos is spread, or about the axis of a glossy lobe (the
 //! mirror direction of a rough metal), narrower the smoother the surface.
 //!
-//! Only the environment map draws samples about an axis ([`super::envmap_bins`]); the other
-//! emitters read the normal alone. The density of a direction found by BSDF sampling is
+//! The environment emitters draw samples about an axis (the map through its tables,
+//! [`super::envmap_bins`]; the constant light from cos^k); the other emitters read the normal
+//! alone, or nothing. The density of a direction found by BSDF sampling is
 //! looked up with the aim of the vertex it left, so the path tracer keeps the last one.
 //!
 //! The lobe about an axis is cos^k of the angle to it, k a power of two up to

@@ -5,7 +5,9 @@
 //! Mitsuba samples it uniformly over the sphere; dynadog draws cosine-weighted directions
 //! around the gathering point's normal instead, which is exact importance sampling for diffuse
 //! surfaces and unbiased for every BSDF (MIS covers the other hemisphere through BSDF samples).
+//! From a rough metal it draws cos^k about the lobe's axis instead ([`Aim`]).
 
+use super::aim::Aim;
 use super::{EmitterSample, emission_param};
 use crate::error::Result;
 use crate::math::Frame;
@@ -29,16 +31,43 @@ impl ConstantLight {
         Ok(Self { radiance: emission_param(props, "radiance", 1.0)? })
     }
 
-    /// Cosine-weighted around `n`, or uniform when there is no normal.
-    pub fn sample(&self, n: Vec3, u: Vec2) -> Option<EmitterSample> {
-        let (wi, pdf) = sample_about_normal(n, u);
+    /// Cosine-weighted around the aim's normal (uniform when there is none), or cos^k about a
+    /// glossy lobe's axis, k = 2^lobe.
+    pub fn sample(&self, aim: &Aim, u: Vec2) -> Option<EmitterSample> {
+        let (wi, pdf) = if aim.axis == aim.normal {
+            sample_about_normal(aim.normal, u)
+        } else {
+            sample_power_cosine(aim.axis, 1 << aim.lobe, u)
+        };
         (pdf > 0.0).then_some(EmitterSample { wi, dist: f32::INFINITY, value: self.radiance, pdf, delta: false })
     }
 
-    /// Density of [`Self::sample`] for direction `d`.
-    pub fn pdf(&self, n: Vec3, d: Vec3) -> f32 {
-        pdf_about_normal(n, d)
+    /// Density of [`Self::sample`] aimed by `aim` for direction `d`.
+    pub fn pdf(&self, aim: &Aim, d: Vec3) -> f32 {
+        if aim.axis == aim.normal {
+            pdf_about_normal(aim.normal, d)
+        } else {
+            pdf_power_cosine(aim.axis, 1 << aim.lobe, d)
+        }
     }
+}
+
+/// A direction about the unit `axis` with density (k + 1) / (2 pi) cos^k to it, and that
+/// density.
+#[inline]
+fn sample_power_cosine(axis: Vec3, k: i32, u: Vec2) -> (Vec3, f32) {
+    let cos = u.x.powf(1.0 / (k + 1) as f32);
+    let sin = (1.0 - cos * cos).max(0.0).sqrt();
+    let (s, c) = (std::f32::consts::TAU * u.y).sin_cos();
+    let d = Frame::from_normal(axis).to_world(Vec3::new(sin * c, sin * s, cos));
+    (d, pdf_power_cosine(axis, k, d))
+}
+
+/// Density of [`sample_power_cosine`] for direction `d`.
+#[inline]
+fn pdf_power_cosine(axis: Vec3, k: i32, d: Vec3) -> f32 {
+    let cos = axis.dot(d);
+    if cos <= 0.0 { 0.0 } else { (k + 1) as f32 * std::f32::consts::FRAC_1_PI * 0.5 * cos.powi(k) }
 }
 
 /// A direction cosine-weighted about the unit normal `n`, or uniform over the sphere when `n`
@@ -58,4 +87,30 @@ pub(crate) fn sample_about_normal(n: Vec3, u: Vec2) -> (Vec3, f32) {
 #[inline]
 pub(crate) fn pdf_about_normal(n: Vec3, d: Vec3) -> f32 {
     if n == Vec3::ZERO { INV_FOUR_PI } else { cosine_hemisphere_pdf(Vec3::new(0.0, 0.0, n.dot(d))) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::sampling::tests::{check_warp_against_pdf, integrate_over_sphere};
+
+    #[test]
+    fn samples_about_the_normal_or_a_lobe_match_their_density() {
+        let light = ConstantLight { radiance: Rgb::ONE };
+        let n = Vec3::new(0.2, 0.9, -0.3).normalize();
+        let axis = Vec3::new(-0.6, 0.7, 0.2).normalize();
+        let aims = [Aim::NONE, Aim::surface(n)].into_iter().chain((0..4).map(|lobe| Aim { normal: n, axis, lobe }));
+        for aim in aims {
+            let total = integrate_over_sphere(|d| light.pdf(&aim, d), 400_000);
+            assert!((total - 1.0).abs() < 0.01, "{aim:?}: {total}");
+            check_warp_against_pdf(|u| light.sample(&aim, u).map(|s| s.wi).unwrap_or(Vec3::Z), |d| light.pdf(&aim, d));
+            for k in 0..100 {
+                let u = Vec2::new((k as f32 * 0.618).fract(), (k as f32 * 0.377 + 0.1).fract());
+                if let Some(s) = light.sample(&aim, u) {
+                    // (To rounding: near the horizon the local and the world cosine differ by an ulp.)
+                    assert!((s.pdf - light.pdf(&aim, s.wi)).abs() <= 1e-4 * s.pdf + 1e-6, "{aim:?}");
+                }
+            }
+        }
+    }
 }

@@ -72,12 +72,12 @@ impl Emitter {
 
     /// Draws a direction towards the emitter from `p`, aimed by `aim` (the surface normal on
     /// the side the light is gathered from, zero when there is none, and a glossy lobe's axis
-    /// for the envmap). `None` when the emitter contributes nothing from there.
+    /// for the environment). `None` when the emitter contributes nothing from there.
     #[inline]
     pub fn sample(&self, meshes: &[Mesh], p: Vec3, aim: &Aim, u: Vec2) -> Option<EmitterSample> {
         match self {
             Emitter::Area(a) => a.sample(&meshes[a.mesh], p, u),
-            Emitter::Constant(c) => c.sample(aim.normal, u),
+            Emitter::Constant(c) => c.sample(aim, u),
             Emitter::Envmap(e) => e.sample(aim, u),
             Emitter::Directional(d) => Some(d.sample()),
             Emitter::Point(l) => l.sample(p),
@@ -131,7 +131,7 @@ impl Emitter {
     #[inline]
     pub fn pdf_env(&self, aim: &Aim, d: Vec3) -> f32 {
         match self {
-            Emitter::Constant(c) => c.pdf(aim.normal, d),
+            Emitter::Constant(c) => c.pdf(aim, d),
             Emitter::Envmap(e) => e.pdf(aim, d),
             _ => 0.0,
         }
