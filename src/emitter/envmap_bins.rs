@@ -31,6 +31,7 @@
 use crate::math::distribution::{AliasSlot, Distribution1D, pick};
 use glam::{Vec2, Vec3};
 use std::f32::consts::FRAC_PI_2;
+use std::sync::Arc;
 
 /// Cube-map cells along a face's edge: 6 x 8 x 8 = 384 bins, each within about 10 degrees of
 /// its centre.
@@ -57,8 +58,9 @@ pub struct NormalBins {
     /// Per bin, its blocks in proportion to factor x weight: `block_count` slots a bin.
     block_slots: Vec<AliasSlot>,
     /// Per block, its cells (row-major, `2^shift_x` across) in proportion to their weights;
-    /// cells past the map's edge weigh nothing.
-    cell_slots: Vec<AliasSlot>,
+    /// cells past the map's edge weigh nothing. Shared by every lobe's tables (one cell slot
+    /// per cell: 16 MB for a 2048 x 1024 map).
+    cell_slots: Arc<[AliasSlot]>,
     /// Per bin and block (bin-major), the factor times the map's total over the bin's
     /// weighted total: what the map's interpolated weight is multiplied by for the density on
     /// the unit square.
@@ -198,7 +200,7 @@ pub struct Blocks {
     /// The map's number of cells.
     cell_count: f64,
     /// Per block, its cells in proportion to their weights (see [`NormalBins`]).
-    cell_slots: Vec<AliasSlot>,
+    cell_slots: Arc<[AliasSlot]>,
     sums: Vec<f64>,
     cones: Vec<Cone>,
 }
@@ -230,6 +232,7 @@ impl Blocks {
             cones.push(block_cone(&direction, x0.min(cw) as f32, y0 as f32, x1.max(x0.min(cw) + 1) as f32, y1 as f32));
         }
         let cell_count = (cw * ch) as f64;
+        let cell_slots = cell_slots.into();
         Self { shift_x, shift_y, shift_blocks_x, block_count, cell_count, cell_slots, sums, cones }
     }
 }
@@ -255,7 +258,7 @@ impl NormalBins {
             lit.push(total > 0.0);
         }
         let block_count_f = block_count as f32;
-        let cell_slots = cell_slots.clone();
+        let cell_slots = Arc::clone(cell_slots);
         Self { shift_x, shift_y, shift_blocks_x, block_count, block_count_f, block_slots, cell_slots, scales, lit }
     }
 
