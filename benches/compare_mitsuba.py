@@ -11,9 +11,9 @@ Not a test: a measurement to run by hand, on an otherwise idle machine.
 
 `--dog ID` adds a scene of the dataset generator: sample ID of the default config, written
 by `dynadog mitsuba-scene` (PLY meshes, PNG texture, the placement shift as the principal
-point offset; the shadow catcher left out), whose reference is rendered here by Mitsuba (`--dog-ref-spp` per half,
-two halves, with --ref-variant; cached in the system's temporary folder by id, spp and
-variant, and rendered again when the exported scene's files change).
+point offset; the shadow catcher left out), whose reference is rendered here by Mitsuba
+(`--dog-ref-spp` per half, two halves, with --ref-variant; cached in the system's temporary
+folder by id, spp and variant, and rendered again when the exported scene's files change).
 
 For every scene in tests/scenes/ it renders, at the same spp, on the same cores:
 

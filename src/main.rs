@@ -476,6 +476,10 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::MitsubaScene { out, config, id, seed, spp } => {
             use dynadog::dataset::config::DatasetConfig;
+            use dynadog::dataset::config::MAX_COUNT;
+            if id >= MAX_COUNT {
+                return Err(Error::msg(format!("--id must be below {MAX_COUNT}, got {id}")));
+            }
             let mut cfg = DatasetConfig::read_or_default(config.as_deref())?;
             cfg.seed = seed.unwrap_or(cfg.seed);
             cfg.spp = spp.unwrap_or(cfg.spp);

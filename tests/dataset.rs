@@ -516,8 +516,8 @@ fn a_users_gltf_dog_is_generated_and_labelled_like_the_model() {
 }
 
 /// `dynadog mitsuba-scene` writes a sample so that dynadog renders the XML to the generator's
-/// own image (without the placement shift, which the file leaves out), up to the rounding of
-/// normals read back, with every kind of light the generator makes (constant ambient, sun,
+/// own image (the placement shift included, as the principal point offset), up to the rounding
+/// of normals read back, with every kind of light the generator makes (constant ambient, sun,
 /// panel, environment map) and the ground.
 #[test]
 fn a_sample_written_for_mitsuba_renders_to_the_generators_image() {
@@ -571,4 +571,11 @@ fn a_sample_written_for_mitsuba_renders_to_the_generators_image() {
     let cli = exe().args(["mitsuba-scene", "--out"]).arg(dir.join("cli")).args(["--id", "2"]).output().unwrap();
     assert!(cli.status.success(), "{}", String::from_utf8_lossy(&cli.stderr));
     assert!(dir.join("cli/dog.xml").exists() && dir.join("cli/dog_dog.ply").exists());
+    // An id beyond any dataset is a one-line error, not an overflow.
+    let bad =
+        exe().args(["mitsuba-scene", "--out"]).arg(dir.join("bad")).args(["--id", &u64::MAX.to_string()]).output();
+    let bad = bad.unwrap();
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert_eq!(bad.status.code(), Some(2), "{err}");
+    assert!(err.trim().lines().count() == 1 && err.contains("--id must be below"), "{err}");
 }

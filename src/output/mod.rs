@@ -1,6 +1,6 @@
-//! Writers: the EXR of all channels, the tonemapped PNG of the beauty, and meshes (PLY, glTF). Every writer goes
-//! through [`atomic_write`], so a failed or interrupted write never leaves a half-written file
-//! under the final name.
+//! Writers: the EXR of all channels, the tonemapped PNG of the beauty, and meshes (PLY, glTF).
+//! Every writer goes through [`atomic_write`], so a failed or interrupted write never leaves a
+//! half-written file under the final name.
 
 pub mod exr;
 pub mod gltf;

@@ -22,15 +22,15 @@ pub fn write_ply(mesh: &Mesh, path: &Path) -> Result<()> {
     }
     header += &format!("element face {t}\nproperty list uchar int vertex_indices\nend_header\n");
     let mut bytes = header.into_bytes();
+    let mut put = |floats: &[f32]| bytes.extend(floats.iter().flat_map(|f| f.to_le_bytes()));
     for i in 0..n {
-        let mut floats = mesh.positions[i].to_array().to_vec();
+        put(&mesh.positions[i].to_array());
         if normals {
-            floats.extend(mesh.normals[i].to_array());
+            put(&mesh.normals[i].to_array());
         }
         if uvs {
-            floats.extend(mesh.uvs[i].to_array());
+            put(&mesh.uvs[i].to_array());
         }
-        bytes.extend(floats.iter().flat_map(|f| f.to_le_bytes()));
     }
     for tri in &mesh.triangles {
         bytes.push(3);
