@@ -44,6 +44,13 @@ impl Aim {
         Self { normal: n, axis: n, lobe: 0 }
     }
 
+    /// True when samples go cosine-weighted about the normal (or, without a surface, nowhere in
+    /// particular), as [`Self::surface`] and [`Self::NONE`] aim.
+    #[inline]
+    pub fn is_about_normal(&self) -> bool {
+        self.lobe == 0 && self.axis == self.normal
+    }
+
     /// About the axis `axis` of a glossy lobe of roughness `alpha` on a surface of normal `n`
     /// (a NaN alpha gets the widest lobe).
     #[inline]
@@ -77,5 +84,8 @@ mod tests {
         assert_eq!(lobes, [3, 3, 2, 2, 1, 0, 0, 0]);
         assert_eq!(Aim::glossy(Vec3::Z, Vec3::X, 0.4), Aim { normal: Vec3::Z, axis: Vec3::X, lobe: 2 });
         assert_eq!(Aim::surface(Vec3::Y), Aim { normal: Vec3::Y, axis: Vec3::Y, lobe: 0 });
+        assert!(Aim::surface(Vec3::Y).is_about_normal() && Aim::NONE.is_about_normal());
+        // A narrow lobe at normal incidence, whose axis is the normal, is still a lobe.
+        assert!(!Aim::glossy(Vec3::Y, Vec3::Y, 0.2).is_about_normal());
     }
 }

@@ -34,7 +34,7 @@ impl ConstantLight {
     /// Cosine-weighted around the aim's normal (uniform when there is none), or cos^k about a
     /// glossy lobe's axis, k = 2^lobe.
     pub fn sample(&self, aim: &Aim, u: Vec2) -> Option<EmitterSample> {
-        let (wi, pdf) = if aim.axis == aim.normal {
+        let (wi, pdf) = if aim.is_about_normal() {
             sample_about_normal(aim.normal, u)
         } else {
             sample_power_cosine(aim.axis, 1 << aim.lobe, u)
@@ -44,7 +44,7 @@ impl ConstantLight {
 
     /// Density of [`Self::sample`] aimed by `aim` for direction `d`.
     pub fn pdf(&self, aim: &Aim, d: Vec3) -> f32 {
-        if aim.axis == aim.normal {
+        if aim.is_about_normal() {
             pdf_about_normal(aim.normal, d)
         } else {
             pdf_power_cosine(aim.axis, 1 << aim.lobe, d)
