@@ -1,18 +1,23 @@
-//! Triangle clusters: a CWBVH whose primitives are groups of up to four neighbouring
-//! triangles, each tested in one 4-wide SIMD block ([`super::triangle_block`]).
+//! Triangle clusters: a CWBVH whose primitives are groups of up to eight neighbouring
+//! triangles, each tested in one 8-wide SIMD block ([`super::triangle_block`]).
 //!
 //! A CWBVH built over single triangles (obvhs' `build_cwbvh_from_tris`) keeps at most three
 //! in a leaf, and its collapse prices a triangle at 0.3 of a node test, so its leaves average
-//! 1.5 triangles: most of a 4-wide test is wasted, and rays visit more nodes than they need
-//! (on a 500,000-triangle mesh: 335,454 leaves; over clusters 113,864 leaves of 4.4 triangles
-//! in 17,492 nodes, near Embree's BVH8 with 125,240 leaves of four). So the build runs obvhs'
-//! steps in two stages:
+//! 1.5 triangles: most of a SIMD test is wasted, and rays visit more nodes than they need (on
+//! a 500,000-triangle mesh: 335,454 leaves). So the build runs obvhs' steps in two stages:
 //!
 //! 1. obvhs' BVH2 over the triangles (`build_bvh2_from_tris`: PLOC, reinsertion, and its SAH
-//!    leaf collapse with at most four primitives per leaf, then reinsertion again);
+//!    leaf collapse with at most [`CLUSTER_SIZE`] primitives per leaf, then reinsertion
+//!    again). Its traversal cost is set to the block's width, so that two sibling leaves
+//!    merge whenever they fit in one block: a block costs one test however full it is.
 //! 2. each leaf of that BVH2 becomes one cluster, and obvhs converts the BVH2 over clusters
-//!    into a CWBVH (`bvh2_to_cwbvh`, as `build_cwbvh_from_tris` does), with at most
-//!    [`CLUSTERS_PER_LEAF`] clusters in a leaf.
+//!    into a CWBVH (`bvh2_to_cwbvh`, as `build_cwbvh_from_tris` does), with
+//!    [`CLUSTERS_PER_LEAF`] cluster in a leaf.
+//!
+//! On the 500k mesh of `benches/accel_ratio.rs` that makes 85,371 clusters of 5.9 triangles
+//! in 17,406 nodes. Clusters of up to four (at most three a leaf) made 160,813 clusters of
+//! 3.1 in 17,492 nodes; rays visited about as many nodes, but tested 2.5 clusters where they
+//! now test 1.5, and Embree's lead on closest hits shrank from 1.39x to 1.1-1.3x.
 
 use obvhs::BvhBuildParams;
 use obvhs::bvh2::Bvh2;
@@ -25,8 +30,9 @@ use std::time::Duration;
 /// Most triangles in a cluster: the lanes of a block.
 pub const CLUSTER_SIZE: u32 = super::triangle_block::LANES as u32;
 
-/// Most clusters in a CWBVH leaf.
-pub const CLUSTERS_PER_LEAF: u32 = 3;
+/// Most clusters in a CWBVH leaf: one (two or three made leaves the nodes would otherwise
+/// separate, and rays tested more clusters).
+pub const CLUSTERS_PER_LEAF: u32 = 1;
 
 /// A CWBVH over triangle clusters.
 pub struct ClusteredBvh {
@@ -43,7 +49,13 @@ pub struct ClusteredBvh {
 impl ClusteredBvh {
     /// Builds the clusters and their CWBVH over `tris` (not empty).
     pub fn new(tris: &[Triangle]) -> Self {
-        let params = BvhBuildParams { max_prims_per_leaf: CLUSTER_SIZE, ..BvhBuildParams::medium_build() };
+        // The collapse merges two leaves when area(parent) * (count - cost) is at most the
+        // children's area * count: with the cost at the block's width, always when they fit.
+        let params = BvhBuildParams {
+            max_prims_per_leaf: CLUSTER_SIZE,
+            collapse_traversal_cost: CLUSTER_SIZE as f32,
+            ..BvhBuildParams::medium_build()
+        };
         let bvh2 = build_bvh2_from_tris(tris, params, &mut Duration::default());
         let (over_clusters, members) = one_cluster_per_leaf(&bvh2);
         let bvh = bvh2_to_cwbvh(&over_clusters, CLUSTERS_PER_LEAF, true, false);
@@ -85,7 +97,7 @@ mod tests {
     use glam::Vec3A;
 
     #[test]
-    fn every_triangle_is_in_exactly_one_cluster_of_at_most_four() {
+    fn every_triangle_is_in_exactly_one_cluster_of_at_most_a_block() {
         let mut rng = Sampler::new(21, 0, 0);
         let mut next = || rng.next_1d() * 2.0 - 1.0;
         for count in [1usize, 2, 3, 5, 9, 40, 2000] {

@@ -295,27 +295,30 @@ impl<T: Copy, const N: usize> Stack<T, N> {
         Self { data: [const { MaybeUninit::uninit() }; N], len: 0 }
     }
 
-    /// Pushes `entries` in the order of `places` (entry i to place `places[i]`, place 0
+    /// Pushes `entries` in the order of `places` (entry i to place `places[i] & 7`, place 0
     /// deepest) up to place `count - 1` (1 to 8), which would be the top and is returned
-    /// instead; entries at places from `count` on are dropped. Places 0..count must all be
-    /// given (a panic otherwise).
+    /// instead; entries at places from `count` on are dropped.
+    ///
+    /// # Safety
+    /// Every place from 0 to `count - 1` must be among `places` (as [`ranks_far_to_near`]
+    /// gives them), or the stack would hold entries never written.
     #[inline(always)]
-    fn push_placed(&mut self, entries: [T; 8], places: [i32; 8], count: usize) -> T {
+    unsafe fn push_placed(&mut self, entries: [T; 8], places: [i32; 8], count: usize) -> T {
         let base = self.len;
-        let mut written = 0u32;
+        // One bounds check for the eight writes: a deeper BVH than obvhs allows panics here
+        // instead of corrupting memory.
+        let slots = &mut self.data[base..base + 8];
         for (v, p) in entries.into_iter().zip(places) {
-            let p = p as usize & 7;
-            // Bounds-checked: a deeper BVH than obvhs allows panics instead of corrupting
-            // memory.
-            self.data[base + p].write(v);
-            written |= 1 << p;
+            slots[p as usize & 7].write(v);
         }
-        let want = (1u32 << count) - 1;
-        assert!(count >= 1 && written & want == want, "places {places:?} do not cover 0..{count}");
+        debug_assert!(
+            (1..=8).contains(&count) && (0..count as i32).all(|k| places.iter().any(|&p| p & 7 == k)),
+            "places {places:?} do not cover 0..{count}"
+        );
         self.len = base + count - 1;
-        // SAFETY: every place from 0 to count - 1 was written just now (checked above), so
-        // are all entries up to the new top and the one returned.
-        unsafe { self.data[base + count - 1].assume_init() }
+        // SAFETY: the places 0 to count - 1 were all written just now (the caller's promise),
+        // so are all entries up to the new top and the one returned.
+        unsafe { slots[count - 1].assume_init() }
     }
 
     /// Pushes one entry (a panic, not a write out of bounds, if the stack is full).
@@ -331,7 +334,7 @@ impl<T: Copy, const N: usize> Stack<T, N> {
             return None;
         }
         self.len -= 1;
-        // SAFETY: every entry below `len` was written by `push_placed`, which checks it.
+        // SAFETY: every entry below `len` was written by `push` or `push_placed`.
         Some(unsafe { self.data[self.len].assume_init() })
     }
 }
@@ -357,6 +360,9 @@ impl DecodedCwBvh {
         }
         let rb = RayBoxes::new(ray);
         let mut t_max = ray.tmax;
+        // How far a child's box may start and still be entered: t_max with the slab test's
+        // slack, kept with it.
+        let mut reach = t_max * FAR_SLACK;
         // A node pushes at most 7 entries per level, and `push_placed` writes up to 8 above
         // the top.
         let mut stack = Stack::<(u32, f32), { 7 * STACK_SIZE + 8 }>::new();
@@ -365,15 +371,20 @@ impl DecodedCwBvh {
             let n = &self.nodes[node as usize];
             let (entered, t_near) = n.boxes.enter(&rb, t_max);
             let slots = entered & n.leaf_slots as u32;
+            let mut inner = entered & n.imask as u32;
             if slots != 0 {
                 match leaves(n, slots, t_max) {
-                    Leaves::Continue(t) => t_max = t,
+                    Leaves::Continue(t) if t < t_max => {
+                        t_max = t;
+                        reach = t * FAR_SLACK;
+                        // Leaving out the children the leaves' hits have put out of reach
+                        // (the others were entered within the old one).
+                        inner &= t_near.simd_le(f32x8::splat(reach)).to_bitmask();
+                    }
+                    Leaves::Continue(_) => {}
                     Leaves::Stop => return,
                 }
             }
-            let reach = t_max * FAR_SLACK;
-            // Leaving out the children the leaves' hits have put out of reach.
-            let inner = entered & n.imask as u32 & t_near.simd_le(f32x8::splat(reach)).to_bitmask();
             let near = t_near.to_array();
             // No children, one, or more (tested without counting them).
             match (inner != 0) as u32 + (inner & inner.wrapping_sub(1) != 0) as u32 {
@@ -392,6 +403,7 @@ impl DecodedCwBvh {
                         // visited, by the keys of `ranks_far_to_near` (so in its order), with a
                         // compare instead of its eight.
                         let (a, b) = (inner.trailing_zeros(), 31 - inner.leading_zeros());
+                        let (a, b) = (a & 7, b & 7);
                         let (ka, kb) = (order_key(near[a as usize], a), order_key(near[b as usize], b));
                         let (visit, push) = if ka < kb { (a, b) } else { (b, a) };
                         stack.push((n.inner_child(push), near[push as usize]));
@@ -401,7 +413,12 @@ impl DecodedCwBvh {
                         // top) is visited now instead.
                         let places = ranks_far_to_near(t_near, inner);
                         let entries = std::array::from_fn(|c| (n.inner_child(c as u32), near[c]));
-                        node = stack.push_placed(entries, places, count).0;
+                        // SAFETY: `ranks_far_to_near` gives the `count` entered children the
+                        // places 0..count: their keys are distinct (the slot is in the low
+                        // bits) and non-negative, the others' -1, so an entered child's place
+                        // (the number of greater keys) counts only entered children, and
+                        // distinct keys take distinct places.
+                        node = unsafe { stack.push_placed(entries, places, count) }.0;
                     }
                 }
             }
@@ -516,13 +533,6 @@ mod tests {
             let visited = if order_key(t[a as usize], a) < order_key(t[b as usize], b) { a } else { b };
             assert_eq!(places[visited as usize], 1, "{t:?} {a} {b} {places:?}");
         }
-    }
-
-    #[test]
-    #[should_panic(expected = "do not cover")]
-    fn pushing_with_a_missing_place_panics_instead_of_reading_garbage() {
-        let mut stack = Stack::<u32, 16>::new();
-        stack.push_placed([10, 11, 12, 13, 14, 15, 16, 17], [0, 0, 1, 3, 3, 3, 3, 3], 3);
     }
 
     fn tris() -> Vec<Triangle> {

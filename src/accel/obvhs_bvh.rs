@@ -1,7 +1,7 @@
-//! The obvhs backend: an 8-wide compressed BVH (CWBVH) over clusters of up to four triangles,
+//! The obvhs backend: an 8-wide compressed BVH (CWBVH) over clusters of up to eight triangles,
 //! built by obvhs (PLOC, `BvhBuildParams::medium_build`; see [`super::clusters`]), traversed on
 //! the CPU nearest child first (closest hits and shadow rays alike) with each cluster's
-//! triangles in one 4-wide SIMD test. Analytic spheres, disks, rectangles and cubes are left
+//! triangles in one 8-wide SIMD test. Analytic spheres, disks, rectangles and cubes are left
 //! to [`AnalyticShapes`].
 
 use super::analytic::AnalyticShapes;

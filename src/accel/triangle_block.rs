@@ -1,6 +1,7 @@
 //! The triangles of a cluster ([`super::clusters`]) stored side by side, structure-of-arrays,
-//! so that one ray is tested against the whole cluster (at most 4 triangles) in one 4-wide
-//! SIMD test; a BVH leaf holds one to three clusters.
+//! so that one ray is tested against the whole cluster (at most 8 triangles) in one 8-wide
+//! SIMD test (one AVX register a value in the default x86-64 build); a BVH leaf holds one
+//! cluster.
 //!
 //! The arithmetic is obvhs' `RtTriangle::intersect` (e1 = v0 - v1, e2 = v2 - v0, ng = e1 x e2,
 //! the same products, sums and division in the same order), lane by lane, so a leaf reports
@@ -11,28 +12,29 @@ use super::huge_pages::HugeVec;
 use glam::Vec3A;
 use obvhs::ray::Ray;
 use obvhs::rt_triangle::RtTriangle;
-use wide::f32x4;
+use wide::f32x8;
 
 /// Triangles per block: a cluster's most.
-pub const LANES: usize = 4;
+pub const LANES: usize = 8;
 
 /// A cluster's triangles, per component: v0, the edges and the unnormalised normal; unused
-/// lanes are degenerate and never reported.
+/// lanes are degenerate and never reported. (Computing the normal at each test instead, a
+/// quarter less memory, spilled registers and was slower on the 500k benchmark mesh.)
 #[derive(Clone, Copy, Debug)]
-#[repr(C, align(16))]
+#[repr(C, align(32))]
 struct LeafBlock {
-    v0: [f32x4; 3],
-    e1: [f32x4; 3],
-    e2: [f32x4; 3],
-    ng: [f32x4; 3],
+    v0: [f32x8; 3],
+    e1: [f32x8; 3],
+    e2: [f32x8; 3],
+    ng: [f32x8; 3],
 }
 
 /// Per-ray constants of the leaf test.
 #[derive(Clone, Copy, Debug)]
 pub struct BlockRay {
-    o: [f32x4; 3],
-    d: [f32x4; 3],
-    t_min: f32x4,
+    o: [f32x8; 3],
+    d: [f32x8; 3],
+    t_min: f32x8,
 }
 
 impl BlockRay {
@@ -41,22 +43,22 @@ impl BlockRay {
     pub fn new(ray: &Ray) -> Self {
         let (o, d) = (ray.origin, ray.direction);
         Self {
-            o: [f32x4::splat(o.x), f32x4::splat(o.y), f32x4::splat(o.z)],
-            d: [f32x4::splat(d.x), f32x4::splat(d.y), f32x4::splat(d.z)],
-            t_min: f32x4::splat(ray.tmin),
+            o: [f32x8::splat(o.x), f32x8::splat(o.y), f32x8::splat(o.z)],
+            d: [f32x8::splat(d.x), f32x8::splat(d.y), f32x8::splat(d.z)],
+            t_min: f32x8::splat(ray.tmin),
         }
     }
 }
 
 /// a x b, component x = a.y b.z - a.z b.y (glam's order of operations).
 #[inline(always)]
-fn cross(a: &[f32x4; 3], b: &[f32x4; 3]) -> [f32x4; 3] {
+fn cross(a: &[f32x8; 3], b: &[f32x8; 3]) -> [f32x8; 3] {
     [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 }
 
 /// a . b summed as (x + y) + z (glam's order).
 #[inline(always)]
-fn dot(a: &[f32x4; 3], b: &[f32x4; 3]) -> f32x4 {
+fn dot(a: &[f32x8; 3], b: &[f32x8; 3]) -> f32x8 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
@@ -69,14 +71,14 @@ impl LeafBlock {
                 let v = f(t);
                 (c[0][i], c[1][i], c[2][i]) = (v.x, v.y, v.z);
             }
-            c.map(f32x4::from)
+            c.map(f32x8::from)
         };
         Self { v0: lane(&|t| t.v0), e1: lane(&|t| t.e1), e2: lane(&|t| t.e2), ng: lane(&|t| t.ng) }
     }
 
     #[cfg(test)]
     fn triangle(&self, i: usize) -> RtTriangle {
-        let get = |c: &[f32x4; 3]| Vec3A::new(c[0].to_array()[i], c[1].to_array()[i], c[2].to_array()[i]);
+        let get = |c: &[f32x8; 3]| Vec3A::new(c[0].to_array()[i], c[1].to_array()[i], c[2].to_array()[i]);
         RtTriangle { v0: get(&self.v0), e1: get(&self.e1), e2: get(&self.e2), ng: get(&self.ng) }
     }
 
@@ -85,18 +87,18 @@ impl LeafBlock {
     /// third corners (the values of obvhs' `RtTriangle::compute_barycentric`, to rounding:
     /// it divides where this multiplies by the reciprocal). Lanes without a bit hold garbage.
     #[inline(always)]
-    fn hits(&self, r: &BlockRay, t_max: f32, count: u32) -> (f32x4, u32, [f32x4; 2]) {
+    fn hits(&self, r: &BlockRay, t_max: f32, count: u32) -> (f32x8, u32, [f32x8; 2]) {
         let c = [self.v0[0] - r.o[0], self.v0[1] - r.o[1], self.v0[2] - r.o[2]];
         let rr = cross(&r.d, &c);
-        let inv_det = f32x4::ONE / dot(&self.ng, &r.d);
+        let inv_det = f32x8::ONE / dot(&self.ng, &r.d);
         let u = dot(&rr, &self.e2) * inv_det;
         let v = dot(&rr, &self.e1) * inv_det;
-        let w = f32x4::ONE - u - v;
+        let w = f32x8::ONE - u - v;
         let t = dot(&self.ng, &c) * inv_det;
         // Inside: u, v and w all without a sign bit (the scalar test reads the bits, so that
         // -0.0 is outside and a NaN with a clear sign bit inside, exactly as there).
         let inside = (u | v | w).is_sign_positive();
-        let ok = inside & inv_det.simd_ne(f32x4::ZERO) & t.simd_ge(r.t_min) & t.simd_lt(f32x4::splat(t_max));
+        let ok = inside & inv_det.simd_ne(f32x8::ZERO) & t.simd_ge(r.t_min) & t.simd_lt(f32x8::splat(t_max));
         let bits = ok.to_bitmask() & ((1 << count) - 1);
         (t, bits, [u, v])
     }
