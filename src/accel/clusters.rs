@@ -17,7 +17,8 @@
 //! On the 500k mesh of `benches/accel_ratio.rs` that makes 85,371 clusters of 5.9 triangles
 //! in 17,406 nodes. Clusters of up to four (at most three a leaf) made 160,813 clusters of
 //! 3.1 in 17,492 nodes; rays visited about as many nodes, but tested 2.5 clusters where they
-//! now test 1.5, and Embree's lead on closest hits shrank from 1.39x to 1.1-1.3x.
+//! now test 1.5: Embree's lead on its closest hits (`accel_ratio`, medians, coherent and
+//! incoherent rays) went from 1.47x and 1.45x to 1.21x and 1.11x.
 
 use obvhs::BvhBuildParams;
 use obvhs::bvh2::Bvh2;
