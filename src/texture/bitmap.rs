@@ -55,9 +55,14 @@ impl WrapMode {
         if (0..n).contains(&i) {
             return i as usize;
         }
+        // One period out, as bilinear lookups at an edge and tiled uvs mostly are: an add or
+        // a subtract instead of the division.
         let j = match self {
+            WrapMode::Repeat if (-n..2 * n).contains(&i) => i - n * i.signum(),
             WrapMode::Repeat => i.rem_euclid(n),
             WrapMode::Clamp => i.clamp(0, n - 1),
+            WrapMode::Mirror if (-n..0).contains(&i) => -1 - i,
+            WrapMode::Mirror if (n..2 * n).contains(&i) => 2 * n - 1 - i,
             WrapMode::Mirror => {
                 let m = i.rem_euclid(2 * n);
                 if m < n { m } else { 2 * n - 1 - m }
@@ -190,8 +195,12 @@ impl Texture for Bitmap {
                 let p = Vec2::new(uv.x * w - 0.5, uv.y * h - 0.5);
                 let (x, y) = (floor_index(p.x), floor_index(p.y));
                 let (fx, fy) = (p.x - floor(p.x), p.y - floor(p.y));
-                let top = self.texel(x, y) * (1.0 - fx) + self.texel(x + 1, y) * fx;
-                let bottom = self.texel(x, y + 1) * (1.0 - fx) + self.texel(x + 1, y + 1) * fx;
+                // Each column and row wrapped once, not once per texel.
+                let (x0, x1) = (self.wrap.apply(x, self.image.width), self.wrap.apply(x + 1, self.image.width));
+                let (y0, y1) = (self.wrap.apply(y, self.image.height), self.wrap.apply(y + 1, self.image.height));
+                let at = |x, y| self.image.at(x, y);
+                let top = at(x0, y0) * (1.0 - fx) + at(x1, y0) * fx;
+                let bottom = at(x0, y1) * (1.0 - fx) + at(x1, y1) * fx;
                 top * (1.0 - fy) + bottom * fy
             }
         }
@@ -266,6 +275,19 @@ mod tests {
         let m = Bitmap::new(tiny(), FilterType::Bilinear, WrapMode::Mirror, UvTransform::IDENTITY);
         assert!(near(m.eval(Vec2::new(0.0, 0.25)), Rgb::new(1.0, 0.0, 0.0)));
         assert!(near(m.eval(Vec2::new(1.0 + 0.5 / 3.0, 0.25)), Rgb::new(0.0, 0.0, 1.0)));
+    }
+
+    #[test]
+    fn wrap_shortcuts_agree_with_the_remainders() {
+        for n in 1..6usize {
+            let m = n as i64;
+            for i in -4 * m..5 * m {
+                let mirror = i.rem_euclid(2 * m);
+                let mirror = if mirror < m { mirror } else { 2 * m - 1 - mirror };
+                assert_eq!(WrapMode::Repeat.apply(i, n) as i64, i.rem_euclid(m), "repeat {i} of {n}");
+                assert_eq!(WrapMode::Mirror.apply(i, n) as i64, mirror, "mirror {i} of {n}");
+            }
+        }
     }
 
     #[test]
