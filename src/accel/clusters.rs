@@ -127,7 +127,9 @@ mod tests {
             assert_eq!(c.bvh.primitive_indices.len(), c.clusters.len());
             if count >= 2000 {
                 let mean = count as f32 / c.clusters.len() as f32;
-                assert!(mean > 2.5, "{mean} triangles per cluster");
+                // Siblings merge whenever they fit in a block, so clusters are well over half
+                // full (5.6 triangles when this was written).
+                assert!(mean > 4.5, "{mean} triangles per cluster");
             }
         }
     }
