@@ -475,8 +475,7 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
         Command::MitsubaScene { out, config, id, seed, spp } => {
-            use dynadog::dataset::config::DatasetConfig;
-            use dynadog::dataset::config::MAX_COUNT;
+            use dynadog::dataset::config::{DatasetConfig, MAX_COUNT};
             if id >= MAX_COUNT {
                 return Err(Error::msg(format!("--id must be below {MAX_COUNT}, got {id}")));
             }

@@ -13,7 +13,8 @@ use crate::error::Result;
 use crate::math::Frame;
 use crate::math::Rgb;
 use crate::math::sampling::{
-    INV_FOUR_PI, cosine_hemisphere_pdf, square_to_cosine_hemisphere, square_to_uniform_sphere,
+    INV_FOUR_PI, cosine_hemisphere_pdf, power_cosine_pdf, square_to_cosine_hemisphere, square_to_power_cosine,
+    square_to_uniform_sphere,
 };
 use crate::scene::props::Props;
 use glam::{Vec2, Vec3};
@@ -56,18 +57,14 @@ impl ConstantLight {
 /// density.
 #[inline]
 fn sample_power_cosine(axis: Vec3, k: i32, u: Vec2) -> (Vec3, f32) {
-    let cos = u.x.powf(1.0 / (k + 1) as f32);
-    let sin = (1.0 - cos * cos).max(0.0).sqrt();
-    let (s, c) = (std::f32::consts::TAU * u.y).sin_cos();
-    let d = Frame::from_normal(axis).to_world(Vec3::new(sin * c, sin * s, cos));
+    let d = Frame::from_normal(axis).to_world(square_to_power_cosine(u, k));
     (d, pdf_power_cosine(axis, k, d))
 }
 
 /// Density of [`sample_power_cosine`] for direction `d`.
 #[inline]
 fn pdf_power_cosine(axis: Vec3, k: i32, d: Vec3) -> f32 {
-    let cos = axis.dot(d);
-    if cos <= 0.0 { 0.0 } else { (k + 1) as f32 * std::f32::consts::FRAC_1_PI * 0.5 * cos.powi(k) }
+    power_cosine_pdf(Vec3::new(0.0, 0.0, axis.dot(d)), k)
 }
 
 /// A direction cosine-weighted about the unit normal `n`, or uniform over the sphere when `n`

@@ -42,6 +42,22 @@ pub fn cosine_hemisphere_pdf(w: Vec3) -> f32 {
     if w.z > 0.0 { w.z * FRAC_1_PI } else { 0.0 }
 }
 
+/// Direction about +Z with density (k + 1) / (2 pi) cos^k: the cosine lobe's generalisation to
+/// the narrower lobes of glossy surfaces (k = 1 is the cosine, by another warp).
+#[inline]
+pub fn square_to_power_cosine(u: Vec2, k: i32) -> Vec3 {
+    let cos = u.x.powf(1.0 / (k + 1) as f32);
+    let sin = (1.0 - cos * cos).max(0.0).sqrt();
+    let (s, c) = (std::f32::consts::TAU * u.y).sin_cos();
+    Vec3::new(sin * c, sin * s, cos)
+}
+
+/// Density of [`square_to_power_cosine`] (solid angle).
+#[inline]
+pub fn power_cosine_pdf(w: Vec3, k: i32) -> f32 {
+    if w.z <= 0.0 { 0.0 } else { (k + 1) as f32 * INV_TWO_PI * w.z.powi(k) }
+}
+
 /// Uniform direction on the unit sphere.
 #[inline]
 pub fn square_to_uniform_sphere(u: Vec2) -> Vec3 {
@@ -138,6 +154,15 @@ pub(crate) mod tests {
         check_warp_against_pdf(square_to_cosine_hemisphere, cosine_hemisphere_pdf);
         let total = integrate_over_sphere(cosine_hemisphere_pdf, 400_000);
         assert!((total - 1.0).abs() < 0.01, "{total}");
+    }
+
+    #[test]
+    fn power_cosines_match_their_pdf() {
+        for k in [1, 2, 4, 8] {
+            check_warp_against_pdf(|u| square_to_power_cosine(u, k), |w| power_cosine_pdf(w, k));
+            let total = integrate_over_sphere(|w| power_cosine_pdf(w, k), 400_000);
+            assert!((total - 1.0).abs() < 0.01, "k {k}: {total}");
+        }
     }
 
     #[test]
