@@ -26,6 +26,7 @@ pub mod integrator;
 pub mod math;
 pub mod model;
 pub mod output;
+pub mod params;
 pub mod placement;
 pub mod pose;
 pub mod progress;

@@ -5,8 +5,8 @@
 //! index, so every pixel's value is the same whichever thread renders it and in what order.
 
 use crate::error::Result;
-use crate::scene::node::Node;
-use crate::scene::props::Props;
+use crate::params::node::Node;
+use crate::params::props::Props;
 use glam::Vec2;
 use rand::Rng;
 use rand_pcg::Pcg32;

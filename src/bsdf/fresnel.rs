@@ -4,8 +4,8 @@
 
 use crate::error::Result;
 use crate::math::Rgb;
-use crate::scene::node::Value;
-use crate::scene::props::Props;
+use crate::params::node::Value;
+use crate::params::props::Props;
 use glam::Vec3;
 
 /// The unpolarised Fresnel reflectance of a dielectric interface.

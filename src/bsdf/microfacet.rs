@@ -11,7 +11,7 @@
 
 use crate::error::Result;
 use crate::math::sampling::square_to_uniform_disk_concentric;
-use crate::scene::props::Props;
+use crate::params::props::Props;
 use glam::{Vec2, Vec3};
 use std::f32::consts::PI;
 

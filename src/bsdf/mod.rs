@@ -7,8 +7,8 @@
 
 use crate::error::Result;
 use crate::math::Rgb;
-use crate::scene::LoadContext;
-use crate::scene::node::Node;
+use crate::params::context::{LoadContext, NodeKey};
+use crate::params::node::Node;
 use glam::{Vec2, Vec3};
 use std::fmt::Debug;
 use std::sync::Arc;
@@ -126,11 +126,11 @@ pub mod twosided;
 /// Builds the BSDF a `<bsdf>` declaration describes. Referenced declarations are built once
 /// and shared (cached in `ctx` by node identity).
 pub fn from_node(node: &Arc<Node>, ctx: &mut LoadContext) -> Result<Arc<dyn Bsdf>> {
-    let key = Arc::as_ptr(node) as usize;
-    if let Some(b) = ctx.bsdfs.get(&key) {
-        return Ok(b.clone());
+    let key = NodeKey::of(node);
+    if let Some(b) = ctx.get::<NodeKey, Arc<dyn Bsdf>>(&key) {
+        return Ok(b);
     }
-    let props = crate::scene::props::Props::new(node);
+    let props = crate::params::props::Props::new(node);
     let bsdf: Arc<dyn Bsdf> = match node.plugin.as_str() {
         "diffuse" => Arc::new(diffuse::Diffuse::from_props(&props, ctx)?),
         "twosided" => Arc::new(twosided::TwoSided::from_props(&props, ctx)?),
@@ -142,6 +142,6 @@ pub fn from_node(node: &Arc<Node>, ctx: &mut LoadContext) -> Result<Arc<dyn Bsdf
         other => return Err(props.error(format!("unknown bsdf plugin \"{other}\""))),
     };
     props.finish()?;
-    ctx.bsdfs.insert(key, bsdf.clone());
+    ctx.insert(key, bsdf.clone());
     Ok(bsdf)
 }

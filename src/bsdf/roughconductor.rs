@@ -15,8 +15,8 @@ use super::microfacet::Microfacet;
 use super::{Bsdf, BsdfSample};
 use crate::error::Result;
 use crate::math::Rgb;
-use crate::scene::LoadContext;
-use crate::scene::props::Props;
+use crate::params::LoadContext;
+use crate::params::props::Props;
 use crate::texture::Texture;
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
@@ -116,7 +116,7 @@ impl Bsdf for RoughConductor {
 mod tests {
     use super::*;
     use crate::bsdf::testing::*;
-    use crate::scene::node::Value;
+    use crate::params::node::Value;
 
     /// Sampling, weights and energy for low, medium and high roughness at all test angles.
     fn check_distribution(dist: &str) {

@@ -24,8 +24,8 @@ use super::{Bsdf, BsdfSample};
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::math::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
-use crate::scene::LoadContext;
-use crate::scene::props::Props;
+use crate::params::LoadContext;
+use crate::params::props::Props;
 use crate::texture::Texture;
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -287,7 +287,7 @@ impl Bsdf for RoughPlastic {
 mod tests {
     use super::*;
     use crate::bsdf::testing::*;
-    use crate::scene::node::Value;
+    use crate::params::node::Value;
 
     #[test]
     fn gauss_legendre_integrates_polynomials() {

@@ -4,8 +4,8 @@
 
 use super::Bsdf;
 use crate::math::Rgb;
-use crate::scene::LoadContext;
-use crate::scene::node::{Node, Property, Value};
+use crate::params::LoadContext;
+use crate::params::node::{Node, Property, Value};
 use glam::{DVec3, Vec2, Vec3};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg32;
@@ -426,7 +426,7 @@ mod tests {
 #[cfg(test)]
 mod mitsuba_values {
     use super::*;
-    use crate::scene::node::Value;
+    use crate::params::node::Value;
 
     fn make(name: &str) -> Arc<dyn Bsdf> {
         let yes = |n: &str| prop(n, Value::Boolean(true));

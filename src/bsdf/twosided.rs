@@ -8,8 +8,8 @@
 use super::{Bsdf, BsdfSample};
 use crate::error::{Error, Result};
 use crate::math::Rgb;
-use crate::scene::LoadContext;
-use crate::scene::props::Props;
+use crate::params::LoadContext;
+use crate::params::props::Props;
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
 
@@ -141,7 +141,7 @@ impl TwoSided {
 mod tests {
     use super::*;
     use crate::bsdf::testing::*;
-    use crate::scene::node::Node;
+    use crate::params::node::Node;
 
     fn twosided(children: Vec<Arc<Node>>) -> Result<Arc<dyn Bsdf>> {
         let mut n = (*node("bsdf", "twosided", vec![])).clone();

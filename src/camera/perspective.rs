@@ -18,9 +18,9 @@
 
 use crate::error::Result;
 use crate::film::FilmConfig;
+use crate::params::node::Node;
+use crate::params::props::Props;
 use crate::sampler::SamplerConfig;
-use crate::scene::node::Node;
-use crate::scene::props::Props;
 use glam::{Mat3, Mat4, Vec2, Vec3};
 use wide::f32x4;
 
@@ -250,7 +250,7 @@ mod tests {
 
     #[test]
     fn four_rays_at_once_are_the_bits_of_four_one_by_one() {
-        let to_world = crate::scene::xml::look_at(
+        let to_world = crate::math::transform::look_at(
             glam::DVec3::new(1.0, 2.0, 3.0),
             glam::DVec3::new(-0.3, 0.1, 0.0),
             glam::DVec3::Y,
@@ -275,7 +275,7 @@ mod tests {
     #[test]
     fn a_shift_moves_the_image_and_k_agrees_with_project() {
         let (w, h) = (455, 256);
-        let to_world = crate::scene::xml::look_at(
+        let to_world = crate::math::transform::look_at(
             glam::DVec3::new(0.5, 1.0, 3.0),
             glam::DVec3::new(0.0, 0.3, 0.0),
             glam::DVec3::Y,

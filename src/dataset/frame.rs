@@ -155,7 +155,7 @@ pub fn build_frame(
         Vec3::new(o.x, o.y.max(min_height), o.z)
     };
     let camera_at = |dist: f32| {
-        let m = crate::scene::xml::look_at(camera_origin(dist).as_dvec3(), centre.as_dvec3(), glam::DVec3::Y)
+        let m = crate::math::transform::look_at(camera_origin(dist).as_dvec3(), centre.as_dvec3(), glam::DVec3::Y)
             .expect("the view direction is never vertical: elevation is within +-80 degrees")
             .as_mat4();
         Perspective::new(m, cfg.camera.fov, "x", w, h, 0.01, 1.0e4)

@@ -16,7 +16,7 @@ use crate::math::sampling::{
     INV_FOUR_PI, cosine_hemisphere_pdf, power_cosine_pdf, square_to_cosine_hemisphere, square_to_power_cosine,
     square_to_uniform_sphere,
 };
-use crate::scene::props::Props;
+use crate::params::props::Props;
 use glam::{Vec2, Vec3};
 
 /// Uniform environment radiance.

@@ -32,7 +32,7 @@ use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::math::distribution::{Distribution2D, bilinear, sample_bilinear};
 use crate::math::trig::{atan2_x4, sin_cos_turns};
-use crate::scene::props::Props;
+use crate::params::props::Props;
 use crate::texture::image::load_rgb;
 use glam::{Mat3, Vec2, Vec3};
 use std::f32::consts::PI;

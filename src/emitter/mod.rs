@@ -17,9 +17,9 @@ pub mod spot;
 
 use crate::error::Result;
 use crate::math::Rgb;
-use crate::scene::LoadContext;
-use crate::scene::node::Node;
-use crate::scene::props::Props;
+use crate::params::LoadContext;
+use crate::params::node::Node;
+use crate::params::props::Props;
 use crate::shape::Mesh;
 use glam::{Vec2, Vec3};
 

@@ -6,7 +6,7 @@
 use super::{EmitterSample, emission_param};
 use crate::error::Result;
 use crate::math::Rgb;
-use crate::scene::props::Props;
+use crate::params::props::Props;
 use glam::Vec3;
 
 /// A point light.

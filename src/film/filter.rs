@@ -12,8 +12,8 @@
 
 use crate::error::Result;
 use crate::math::rounding::{ceil_i64, floor_i64};
-use crate::scene::node::Node;
-use crate::scene::props::Props;
+use crate::params::node::Node;
+use crate::params::props::Props;
 use wide::f32x4;
 
 /// Entries of Mitsuba's filter lookup table (`MI_FILTER_RESOLUTION + 1`).

@@ -9,8 +9,8 @@ pub use filter::Filter;
 pub use image::{Aov, FilmImage};
 
 use crate::error::Result;
-use crate::scene::node::Node;
-use crate::scene::props::Props;
+use crate::params::node::Node;
+use crate::params::props::Props;
 
 /// The largest film side accepted; beyond it an image cannot be stored sensibly.
 pub const MAX_FILM_SIDE: u32 = 1 << 15;

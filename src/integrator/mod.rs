@@ -2,5 +2,3 @@
 
 pub mod emitter_selection;
 pub mod path;
-
-pub use path::PathConfig;

@@ -3,17 +3,12 @@
 //! depth and Russian roulette conventions. Where a BSDF picks at random between a delta lobe
 //! and smooth ones (a plastic's coating), the emission along the delta lobe is gathered at
 //! every visit ([`crate::bsdf::Bsdf::delta_lobe`]), which Mitsuba's path tracer does not do:
-//! the same expectation, less noise.
-//!
-//! Parameters (`<integrator type="path">`): `max_depth` (integer, -1 = unbounded; 1 = only
-//! emitters seen directly, 2 = direct lighting), `rr_depth` (integer, 5: from this depth a path
-//! survives with probability min(max(throughput) * eta^2, 0.95)), `hide_emitters` (boolean,
-//! false: when true, emitters seen directly by the camera are black).
+//! the same expectation, less noise. Its parameters are read from the scene's `<integrator>`
+//! declaration into a [`crate::scene::PathConfig`].
 
 use crate::accel::{Accel, Hit, RaySegment};
 use crate::camera::perspective::CameraRay;
 use crate::emitter::{Aim, Emitter, EmitterSample};
-use crate::error::Result;
 use crate::film::Aov;
 use crate::integrator::emitter_selection::{EmitterSelection, Weights};
 use crate::math::sampling::power_heuristic;
@@ -21,47 +16,7 @@ use crate::math::spectrum::finite_or_zero;
 use crate::math::{Frame, Rgb};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
-use crate::scene::node::Node;
-use crate::scene::props::Props;
 use glam::Vec3;
-
-/// Path tracer settings.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct PathConfig {
-    /// Longest path in vertices (-1: unbounded).
-    pub max_depth: i32,
-    /// Depth from which Russian roulette starts.
-    pub rr_depth: i32,
-    /// Hide directly visible emitters.
-    pub hide_emitters: bool,
-}
-
-impl Default for PathConfig {
-    fn default() -> Self {
-        Self { max_depth: -1, rr_depth: 5, hide_emitters: false }
-    }
-}
-
-impl PathConfig {
-    /// Reads an `<integrator>` declaration.
-    pub fn from_node(node: &Node) -> Result<Self> {
-        let props = Props::new(node);
-        if node.plugin != "path" {
-            return Err(props.error(format!("unknown integrator plugin \"{}\" (supported: path)", node.plugin)));
-        }
-        let max_depth = props.int("max_depth", -1)?;
-        let rr_depth = props.int("rr_depth", 5)?;
-        if max_depth < -1 || max_depth > i32::MAX as i64 {
-            return Err(props.error(format!("max_depth must be -1 or a non-negative integer, got {max_depth}")));
-        }
-        if rr_depth < 1 || rr_depth > i32::MAX as i64 {
-            return Err(props.error(format!("rr_depth must be positive, got {rr_depth}")));
-        }
-        let hide_emitters = props.bool("hide_emitters", false)?;
-        props.finish()?;
-        Ok(Self { max_depth: max_depth as i32, rr_depth: rr_depth as i32, hide_emitters })
-    }
-}
 
 /// Mitsuba's ray epsilon: spawned rays start this far (relative to the point's magnitude)
 /// off the surface.

@@ -8,6 +8,7 @@ pub mod rounding;
 pub mod sampling;
 pub mod spectrum;
 pub mod statistics;
+pub mod transform;
 pub mod trig;
 
 pub use frame::Frame;

@@ -71,7 +71,7 @@ mod tests {
     fn camera(d: f32) -> Perspective {
         // Looks down -z at the origin from (0, 0, d).
         let to_world =
-            crate::scene::xml::look_at(glam::DVec3::new(0.0, 0.0, d as f64), glam::DVec3::ZERO, glam::DVec3::Y)
+            crate::math::transform::look_at(glam::DVec3::new(0.0, 0.0, d as f64), glam::DVec3::ZERO, glam::DVec3::Y)
                 .unwrap()
                 .as_mat4();
         Perspective::new(to_world, 60.0, "x", 455, 256, 0.01, 1e4)

@@ -12,9 +12,9 @@ use crate::emitter::directional::DirectionalLight;
 use crate::emitter::envmap::EnvMap;
 use crate::error::{Error, Result};
 use crate::film::FilmConfig;
-use crate::integrator::PathConfig;
 use crate::math::Rgb;
 use crate::sampler::SamplerConfig;
+use crate::scene::PathConfig;
 use crate::shape::Mesh;
 use crate::texture::bitmap::{Bitmap, FilterType, UvTransform, WrapMode};
 use crate::texture::image::RgbImage;
@@ -51,7 +51,7 @@ impl SceneBuilder {
     /// A perspective camera at `origin` looking at `target`, Mitsuba's `lookat` with `fov`
     /// degrees along x.
     pub fn look_at(mut self, origin: Vec3, target: Vec3, up: Vec3, fov: f32) -> Result<Self> {
-        let m = crate::scene::xml::look_at(origin.as_dvec3(), target.as_dvec3(), up.as_dvec3())
+        let m = crate::math::transform::look_at(origin.as_dvec3(), target.as_dvec3(), up.as_dvec3())
             .filter(|_| (target - origin).length() > 0.0 && fov > 0.0 && fov < 180.0)
             .ok_or_else(|| Error::msg("camera: origin, target and up must give a view direction"))?;
         let to_world = m.as_mat4();

@@ -6,15 +6,16 @@
 //! `envmap`), and `bsdf`/`texture` declarations, which are built only when a shape refers to
 //! them.
 
-use super::node::{Node, Value};
-use super::props::Props;
-use super::{LoadContext, Scene, xml};
+use super::{Scene, xml};
 use crate::camera::Perspective;
 use crate::emitter::{self, AreaLight, Emitter};
 use crate::error::{Error, Result};
 use crate::film::FilmConfig;
-use crate::integrator::PathConfig;
+use crate::params::LoadContext;
+use crate::params::node::{Node, Value};
+use crate::params::props::Props;
 use crate::sampler::SamplerConfig;
+use crate::scene::PathConfig;
 use crate::shape::primitives;
 use std::path::Path;
 use std::sync::Arc;

@@ -1,23 +1,19 @@
-//! Scene description: the XML reader, typed plugin parameters, and the assembled [`Scene`]
-//! that the renderer consumes.
+//! Scene description: the XML and glTF readers, the loader, the builder, and the assembled
+//! [`Scene`] that the renderer consumes. Plugins read their parameters through the layer below,
+//! [`crate::params`].
 
 pub mod builder;
 pub mod gltf;
+pub mod integrator;
 pub mod loader;
-pub mod node;
-pub mod props;
 pub mod xml;
 
-use crate::bsdf::Bsdf;
 use crate::camera::Perspective;
 use crate::emitter::Emitter;
 use crate::film::FilmConfig;
-use crate::integrator::PathConfig;
 use crate::sampler::SamplerConfig;
 use crate::shape::Mesh;
-use crate::texture::Texture;
-use std::collections::HashMap;
-use std::sync::Arc;
+pub use integrator::PathConfig;
 
 pub use loader::{LoadOptions, load_file, load_string};
 
@@ -39,16 +35,4 @@ pub struct Scene {
     pub sampler: SamplerConfig,
     /// Path tracer settings.
     pub integrator: PathConfig,
-}
-
-/// State shared while building one scene: objects declared once and referenced many times are
-/// built once. Keys are node addresses (`Arc::as_ptr`).
-#[derive(Default)]
-pub struct LoadContext {
-    /// BSDFs built so far.
-    pub bsdfs: HashMap<usize, Arc<dyn Bsdf>>,
-    /// Textures built so far.
-    pub textures: HashMap<usize, Arc<dyn Texture>>,
-    /// Decoded images by (path, raw), so that textures on one file share its pixels.
-    pub images: HashMap<(std::path::PathBuf, bool), Arc<crate::texture::image::RgbImage>>,
 }

@@ -1,14 +1,15 @@
 //! The Mitsuba 3 XML reader: turns a scene file into the [`Node`] tree of
-//! [`crate::scene::node`], with Mitsuba's semantics for `$parameters`, `<default>`, `<ref>`,
+//! [`crate::params::node`], with Mitsuba's semantics for `$parameters`, `<default>`, `<ref>`,
 //! `<include>` and `<transform>`.
 //!
 //! What plugins mean is not decided here; this module only checks that the file is
 //! well-formed: known tags, required attributes present, numbers that parse and are finite,
 //! references that resolve, ids declared once.
 
-use super::node::{Node, Property, Value};
 use crate::error::{Error, Location, Result};
-use glam::{DMat3, DMat4, DVec3, DVec4, Vec3};
+use crate::math::transform::look_at;
+use crate::params::node::{Node, Property, Value};
+use glam::{DMat3, DMat4, DVec3, Vec3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -640,27 +641,6 @@ fn property_value(a: &Attrs) -> Result<Value> {
         }
         _ => return Err(Error::at(&a.loc, format!("unknown tag <{tag}>"))),
     })
-}
-
-/// Mitsuba's `coordinate_system`: the first tangent of the branchless orthonormal basis
-/// around unit `n` (Duff et al. 2017).
-fn first_tangent(n: DVec3) -> DVec3 {
-    let sign = 1.0f64.copysign(n.z);
-    let a = -1.0 / (sign + n.z);
-    let b = n.x * n.y * a;
-    DVec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x)
-}
-
-/// Mitsuba's `Transform::look_at`: columns left = normalize(cross(up, dir)), cross(dir, left),
-/// dir, origin. A zero `up` picks one perpendicular to the view direction. `None` when the
-/// result is not finite.
-pub fn look_at(origin: DVec3, target: DVec3, up: DVec3) -> Option<DMat4> {
-    let dir = (target - origin).normalize();
-    let up = if up.length_squared() == 0.0 { first_tangent(dir) } else { up };
-    let left = up.cross(dir).normalize();
-    let new_up = dir.cross(left);
-    let m = DMat4::from_cols(left.extend(0.0), new_up.extend(0.0), dir.extend(0.0), DVec4::from((origin, 1.0)));
-    m.is_finite().then_some(m)
 }
 
 #[cfg(test)]

@@ -18,9 +18,9 @@
 use super::mesh::{Analytic, MAX_COORDINATE, Mesh, first_out_of_range, largest};
 use super::{obj, ply};
 use crate::error::{Error, Result};
-use crate::scene::LoadContext;
-use crate::scene::node::{Node, Value};
-use crate::scene::props::Props;
+use crate::params::LoadContext;
+use crate::params::node::{Node, Value};
+use crate::params::props::Props;
 use glam::{Mat3, Mat4, Vec2, Vec3};
 use std::f32::consts::PI;
 use std::sync::Arc;
@@ -71,7 +71,7 @@ impl DefaultBsdfs {
     /// The two declarations, located at `loc` for messages.
     pub fn new(loc: &crate::error::Location) -> Self {
         let mut black = Node::new("bsdf", "diffuse", loc.clone());
-        black.props.push(crate::scene::node::Property {
+        black.props.push(crate::params::node::Property {
             name: "reflectance".into(),
             value: Value::Float(0.0),
             loc: loc.clone(),

@@ -20,9 +20,10 @@ use super::image::{RgbImage, load_rgb};
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::math::rounding::floor;
-use crate::scene::LoadContext;
-use crate::scene::props::Props;
+use crate::params::LoadContext;
+use crate::params::props::Props;
 use glam::{Mat4, Vec2};
+use std::path::PathBuf;
 use std::sync::Arc;
 
 /// How lookups between texel centres are filtered.
@@ -148,15 +149,15 @@ impl Bitmap {
         let raw = props.bool("raw", false)?;
         let to_uv = UvTransform::from_props(props)?;
         let key = (path.clone(), raw);
-        let image = match ctx.images.get(&key) {
-            Some(img) => img.clone(),
+        let image = match ctx.get::<(PathBuf, bool), Arc<RgbImage>>(&key) {
+            Some(img) => img,
             None => {
                 let mut img = load_rgb(&path)?;
                 if !raw {
                     img.linearize();
                 }
                 let img = Arc::new(img);
-                ctx.images.insert(key, img.clone());
+                ctx.insert(key, img.clone());
                 img
             }
         };
@@ -214,7 +215,7 @@ impl Texture for Bitmap {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::node::{Node, Property, Value};
+    use crate::params::node::{Node, Property, Value};
     use std::path::PathBuf;
 
     /// A 3x2 image: row 0 (top) is red, green, blue; row 1 is black, white, grey.
@@ -353,7 +354,7 @@ mod tests {
         assert!((raw.eval(Vec2::new(0.25, 0.25)).x - 188.0 / 255.0).abs() < 1e-5);
         // The third texture on the PNG reuses the decoded, linearised image.
         assert!(near(again.mean(), lin.mean()));
-        assert_eq!(ctx.images.len(), 3);
+        assert_eq!(ctx.len::<(PathBuf, bool), Arc<RgbImage>>(), 3);
         assert!(near(hdr.eval(Vec2::new(0.2, 0.5)), Rgb::new(2.5, 0.25, 0.0)));
 
         let missing = bitmap_node(&dir, "nope.png", vec![]);

@@ -13,8 +13,8 @@ use super::{Texture, spectrum_param};
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::math::rounding::floor;
-use crate::scene::LoadContext;
-use crate::scene::props::Props;
+use crate::params::LoadContext;
+use crate::params::props::Props;
 use glam::Vec2;
 use std::sync::Arc;
 
@@ -53,7 +53,7 @@ impl Texture for Checkerboard {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::node::{Node, Property, Value};
+    use crate::params::node::{Node, Property, Value};
     use glam::Mat4;
     use std::path::PathBuf;
 

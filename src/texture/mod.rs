@@ -2,8 +2,8 @@
 
 use crate::error::Result;
 use crate::math::Rgb;
-use crate::scene::LoadContext;
-use crate::scene::props::Props;
+use crate::params::context::{LoadContext, NodeKey};
+use crate::params::props::Props;
 use glam::Vec2;
 use std::fmt::Debug;
 use std::sync::Arc;
@@ -56,10 +56,10 @@ pub fn spectrum_param(props: &Props, name: &str, default: f32, ctx: &mut LoadCon
 }
 
 /// Builds the texture a `<texture>` declaration describes (cached by node identity).
-pub fn from_node(node: &Arc<crate::scene::node::Node>, ctx: &mut LoadContext) -> Result<Arc<dyn Texture>> {
-    let key = Arc::as_ptr(node) as usize;
-    if let Some(t) = ctx.textures.get(&key) {
-        return Ok(t.clone());
+pub fn from_node(node: &Arc<crate::params::node::Node>, ctx: &mut LoadContext) -> Result<Arc<dyn Texture>> {
+    let key = NodeKey::of(node);
+    if let Some(t) = ctx.get::<NodeKey, Arc<dyn Texture>>(&key) {
+        return Ok(t);
     }
     let props = Props::new(node);
     let tex: Arc<dyn Texture> = match node.plugin.as_str() {
@@ -68,6 +68,6 @@ pub fn from_node(node: &Arc<crate::scene::node::Node>, ctx: &mut LoadContext) ->
         other => return Err(props.error(format!("unknown texture plugin \"{other}\""))),
     };
     props.finish()?;
-    ctx.textures.insert(key, tex.clone());
+    ctx.insert(key, tex.clone());
     Ok(tex)
 }

@@ -83,7 +83,7 @@ pub fn choose(
             (c + Vec3::new(0.0, 0.0, d), c, Vec3::Y)
         }
     };
-    let to_world = crate::scene::xml::look_at(origin.as_dvec3(), target.as_dvec3(), up.as_dvec3())
+    let to_world = crate::math::transform::look_at(origin.as_dvec3(), target.as_dvec3(), up.as_dvec3())
         .filter(|m| m.is_finite() && (target - origin).length() > 0.0)
         .ok_or_else(|| doc.error("the camera's position, direction and up do not give a view"))?
         .as_mat4();

@@ -1,6 +1,6 @@
 //! The parsed scene description: a tree of plugin declarations, independent of what the
 //! plugins mean. The XML reader produces it; plugins read their parameters from it through
-//! [`crate::scene::props::Props`].
+//! [`crate::params::props::Props`].
 
 use crate::error::Location;
 use glam::{Mat4, Vec3};
