@@ -294,6 +294,16 @@ impl DatasetConfig {
         toml::to_string(self).unwrap_or_default()
     }
 
+    /// What the output's `dataset.toml` holds: [`Self::to_toml`] under a header naming the
+    /// version that wrote it.
+    pub fn file_text(&self) -> String {
+        format!(
+            "# Resolved settings of this dataset (dynadog {}); `dynadog generate --config` takes this file.\n{}",
+            env!("CARGO_PKG_VERSION"),
+            self.to_toml()
+        )
+    }
+
     /// Refuses impossible values, with the key's name.
     pub fn validate(&self) -> Result<()> {
         let bad = |m: String| Err(Error::msg(m));

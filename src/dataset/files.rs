@@ -20,12 +20,21 @@ use crate::model::parts::PART_COUNT;
 use crate::output::atomic_write;
 use std::path::{Path, PathBuf};
 
+/// The resolved config's file name in the output.
+pub const CONFIG_FILE: &str = "dataset.toml";
+
 /// The per-sample folders.
 pub const FOLDERS: [&str; 5] = ["images", "masks", "parts", "aovs", "labels"];
 
 /// Path of sample `id`'s label file.
 pub fn labels_path(out: &Path, id: u64) -> PathBuf {
     out.join("labels").join(format!("{}.json", file_stem(id)))
+}
+
+/// Reads a label file.
+pub fn read_labels(path: &Path) -> Result<serde_json::Value> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::file(path, format!("cannot read: {e}")))?;
+    serde_json::from_str(&text).map_err(|e| Error::line(path, e.line() as u32, format!("not a label file: {e}")))
 }
 
 /// Creates the folders of a dataset and removes temporary files an interrupted run left.

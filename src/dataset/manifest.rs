@@ -5,8 +5,7 @@
 
 use super::coco::{CocoImage, CocoInstance, KeypointSchema, Rle, coco_document, validate, write_document};
 use super::config::DatasetConfig;
-use super::files::{labels_path, write_text};
-use super::run::CONFIG_FILE;
+use super::files::{CONFIG_FILE, labels_path, read_labels, write_text};
 use super::sample::file_stem;
 use crate::error::{Error, Result};
 use crate::model::keypoints::Convention;
@@ -28,12 +27,6 @@ pub fn manifest_line(labels: &Value) -> String {
         "bbox": labels["bbox"],
     });
     format!("{line}\n")
-}
-
-/// Reads a label file.
-pub fn read_labels(path: &Path) -> Result<Value> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::file(path, format!("cannot read: {e}")))?;
-    serde_json::from_str(&text).map_err(|e| Error::line(path, e.line() as u32, format!("not a label file: {e}")))
 }
 
 /// Ids of the finished samples in `out`, sorted.
@@ -162,7 +155,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<usize> {
             copy_atomic(&labels_path(src, id), &labels_path(dest, id))?;
         }
     }
-    write_text(&cfg_path, &super::run::config_text(&cfg))?;
+    write_text(&cfg_path, &cfg.file_text())?;
     finalize(dest, &cfg)?;
     Ok(finished_ids(dest)?.len())
 }

@@ -7,7 +7,7 @@
 //! same files; a killed run is resumed by running the same command again.
 
 use super::config::DatasetConfig;
-use super::files::{labels_path, prepare, write_sample};
+use super::files::{CONFIG_FILE, labels_path, prepare, write_sample};
 use super::manifest::{finalize, manifest_line};
 use super::sample::Generator;
 use super::shard::Shard;
@@ -52,9 +52,6 @@ pub struct GenerateSummary {
     pub seconds: f64,
 }
 
-/// The config file's name in the output.
-pub const CONFIG_FILE: &str = "dataset.toml";
-
 /// Checks `out` is empty, or holds the same dataset (same config but perhaps another count),
 /// and writes the resolved config.
 fn claim_output(out: &Path, cfg: &DatasetConfig) -> Result<()> {
@@ -72,16 +69,7 @@ fn claim_output(out: &Path, cfg: &DatasetConfig) -> Result<()> {
             return Ok(());
         }
     }
-    super::files::write_text(&path, &config_text(cfg))
-}
-
-/// What `dataset.toml` holds for `cfg`.
-pub fn config_text(cfg: &DatasetConfig) -> String {
-    format!(
-        "# Resolved settings of this dataset (dynadog {}); `dynadog generate --config` takes this file.\n{}",
-        env!("CARGO_PKG_VERSION"),
-        cfg.to_toml()
-    )
+    super::files::write_text(&path, &cfg.file_text())
 }
 
 /// Loads what every sample shares.

@@ -22,7 +22,7 @@ pub fn write_contact_sheet(out: &Path, ids: &[u64], conv: Convention) -> Result<
     let mut tiles = Vec::new();
     for &id in ids {
         let lp = labels_path(out, id);
-        let labels = super::manifest::read_labels(&lp)?;
+        let labels = super::files::read_labels(&lp)?;
         let open = |key: &str| {
             let p = out.join(labels["files"][key].as_str().unwrap_or_default());
             image::open(&p).map_err(|e| Error::file(&p, format!("cannot read: {e}")))

@@ -4,7 +4,8 @@
 //! outside the mask.
 
 use super::image_stats::{ColourHist, ImageSetStats, image_set_of_one, open_rgb, per_image};
-use crate::dataset::manifest::{finished_ids, read_labels};
+use crate::dataset::files::read_labels;
+use crate::dataset::manifest::finished_ids;
 use crate::error::{Error, Result};
 use crate::placement::prior::BoxPrior;
 use rayon::prelude::*;

@@ -4,7 +4,7 @@
 //! outside-the-frame points left out), and the composite under the part segmentation.
 
 use super::image_stats::open_rgb;
-use crate::dataset::manifest::read_labels;
+use crate::dataset::files::read_labels;
 use crate::error::{Error, Result};
 use crate::model::keypoints::Convention;
 use crate::model::label::{disc, line};

@@ -3,6 +3,7 @@
 
 pub mod alpha;
 pub mod mesh;
+pub mod mesh_data;
 pub mod normal_map;
 pub mod obj;
 pub mod ply;

@@ -6,7 +6,7 @@
 //! first use; the mesh has uvs when the file has any `vt` and normals when it has any `vn`
 //! (corners without one get zeros). `flip_tex_coords` maps v to 1 - v.
 
-use super::primitives::MeshData;
+use super::mesh_data::MeshData;
 use crate::error::{Error, Result};
 use glam::{Vec2, Vec3};
 use std::path::Path;

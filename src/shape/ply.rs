@@ -8,7 +8,7 @@
 //! Errors carry a line: in ASCII data the line of the offending value, in binary data the
 //! header line declaring the element being read.
 
-use super::primitives::MeshData;
+use super::mesh_data::MeshData;
 use crate::error::{Error, Result};
 use glam::{Vec2, Vec3};
 use std::path::Path;

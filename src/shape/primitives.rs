@@ -16,6 +16,7 @@
 //! sign, so their winding is chosen to produce it; a mirrored sphere has its normals flipped.
 
 use super::mesh::{Analytic, MAX_COORDINATE, Mesh, first_out_of_range, largest};
+use super::mesh_data::MeshData;
 use super::{obj, ply};
 use crate::error::{Error, Result};
 use crate::params::LoadContext;
@@ -32,19 +33,6 @@ pub const DISK_SEGMENTS: u32 = 1024;
 pub const SPHERE_SEGMENTS_PHI: u32 = 64;
 /// Segments in latitude of a tessellated sphere.
 pub const SPHERE_SEGMENTS_THETA: u32 = 32;
-
-/// An object-space triangle mesh, as read from a file or generated.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct MeshData {
-    /// Vertex positions.
-    pub positions: Vec<Vec3>,
-    /// Per-vertex normals (not necessarily unit); empty when the source has none.
-    pub normals: Vec<Vec3>,
-    /// Per-vertex texture coordinates; empty when the source has none.
-    pub uvs: Vec<Vec2>,
-    /// Vertex indices (all in range), counter-clockwise seen from the front.
-    pub triangles: Vec<[u32; 3]>,
-}
 
 /// A built shape: its mesh, and the `<emitter type="area">` declared in it (which the scene
 /// loader builds once it knows the mesh's index).
