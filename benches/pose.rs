@@ -2,8 +2,8 @@
 //! size of the DynaDog template (2,426 vertices, up to four joints each).
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use dynadog::model::skeleton::JOINT_COUNT;
 use dynadog::pose::authoring::author;
+use dynadog::pose::joints::JOINT_COUNT;
 use dynadog::pose::{Influences, RootOrientation, Skeleton, Skin, Wrap};
 use glam::Vec3;
 use std::hint::black_box;

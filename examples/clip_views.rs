@@ -9,8 +9,8 @@
 
 use std::path::PathBuf;
 
-use dynadog::model::skeleton::{JOINT_COUNT, JOINT_NAMES, parent};
 use dynadog::pose::authoring::{CLIP_NAMES, author};
+use dynadog::pose::joints::{JOINT_COUNT, JOINT_NAMES, parent};
 use dynadog::pose::{Skeleton, Wrap};
 use glam::{Affine3A, Vec3};
 use image::{Rgb, RgbImage};

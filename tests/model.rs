@@ -181,7 +181,7 @@ fn texture_samples_are_the_clamped_linear_model() {
     let m = model();
     let t = &m.texture;
     let mut rng = Pcg64::seed_from_u64(3);
-    let beta: Vec<f32> = (0..t.len()).map(|_| 3.0 * dynadog::model::shape_space::normal(&mut rng)).collect();
+    let beta: Vec<f32> = (0..t.len()).map(|_| 3.0 * dynadog::math::sampling::standard_normal(&mut rng)).collect();
     let img = t.synthesize(&beta);
     let mut clamped = 0;
     for i in (0..img.len()).step_by(997) {

@@ -5,9 +5,9 @@ use dynadog::model::export::{View, obj_text, write_preview, write_preview_framed
 use dynadog::model::mesh_checks::{min_quality, self_intersections, signed_volume, topology};
 use dynadog::model::morphology::{Morphology, PARAM_COUNT};
 use dynadog::model::parts::{PART_COUNT, Part};
-use dynadog::model::skeleton::{JOINT_COUNT, joint_index, parent};
 use dynadog::model::template::{BASE_LEVEL, FINE_LEVEL, Template, build_template};
 use dynadog::model::uv::check_atlas;
+use dynadog::pose::joints::{JOINT_COUNT, joint_index, parent};
 use glam::{Mat3, Vec3};
 use std::path::Path;
 

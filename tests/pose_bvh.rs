@@ -4,10 +4,10 @@
 //! extra joint. The fixture is made here from a known clip, written as BVH text, read back, and
 //! must give that clip and the neutral skeleton again.
 
-use dynadog::model::skeleton::{JOINT_COUNT, JOINT_NAMES, neutral_rest_joints, parent};
 use dynadog::pose::authoring::author;
 use dynadog::pose::bvh::{Bvh, BvhJoint, Channel, ImportOptions, read_clip};
 use dynadog::pose::clip::rotation_distance;
+use dynadog::pose::joints::{JOINT_COUNT, JOINT_NAMES, neutral_rest_joints, parent};
 use dynadog::pose::{Pose, Skeleton};
 use glam::{Affine3A, EulerRot, Quat, Vec3};
 

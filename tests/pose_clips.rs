@@ -7,10 +7,10 @@
 
 use std::path::{Path, PathBuf};
 
-use dynadog::model::skeleton::{JOINT_COUNT, joint_index, parent};
 use dynadog::pose::authoring::{CLIP_NAMES, all_clips, author, clip_text, write_clips};
 use dynadog::pose::bvh::{ImportOptions, read_clip};
 use dynadog::pose::clip::rotation_distance;
+use dynadog::pose::joints::{JOINT_COUNT, joint_index, parent};
 use dynadog::pose::{Clip, Skeleton};
 use glam::{Affine3A, Vec3};
 

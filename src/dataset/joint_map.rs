@@ -126,7 +126,7 @@ impl JointMap {
     fn check(&self) -> std::result::Result<(), (Vec<String>, String)> {
         use crate::model::landmarks::LANDMARK_NAMES;
         use crate::model::parts::{PART_NAMES, Part};
-        use crate::model::skeleton::joint_index;
+        use crate::pose::joints::joint_index;
         let at = |keys: &[&str], m: String| Err((keys.iter().map(|k| k.to_string()).collect(), m));
         if !(self.scale.is_finite() && self.scale > 0.0) {
             return at(&["scale"], format!("scale must be a positive number of metres per unit, got {}", self.scale));

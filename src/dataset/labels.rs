@@ -10,7 +10,7 @@
 use super::subject::Subject;
 use crate::accel::{Accel, RaySegment};
 use crate::camera::Perspective;
-use crate::model::skeleton::{JOINT_COUNT, JOINT_NAMES, parent};
+use crate::pose::joints::{JOINT_COUNT, JOINT_NAMES, parent};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 use serde::Serialize;

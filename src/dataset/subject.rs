@@ -2,7 +2,7 @@
 //! glTF): what the labels need to know about it, in the model's conventions.
 
 use crate::model::landmarks::LANDMARK_NAMES;
-use crate::model::skeleton::JOINT_COUNT;
+use crate::pose::joints::JOINT_COUNT;
 use glam::Vec3;
 
 /// The dog as the labels see it. Meshes `0..dog_meshes` of the frame's scene are the dog; the

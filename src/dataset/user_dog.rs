@@ -10,7 +10,7 @@ use super::subject::Subject;
 use crate::error::{Error, Result};
 use crate::model::landmarks::LANDMARK_NAMES;
 use crate::model::parts::Part;
-use crate::model::skeleton::{JOINT_COUNT, joint_index};
+use crate::pose::joints::{JOINT_COUNT, joint_index};
 use crate::scene::gltf::animation;
 use crate::scene::gltf::document::Document;
 use crate::scene::gltf::material::{Material, MaterialCache};

@@ -3,6 +3,7 @@
 
 use super::trig::{sin_cos_small, sin_cos_turns};
 use glam::{Vec2, Vec3};
+use rand::RngExt;
 use std::f32::consts::{FRAC_1_PI, PI};
 
 /// 1 / (2 pi).
@@ -102,11 +103,43 @@ pub fn power_heuristic(a: f32, b: f32) -> f32 {
     }
 }
 
+/// The Box-Muller transform: a standard normal deviate from two uniforms, `u1` in (0, 1] and
+/// `u2` in [0, 1).
+pub fn box_muller(u1: f64, u2: f64) -> f64 {
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+/// A standard normal deviate drawn from `rng` ([`box_muller`]; the first uniform is kept off
+/// zero so that its logarithm is finite).
+pub fn standard_normal<R: RngExt + ?Sized>(rng: &mut R) -> f32 {
+    let u1: f64 = rng.random::<f64>().max(1e-300);
+    let u2: f64 = rng.random::<f64>();
+    box_muller(u1, u2) as f32
+}
+
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
     use rand::{RngExt, SeedableRng};
     use rand_pcg::Pcg32;
+
+    #[test]
+    fn standard_normal_has_the_moments_and_mass_of_the_unit_gaussian() {
+        let mut rng = Pcg32::seed_from_u64(5);
+        let n = 200_000;
+        let xs: Vec<f64> = (0..n).map(|_| standard_normal(&mut rng) as f64).collect();
+        let mean = xs.iter().sum::<f64>() / n as f64;
+        let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1) as f64;
+        let within_one = xs.iter().filter(|x| x.abs() < 1.0).count() as f64 / n as f64;
+        // Four standard errors each: of the mean (1/sqrt(n)), of the variance (sqrt(2/n)) and of
+        // the mass within one sigma, erf(1/sqrt(2)).
+        let n = n as f64;
+        assert!(mean.abs() < 4.0 / n.sqrt(), "mean {mean}");
+        assert!((var - 1.0).abs() < 4.0 * (2.0 / n).sqrt(), "variance {var}");
+        let p = 0.682_689_492_137_086;
+        assert!((within_one - p).abs() < 4.0 * (p * (1.0 - p) / n).sqrt(), "mass within one sigma {within_one}");
+        assert_eq!(box_muller(1.0, 0.3), 0.0);
+    }
 
     /// Estimates the integral of `pdf` over the sphere by uniform sampling; a density must
     /// integrate to one.

@@ -3,7 +3,8 @@
 //! from which the shape space is fitted.
 
 use crate::error::{Error, Result};
-use rand::{RngExt, SeedableRng};
+use crate::math::sampling::standard_normal;
+use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -241,12 +242,10 @@ impl BreedLibrary {
     }
 }
 
-/// A standard normal variate truncated to \[-limit, limit\] (Box-Muller, redrawn outside).
+/// A standard normal variate truncated to \[-limit, limit\] (redrawn outside).
 fn truncated_normal(rng: &mut Pcg64, limit: f32) -> f32 {
     loop {
-        let u1: f64 = rng.random::<f64>().max(1e-300);
-        let u2: f64 = rng.random::<f64>();
-        let z = ((-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()) as f32;
+        let z = standard_normal(rng);
         if z.abs() <= limit {
             return z;
         }

@@ -14,7 +14,7 @@
 use super::morphology::Morphology;
 use super::parts::Part;
 use super::quad_mesh::{QuadMesh, Site};
-use super::skeleton::{JOINT_COUNT, joint_index};
+use crate::pose::joints::{JOINT_COUNT, joint_index};
 use glam::{Vec2, Vec3};
 use std::collections::HashMap;
 use std::f32::consts::TAU;

@@ -11,7 +11,7 @@
 //! countershading and hair-direction streaks.
 
 use super::noise::{cellular, fbm, gradient_noise};
-use super::skeleton::{JOINT_COUNT, joint_index};
+use crate::pose::joints::{JOINT_COUNT, joint_index};
 use glam::Vec3;
 
 /// The anatomical region of a surface point, coarse enough for coat patterns.
@@ -534,7 +534,7 @@ pub fn coat(name: &str) -> Option<&'static CoatSpec> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::skeleton::neutral_rest_joints;
+    use crate::pose::joints::neutral_rest_joints;
 
     fn points() -> Vec<SurfacePoint> {
         let regions = [

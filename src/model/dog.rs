@@ -4,11 +4,11 @@
 
 use super::parts::{PART_COUNT, Part};
 use super::shape_space::ShapeSpace;
-use super::skeleton::{JOINT_COUNT, JOINT_NAMES};
 use super::tensor_file::TensorFile;
 use super::texture_space::TextureSpace;
 use crate::error::{Error, Result};
 use crate::pose::clip::Pose;
+use crate::pose::joints::{JOINT_COUNT, JOINT_NAMES};
 use crate::pose::kinematics::Skeleton;
 use crate::pose::skinning::{Influences, Skin};
 use glam::{Affine3A, Vec2, Vec3};

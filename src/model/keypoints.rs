@@ -8,7 +8,7 @@
 //! shoulder and hip are the joints, its neck the base of the neck.
 
 use super::dog::{DogModel, PosedDog};
-use super::skeleton::joint_index;
+use crate::pose::joints::joint_index;
 use glam::Vec3;
 
 /// Where a keypoint comes from.

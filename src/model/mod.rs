@@ -29,7 +29,6 @@ pub mod quad_mesh;
 pub mod sample;
 pub mod shape_space;
 pub mod sheet;
-pub mod skeleton;
 pub mod subdivision;
 pub mod template;
 pub mod tensor_file;

@@ -5,8 +5,8 @@
 //! ranges is a plausible dog of any size. [`Morphology::default`] is a medium, Labrador-sized
 //! dog whose skeleton is exactly [`neutral_rest_joints`].
 
-use super::skeleton::{JOINT_COUNT, neutral_rest_joints};
 use crate::error::{Error, Result};
+use crate::pose::joints::{JOINT_COUNT, neutral_rest_joints};
 use glam::{Mat3, Vec3};
 
 /// Morphometric parameters. Units and ranges are listed per field; [`Morphology::RANGES`]
@@ -364,7 +364,7 @@ fn generate(m: &Morphology) -> [Vec3; JOINT_COUNT] {
 
     // Right side mirrors the left.
     for k in [3, 4, 5, 6, 7, 8, 21, 22, 25, 26, 27, 28, 29] {
-        let r = super::skeleton::mirror(k);
+        let r = crate::pose::joints::mirror(k);
         p[r] = Vec3::new(-p[k].x, p[k].y, p[k].z);
     }
     let s = m.withers_height / h0;
@@ -418,7 +418,7 @@ mod tests {
         // Every morphology stays mirror-symmetric.
         for (name, q) in [("big", &big), ("long", &long), ("drop", &drop), ("curl", &curl)] {
             for k in 0..JOINT_COUNT {
-                let m = super::super::skeleton::mirror(k);
+                let m = crate::pose::joints::mirror(k);
                 assert!((q[k] - Vec3::new(-q[m].x, q[m].y, q[m].z)).length() < 1e-5, "{name} {k}");
             }
         }

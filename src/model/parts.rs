@@ -1,7 +1,7 @@
 //! Body parts of the template mesh: every face carries one, for part-segmentation labels, UV
 //! charts and the skinning-weight neighbourhoods.
 
-use super::skeleton::joint_index;
+use crate::pose::joints::joint_index;
 
 /// Number of parts.
 pub const PART_COUNT: usize = 21;
@@ -223,7 +223,7 @@ pub const PART_NAMES: [&str; PART_COUNT] = [
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::skeleton::mirror;
+    use crate::pose::joints::mirror;
 
     #[test]
     fn table_is_consistent() {

@@ -7,7 +7,7 @@
 //! (in Mahalanobis distance) from the library's cloud, so that each measure is plausible and
 //! so is their combination.
 
-use super::skeleton::{JOINT_COUNT, joint_index};
+use crate::pose::joints::{JOINT_COUNT, joint_index};
 use glam::Vec3;
 use nalgebra::{DMatrix, DVector};
 
@@ -144,7 +144,7 @@ impl Guard {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::skeleton::neutral_rest_joints;
+    use crate::pose::joints::neutral_rest_joints;
 
     /// Skeletons made by stretching the neutral one: legs, body, neck.
     fn library() -> Vec<[Vec3; JOINT_COUNT]> {

@@ -2,11 +2,12 @@
 //! coat, a pose from a clip, and the glTF export of the result.
 
 use super::dog::DogModel;
-use super::shape_space::{ShapeSampling, normal};
+use super::shape_space::ShapeSampling;
 use crate::error::{Error, Result};
-use crate::model::skeleton::{JOINT_COUNT, JOINT_NAMES, parent};
+use crate::math::sampling::standard_normal;
 use crate::output::gltf::{Animation, SkinnedMesh};
 use crate::pose::clip::{Clip, Pose, Wrap};
+use crate::pose::joints::{JOINT_COUNT, JOINT_NAMES, parent};
 use crate::pose::kinematics::Skeleton;
 use glam::{Affine3A, Vec3};
 use rand::RngExt;
@@ -83,7 +84,7 @@ pub fn draw<R: RngExt>(model: &DogModel, opts: &SampleOptions, rng: &mut R) -> R
         let names: Vec<&str> = model.texture.coats.iter().map(|(c, _)| c.as_str()).collect();
         Error::msg(format!("unknown coat \"{coat}\" (known: {})", names.join(", ")))
     })?;
-    let texture = base.iter().map(|b| b + opts.coat_noise * normal(rng)).collect();
+    let texture = base.iter().map(|b| b + opts.coat_noise * standard_normal(rng)).collect();
     Ok(DrawnDog { breed: breed_index.map(|b| model.shape.breeds[b].clone()), coat, shape, texture })
 }
 

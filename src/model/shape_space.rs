@@ -9,9 +9,10 @@
 
 use super::pca::Pca;
 use super::plausibility::Guard;
-use super::skeleton::JOINT_COUNT;
 use super::tensor_file::{Data, TensorFile};
 use crate::error::{Error, Result};
+use crate::math::sampling::standard_normal;
+use crate::pose::joints::JOINT_COUNT;
 use glam::Vec3;
 use rand::RngExt;
 use std::path::Path;
@@ -53,13 +54,6 @@ pub enum ShapeSampling {
 /// Flattens a dog's vertices and joints into one vector.
 pub fn stack(vertices: &[Vec3], joints: &[Vec3; JOINT_COUNT]) -> Vec<f32> {
     vertices.iter().chain(joints.iter()).flat_map(|p| p.to_array()).collect()
-}
-
-/// A standard normal variate (Box-Muller).
-pub fn normal<R: RngExt>(rng: &mut R) -> f32 {
-    let u1: f64 = rng.random::<f64>().max(1e-300);
-    let u2: f64 = rng.random::<f64>();
-    ((-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()) as f32
 }
 
 impl ShapeSpace {
@@ -137,9 +131,9 @@ impl ShapeSpace {
     pub fn sample<R: RngExt>(&self, rng: &mut R, how: ShapeSampling, tries: usize) -> Option<Vec<f32>> {
         for _ in 0..tries.max(1) {
             let beta: Vec<f32> = match how {
-                ShapeSampling::Free { sigma } => (0..self.len()).map(|_| sigma * normal(rng)).collect(),
+                ShapeSampling::Free { sigma } => (0..self.len()).map(|_| sigma * standard_normal(rng)).collect(),
                 ShapeSampling::Breed { breed, spread } => (0..self.len())
-                    .map(|i| self.breed_mean[breed][i] + spread * self.breed_spread[breed][i] * normal(rng))
+                    .map(|i| self.breed_mean[breed][i] + spread * self.breed_spread[breed][i] * standard_normal(rng))
                     .collect(),
             };
             let accepted = self.guard.as_ref().is_none_or(|g| g.accepts(&self.joints(&beta)));
@@ -203,7 +197,7 @@ impl ShapeSpace {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::skeleton::neutral_rest_joints;
+    use crate::pose::joints::neutral_rest_joints;
     use rand::SeedableRng;
     use rand_pcg::Pcg64;
 

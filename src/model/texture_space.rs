@@ -182,7 +182,7 @@ impl TextureSpace {
 mod tests {
     use super::*;
     use crate::model::coat::Region;
-    use crate::model::skeleton::neutral_rest_joints;
+    use crate::pose::joints::neutral_rest_joints;
     use glam::{Vec2, Vec3};
 
     /// A box-like stand-in surface: 12 triangles of a cube around the dog's trunk, each in

@@ -8,7 +8,7 @@
 //! inside of a bent elbow), and finally cut to the four largest and renormalised.
 
 use super::parts::Part;
-use super::skeleton::{JOINT_COUNT, joint_index, parent};
+use crate::pose::joints::{JOINT_COUNT, joint_index, parent};
 use glam::Vec3;
 
 /// Up to four (joint, weight) pairs; unused slots are (0, 0.0). Weights sum to 1.
@@ -145,7 +145,7 @@ mod tests {
     fn every_bone_has_a_child_except_the_end_joints() {
         let ends: Vec<&str> = (0..JOINT_COUNT)
             .filter(|&j| bone_child(j).is_none())
-            .map(|j| crate::model::skeleton::JOINT_NAMES[j])
+            .map(|j| crate::pose::joints::JOINT_NAMES[j])
             .collect();
         assert_eq!(ends, ["lFinger", "rFinger", "nose", "lEarOuter", "rEarOuter", "lToe", "rToe", "tailEnd"]);
         assert_eq!(bone_child(2), joint_index("neck01"));

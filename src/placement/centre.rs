@@ -4,6 +4,7 @@
 //! out of the frame, the move is kept to the other axis only.
 
 use super::prior::BoxPrior;
+use crate::math::sampling::standard_normal;
 use glam::{Vec2, Vec4};
 use rand::RngExt;
 
@@ -40,7 +41,7 @@ impl Gaussian2 {
 
     /// A draw, by the Cholesky factor of the covariance.
     pub fn sample<R: RngExt>(&self, rng: &mut R) -> Vec2 {
-        let z = Vec2::new(crate::model::shape_space::normal(rng), crate::model::shape_space::normal(rng));
+        let z = Vec2::new(standard_normal(rng), standard_normal(rng));
         let a = self.cov.x.max(0.0).sqrt();
         let b = if a > 0.0 { self.cov.y / a } else { 0.0 };
         let c = (self.cov.w - b * b).max(0.0).sqrt();

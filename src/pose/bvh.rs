@@ -34,8 +34,8 @@ use std::path::{Path, PathBuf};
 use glam::{EulerRot, Quat, Vec3};
 
 use crate::error::{Error, Result};
-use crate::model::skeleton::{JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS, parent};
 use crate::pose::clip::{Clip, Pose};
+use crate::pose::joints::{JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS, parent};
 use crate::pose::kinematics::hip_height;
 
 /// One channel of a BVH joint.
@@ -644,8 +644,8 @@ fn parse_f32(t: &str) -> std::result::Result<f32, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::skeleton::neutral_rest_joints;
     use crate::pose::clip::rotation_distance;
+    use crate::pose::joints::neutral_rest_joints;
 
     const SMALL: &str = "HIERARCHY
 ROOT hips

@@ -17,7 +17,7 @@
 
 use glam::{Quat, Vec3};
 
-use crate::model::skeleton::{JOINT_COUNT, mirror};
+use crate::pose::joints::{JOINT_COUNT, mirror};
 
 /// One pose: root translation plus 43 local rotations relative to the rest pose.
 #[derive(Clone, Debug, PartialEq)]
@@ -157,7 +157,7 @@ impl Clip {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::skeleton::joint_index;
+    use crate::pose::joints::joint_index;
 
     fn clip_of(angles: &[f32]) -> Clip {
         let frames = angles

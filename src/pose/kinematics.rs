@@ -10,8 +10,8 @@
 use glam::{Affine3A, Mat3A, Vec3, Vec3A};
 
 use crate::error::{Error, Result};
-use crate::model::skeleton::{JOINT_COUNT, JOINT_PARENTS, joint_index, neutral_rest_joints};
 use crate::pose::clip::Pose;
+use crate::pose::joints::{JOINT_COUNT, JOINT_PARENTS, joint_index, neutral_rest_joints};
 
 /// Height of the hip joints above the lowest paw point in a rest skeleton: the length scale used
 /// to retarget root translations between dogs of different builds.
@@ -101,7 +101,7 @@ impl Skeleton {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::skeleton::parent;
+    use crate::pose::joints::parent;
     use glam::Quat;
 
     #[test]

@@ -2,7 +2,9 @@
 //! of per-joint rotations, read from and written to BVH, forward kinematics and linear blend
 //! skinning, and the random root orientation that keeps a dog upright.
 //!
-//! Conventions (shared with [`crate::model::skeleton`]): metres, +Y up, the dog faces +Z, its left
+//! The 43-joint skeleton itself (names, parents, the neutral rest joints) is [`joints`].
+//!
+//! Conventions (shared with [`crate::pose::joints`]): metres, +Y up, the dog faces +Z, its left
 //! is +X. A pose is 43 *local rotations relative to the rest pose*: identity everywhere is the
 //! neutral standing rest pose, whatever the dog's bone lengths. Rest joints carry no rotation of
 //! their own, so a joint's rest frame is parallel to the model frame and a rotation about local +X
@@ -15,6 +17,7 @@
 pub mod authoring;
 pub mod bvh;
 pub mod clip;
+pub mod joints;
 pub mod kinematics;
 pub mod root;
 pub mod skinning;

@@ -5,6 +5,7 @@
 
 use std::f32::consts::TAU;
 
+use crate::math::sampling::box_muller;
 use glam::{Affine3A, EulerRot, Quat, Vec3};
 use rand::{Rng, RngExt};
 
@@ -70,10 +71,10 @@ fn truncated_normal<R: Rng + ?Sized>(rng: &mut R, sigma: f32, limit: f32) -> f32
     let limit = limit.max(0.0);
     let mut x = 0.0;
     for _ in 0..32 {
-        // Box-Muller; 1 - u keeps the logarithm finite.
+        // 1 - u keeps the logarithm finite.
         let u1 = 1.0 - rng.random::<f64>();
         let u2 = rng.random::<f64>();
-        x = ((-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()) as f32 * sigma;
+        x = box_muller(u1, u2) as f32 * sigma;
         if x.abs() <= limit {
             return x;
         }

@@ -10,7 +10,7 @@
 use glam::{Affine3A, Mat3A, Vec3, Vec3A};
 
 use crate::error::{Error, Result};
-use crate::model::skeleton::JOINT_COUNT;
+use crate::pose::joints::JOINT_COUNT;
 
 /// Maximum number of joints influencing one vertex.
 pub const MAX_INFLUENCES: usize = 4;
