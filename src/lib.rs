@@ -18,6 +18,7 @@ pub mod camera;
 pub mod composite;
 pub mod cpu;
 pub mod dataset;
+pub mod draw;
 pub mod emitter;
 pub mod error;
 pub mod eval;

@@ -659,7 +659,7 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 fn run_model(action: ModelCommand) -> Result<()> {
-    use dynadog::model::breeds::BreedLibrary;
+    use dynadog::model::build::breeds::BreedLibrary;
     match action {
         ModelCommand::Build { breeds, output } => {
             check_output_dir(&output)?;
@@ -738,8 +738,8 @@ fn run_model(action: ModelCommand) -> Result<()> {
             }
             let m = dynadog::model::DogModel::load(&model)?;
             let t0 = Instant::now();
-            let opts = dynadog::model::sheet::SheetOptions { spp, ..Default::default() };
-            let (w, h, rgb) = dynadog::model::sheet::contact_sheet(&m, &opts)?;
+            let opts = dynadog::draw::model_sheet::SheetOptions { spp, ..Default::default() };
+            let (w, h, rgb) = dynadog::draw::model_sheet::contact_sheet(&m, &opts)?;
             dynadog::output::png::write_rgb8(&rgb, w, h, &output)?;
             eprintln!("{w}x{h} sheet in {:.1} s -> {}", t0.elapsed().as_secs_f64(), output.display());
             Ok(())

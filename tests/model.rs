@@ -3,7 +3,7 @@
 //! every clip skins without inverted or collapsed triangles, the rest pose skins to the rest
 //! mesh, and sampled dogs export as glTF that reads back.
 
-use dynadog::model::breeds::BreedLibrary;
+use dynadog::model::build::breeds::BreedLibrary;
 use dynadog::model::build::build_model;
 use dynadog::model::mesh_checks::self_intersections;
 use dynadog::model::sample::{SampleOptions, draw, load_clip, to_gltf};

@@ -1,12 +1,12 @@
 //! The template mesh: topology, geometry, atlas, weights and landmarks, for the default dog and
 //! for morphologies at the ends of the parameter ranges.
 
-use dynadog::model::export::{View, obj_text, write_preview, write_preview_framed};
+use dynadog::model::build::export::{View, obj_text, write_preview, write_preview_framed};
+use dynadog::model::build::morphology::{Morphology, PARAM_COUNT};
+use dynadog::model::build::template::{BASE_LEVEL, FINE_LEVEL, Template, build_template};
+use dynadog::model::build::uv::check_atlas;
 use dynadog::model::mesh_checks::{min_quality, self_intersections, signed_volume, topology};
-use dynadog::model::morphology::{Morphology, PARAM_COUNT};
 use dynadog::model::parts::{PART_COUNT, Part};
-use dynadog::model::template::{BASE_LEVEL, FINE_LEVEL, Template, build_template};
-use dynadog::model::uv::check_atlas;
 use dynadog::pose::joints::{JOINT_COUNT, joint_index, parent};
 use glam::{Mat3, Vec3};
 use std::path::Path;
@@ -23,7 +23,7 @@ fn extremes() -> Vec<(String, Morphology)> {
             out.push((format!("{}={end}", r.name), Morphology::from_array(a)));
         }
     }
-    let all = |pick: fn(&dynadog::model::morphology::ParamRange) -> f32| {
+    let all = |pick: fn(&dynadog::model::build::morphology::ParamRange) -> f32| {
         let mut a = [0.0; PARAM_COUNT];
         for (i, r) in Morphology::RANGES.iter().enumerate() {
             a[i] = pick(r);

@@ -289,7 +289,7 @@ fn mutated_generator_inputs() {
     use dynadog::dataset::config::DatasetConfig;
     use dynadog::dataset::joint_map::JointMap;
     use dynadog::placement::prior::BoxPrior;
-    use dynadog::pose::bvh::{ImportOptions, read_clip};
+    use dynadog::pose::biovision::{ImportOptions, read_clip};
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let inputs = [
         "assets/clips/gallop.bvh",

@@ -5,7 +5,7 @@
 //! must give that clip and the neutral skeleton again.
 
 use dynadog::pose::authoring::author;
-use dynadog::pose::bvh::{Bvh, BvhJoint, Channel, ImportOptions, read_clip};
+use dynadog::pose::biovision::{Bvh, BvhJoint, Channel, ImportOptions, read_clip};
 use dynadog::pose::clip::rotation_distance;
 use dynadog::pose::joints::{JOINT_COUNT, JOINT_NAMES, neutral_rest_joints, parent};
 use dynadog::pose::{Pose, Skeleton};

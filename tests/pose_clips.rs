@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 
 use dynadog::pose::authoring::{CLIP_NAMES, all_clips, author, clip_text, write_clips};
-use dynadog::pose::bvh::{ImportOptions, read_clip};
+use dynadog::pose::biovision::{ImportOptions, read_clip};
 use dynadog::pose::clip::rotation_distance;
 use dynadog::pose::joints::{JOINT_COUNT, joint_index, parent};
 use dynadog::pose::{Clip, Skeleton};

@@ -3,9 +3,10 @@
 //! check the labels at a glance.
 
 use super::files::labels_path;
+use crate::draw::canvas::{disc, paste_tile};
+use crate::draw::text::draw_text;
 use crate::error::{Error, Result};
 use crate::model::keypoints::Convention;
-use crate::model::label::{disc, draw_text, paste_tile};
 use std::path::Path;
 
 /// Samples shown at most.

@@ -18,6 +18,10 @@ use std::path::{Path, PathBuf};
 /// The model file `model build` writes by default.
 pub const DEFAULT_MODEL: &str = "assets/model/dynadog.safetensors";
 
+/// Version of the model file's layout: the one [`DogModel::load`] reads and `model build`
+/// writes.
+pub const FORMAT_VERSION: u32 = 1;
+
 /// The default model file, found from the source tree (so `cargo run` works from any
 /// directory of this checkout).
 pub fn default_model_path() -> PathBuf {
@@ -124,13 +128,10 @@ impl DogModel {
     pub fn load(path: &Path) -> Result<Self> {
         let file = TensorFile::read(path)?;
         let version = file.metadata["format_version"].as_u64();
-        if version != Some(super::build::FORMAT_VERSION as u64) {
+        if version != Some(FORMAT_VERSION as u64) {
             return Err(Error::file(
                 path,
-                format!(
-                    "model format {version:?}, expected {}: rebuild it with `dynadog model build`",
-                    super::build::FORMAT_VERSION
-                ),
+                format!("model format {version:?}, expected {}: rebuild it with `dynadog model build`", FORMAT_VERSION),
             ));
         }
         let mut shape = ShapeSpace::load(&file, path)?;

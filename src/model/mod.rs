@@ -9,31 +9,17 @@
 //! [`template::build_template`]. [`mesh_checks`] verifies the result; [`export`] writes OBJ
 //! and Mitsuba preview scenes.
 
-pub mod bake;
-pub mod breeds;
 pub mod build;
-pub mod cage;
-pub mod coat;
 pub mod dog;
-pub mod export;
 pub mod keypoints;
-pub mod label;
 pub mod landmarks;
 pub mod mesh_checks;
-pub mod morphology;
-pub mod noise;
 pub mod parts;
 pub mod pca;
 pub mod plausibility;
-pub mod quad_mesh;
 pub mod sample;
 pub mod shape_space;
-pub mod sheet;
-pub mod subdivision;
-pub mod template;
 pub mod tensor_file;
 pub mod texture_space;
-pub mod uv;
-pub mod weights;
 
 pub use dog::{DEFAULT_MODEL, DogModel};

@@ -96,7 +96,7 @@ pub fn clips_dir() -> std::path::PathBuf {
 
 /// A clip by name (a bundled clip of `assets/clips`) or by BVH path.
 pub fn load_clip(name: &str) -> Result<Clip> {
-    use crate::pose::bvh::{ImportOptions, read_clip};
+    use crate::pose::biovision::{ImportOptions, read_clip};
     let as_path = std::path::Path::new(name);
     if as_path.extension().is_some_and(|e| e.eq_ignore_ascii_case("bvh")) {
         return Ok(read_clip(as_path, &ImportOptions::dynadog())?.clip);

@@ -1,4 +1,4 @@
-//! The texture space of DynaDog+T: the coats of [`super::coat`] baked into the shared UV atlas,
+//! The texture space of DynaDog+T: the coats of [`super::build::coat`] baked into the shared UV atlas,
 //! a PCA over them, and new coats T' = clamp(E beta_tex + mean, 0, 1) exactly as the paper
 //! forms them (E's columns are the components scaled by their standard deviations, so
 //! beta_tex ~ N(0, 1) spreads like the library).
@@ -8,8 +8,6 @@
 //! component. Everything downstream (sampling, the model files, the tests) uses the stored,
 //! quantised space, so what is written is what is used.
 
-use super::bake::{BakeTriangle, bake, texel_coverage};
-use super::coat::{Anatomy, COATS};
 use super::pca::Pca;
 use super::tensor_file::{Data, TensorFile};
 use crate::error::{Error, Result};
@@ -38,20 +36,10 @@ pub struct TextureSpace {
     pub coats: Vec<(String, Vec<f32>)>,
 }
 
-/// The library's coats baked into the atlas over `tris` (the reference dog's rest surface),
-/// as flat sRGB `[r, g, b, r, g, b, ...]` of `size x size` texels.
-pub fn bake_coats(tris: &[BakeTriangle], anatomy: &Anatomy, size: usize) -> Vec<Vec<f32>> {
-    let cover = texel_coverage(tris, size);
-    COATS
-        .iter()
-        .map(|coat| bake(tris, &cover, size, |s| coat.colour(s, anatomy)).into_iter().flatten().collect())
-        .collect()
-}
-
 impl TextureSpace {
-    /// Fits the space to baked coats (flat sRGB atlases of `size^2` texels, in the order of
-    /// [`COATS`]).
-    pub fn fit(baked: &[Vec<f32>], size: usize) -> Self {
+    /// Fits the space to baked coats: `names[i]`'s flat sRGB atlas of `size^2` texels is
+    /// `baked[i]`.
+    pub fn fit(names: &[&str], baked: &[Vec<f32>], size: usize) -> Self {
         let pca = Pca::fit(baked, baked.len());
         let mean = pca.mean.iter().map(|&m| (m.clamp(0.0, 1.0) * 65535.0).round() as u16).collect();
         let mut components = Vec::new();
@@ -72,7 +60,7 @@ impl TextureSpace {
         };
         // Each coat's coefficients in the quantised space, so that synthesising them gives the
         // closest stored texture.
-        space.coats = COATS.iter().zip(baked).map(|(c, t)| (c.name.to_string(), space.project(t))).collect();
+        space.coats = names.iter().zip(baked).map(|(name, t)| (name.to_string(), space.project(t))).collect();
         space
     }
 
@@ -175,66 +163,5 @@ impl TextureSpace {
     /// The coefficients of the library coat called `name`.
     pub fn coat(&self, name: &str) -> Option<&[f32]> {
         self.coats.iter().find(|(c, _)| c == name).map(|(_, b)| b.as_slice())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::model::coat::Region;
-    use crate::pose::joints::neutral_rest_joints;
-    use glam::{Vec2, Vec3};
-
-    /// A box-like stand-in surface: 12 triangles of a cube around the dog's trunk, each in
-    /// its own atlas cell.
-    fn surface() -> Vec<BakeTriangle> {
-        let mut tris = Vec::new();
-        let regions = [Region::Torso, Region::Head, Region::UpperLeg, Region::Tail, Region::Muzzle, Region::Paw];
-        for (f, &region) in regions.iter().enumerate() {
-            let (axis, sign) = (f / 2, if f % 2 == 0 { 1.0 } else { -1.0 });
-            let n = Vec3::from_array(std::array::from_fn(|a| if a == axis { sign } else { 0.0 }));
-            let (u, v) = (
-                Vec3::from_array(std::array::from_fn(|a| if a == (axis + 1) % 3 { 0.3 } else { 0.0 })),
-                Vec3::from_array(std::array::from_fn(|a| if a == (axis + 2) % 3 { 0.3 } else { 0.0 })),
-            );
-            let c = Vec3::new(0.0, 0.45, 0.0) + n * 0.3;
-            let p = [c - u - v, c + u - v, c + u + v, c - u + v];
-            let cell = Vec2::new((f % 3) as f32, (f / 3) as f32) / 3.0;
-            let uv = [Vec2::new(0.02, 0.02), Vec2::new(0.3, 0.02), Vec2::new(0.3, 0.3), Vec2::new(0.02, 0.3)]
-                .map(|t| t + cell);
-            for [a, b, d] in [[0, 1, 2], [0, 2, 3]] {
-                tris.push(BakeTriangle {
-                    uv: [uv[a], uv[b], uv[d]],
-                    position: [p[a], p[b], p[d]],
-                    normal: [n; 3],
-                    region,
-                });
-            }
-        }
-        tris
-    }
-
-    #[test]
-    fn coats_are_reproduced_from_their_coefficients_and_samples_stay_in_range() {
-        let size = 64;
-        let baked = bake_coats(&surface(), &Anatomy::new(&neutral_rest_joints()), size);
-        assert_eq!(baked.len(), COATS.len());
-        let space = TextureSpace::fit(&baked, size);
-        assert!(space.len() >= 10 && space.len() < COATS.len());
-        let total: f32 = space.explained.iter().sum();
-        assert!((total - 1.0).abs() < 1e-4);
-        for (i, coat) in COATS.iter().enumerate() {
-            let t = space.synthesize(space.coat(coat.name).unwrap());
-            let err = t.iter().zip(&baked[i]).map(|(&a, &b)| (a as f32 / 255.0 - b).abs()).fold(0.0f32, f32::max);
-            assert!(err < 0.03, "{}: worst texel off by {err}", coat.name);
-        }
-        // Random coefficients, even far out, give valid 8-bit colours: clamped, as T' is.
-        let t = space.synthesize(&[3.0, -3.0, 2.5, 0.0, 1.0]);
-        assert_eq!(t.len(), size * size * 3);
-        // Round trip through a tensor file.
-        let mut f = TensorFile { metadata: serde_json::json!({}), ..Default::default() };
-        space.store(&mut f);
-        let g = TensorFile::from_bytes(&f.to_bytes(), Path::new("m")).unwrap();
-        assert_eq!(TextureSpace::load(&g, Path::new("m")).unwrap(), space);
     }
 }

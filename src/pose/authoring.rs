@@ -45,7 +45,7 @@ use std::path::{Path, PathBuf};
 use glam::{Mat3, Quat, Vec3};
 
 use crate::error::{Error, Result};
-use crate::pose::bvh::clip_to_bvh;
+use crate::pose::biovision::clip_to_bvh;
 use crate::pose::clip::{Clip, Pose};
 use crate::pose::joints::{JOINT_COUNT, neutral_rest_joints, parent};
 use crate::pose::kinematics::hip_height;

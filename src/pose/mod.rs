@@ -15,7 +15,7 @@
 //! skinning matrices; [`Skin::apply`] moves the template mesh's vertices and normals.
 
 pub mod authoring;
-pub mod bvh;
+pub mod biovision;
 pub mod clip;
 pub mod joints;
 pub mod kinematics;

@@ -5,9 +5,9 @@
 
 use super::image_stats::open_rgb;
 use crate::dataset::files::read_labels;
+use crate::draw::canvas::{disc, line};
 use crate::error::{Error, Result};
 use crate::model::keypoints::Convention;
-use crate::model::label::{disc, line};
 use rayon::prelude::*;
 use std::path::Path;
 

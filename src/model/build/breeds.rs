@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The bundled breed library, compiled in so that `model build` needs no files at run time.
-pub const BUNDLED: &str = include_str!("../../assets/model/breeds.toml");
+pub const BUNDLED: &str = include_str!("../../../assets/model/breeds.toml");
 
 /// Defines [`Proportions`], [`PARAMETERS`] and the breed file's table type from one list of
 /// parameter names, so the three cannot drift apart.

@@ -6,7 +6,7 @@
 //! Texel (x, y) has its centre at uv = ((x + 0.5) / size, (y + 0.5) / size): row 0 is v = 0,
 //! the top of the image, as glTF and Mitsuba's bitmap read it.
 
-use super::coat::{Region, SurfacePoint};
+use super::coat::{Anatomy, COATS, Region, SurfacePoint};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
@@ -119,6 +119,16 @@ pub fn dilate(texels: &mut [[f32; 3]], filled: &mut [bool], size: usize, rings: 
     }
 }
 
+/// The library's coats baked into the atlas over `tris` (the reference dog's rest surface),
+/// as flat sRGB `[r, g, b, r, g, b, ...]` of `size x size` texels.
+pub fn bake_coats(tris: &[BakeTriangle], anatomy: &Anatomy, size: usize) -> Vec<Vec<f32>> {
+    let cover = texel_coverage(tris, size);
+    COATS
+        .iter()
+        .map(|coat| bake(tris, &cover, size, |s| coat.colour(s, anatomy)).into_iter().flatten().collect())
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -172,5 +182,73 @@ mod tests {
         assert_eq!(img[20 * size + 13][2], 1.0, "3 texels left of the chart");
         assert_eq!(img[20 * size + 16 - DILATION - 1][2], 0.0, "beyond the dilation");
         assert_eq!(img[2 * size + 2][2], 0.0);
+    }
+}
+
+#[cfg(test)]
+mod texture_space_tests {
+    //! The texture space fitted to coats baked here (it is tested with the builder because
+    //! only the builder bakes coats).
+    use super::*;
+    use crate::model::build::coat::Region;
+    use crate::model::build::coat::{Anatomy, COATS};
+    use crate::model::tensor_file::TensorFile;
+    use crate::model::texture_space::TextureSpace;
+    use crate::pose::joints::neutral_rest_joints;
+    use glam::{Vec2, Vec3};
+    use std::path::Path;
+
+    /// A box-like stand-in surface: 12 triangles of a cube around the dog's trunk, each in
+    /// its own atlas cell.
+    fn surface() -> Vec<BakeTriangle> {
+        let mut tris = Vec::new();
+        let regions = [Region::Torso, Region::Head, Region::UpperLeg, Region::Tail, Region::Muzzle, Region::Paw];
+        for (f, &region) in regions.iter().enumerate() {
+            let (axis, sign) = (f / 2, if f % 2 == 0 { 1.0 } else { -1.0 });
+            let n = Vec3::from_array(std::array::from_fn(|a| if a == axis { sign } else { 0.0 }));
+            let (u, v) = (
+                Vec3::from_array(std::array::from_fn(|a| if a == (axis + 1) % 3 { 0.3 } else { 0.0 })),
+                Vec3::from_array(std::array::from_fn(|a| if a == (axis + 2) % 3 { 0.3 } else { 0.0 })),
+            );
+            let c = Vec3::new(0.0, 0.45, 0.0) + n * 0.3;
+            let p = [c - u - v, c + u - v, c + u + v, c - u + v];
+            let cell = Vec2::new((f % 3) as f32, (f / 3) as f32) / 3.0;
+            let uv = [Vec2::new(0.02, 0.02), Vec2::new(0.3, 0.02), Vec2::new(0.3, 0.3), Vec2::new(0.02, 0.3)]
+                .map(|t| t + cell);
+            for [a, b, d] in [[0, 1, 2], [0, 2, 3]] {
+                tris.push(BakeTriangle {
+                    uv: [uv[a], uv[b], uv[d]],
+                    position: [p[a], p[b], p[d]],
+                    normal: [n; 3],
+                    region,
+                });
+            }
+        }
+        tris
+    }
+
+    #[test]
+    fn coats_are_reproduced_from_their_coefficients_and_samples_stay_in_range() {
+        let size = 64;
+        let baked = bake_coats(&surface(), &Anatomy::new(&neutral_rest_joints()), size);
+        assert_eq!(baked.len(), COATS.len());
+        let names: Vec<&str> = COATS.iter().map(|c| c.name).collect();
+        let space = TextureSpace::fit(&names, &baked, size);
+        assert!(space.len() >= 10 && space.len() < COATS.len());
+        let total: f32 = space.explained.iter().sum();
+        assert!((total - 1.0).abs() < 1e-4);
+        for (i, coat) in COATS.iter().enumerate() {
+            let t = space.synthesize(space.coat(coat.name).unwrap());
+            let err = t.iter().zip(&baked[i]).map(|(&a, &b)| (a as f32 / 255.0 - b).abs()).fold(0.0f32, f32::max);
+            assert!(err < 0.03, "{}: worst texel off by {err}", coat.name);
+        }
+        // Random coefficients, even far out, give valid 8-bit colours: clamped, as T' is.
+        let t = space.synthesize(&[3.0, -3.0, 2.5, 0.0, 1.0]);
+        assert_eq!(t.len(), size * size * 3);
+        // Round trip through a tensor file.
+        let mut f = TensorFile { metadata: serde_json::json!({}), ..Default::default() };
+        space.store(&mut f);
+        let g = TensorFile::from_bytes(&f.to_bytes(), Path::new("m")).unwrap();
+        assert_eq!(TextureSpace::load(&g, Path::new("m")).unwrap(), space);
     }
 }

@@ -8,24 +8,45 @@
 //! 3. The coats are baked over the default dog's atlas and a PCA over them is the texture space.
 //! 4. Template topology (triangles, UVs, parts, skinning weights of the default dog, landmarks),
 //!    both spaces and the library's skeletons go into one safetensors file.
+//!
+//! The template comes from a [`morphology::Morphology`]: its rest skeleton
+//! ([`morphology::rest_joints`]), a quad cage of fixed connectivity ([`cage`]), Catmull–Clark
+//! subdivision ([`subdivision`]), part labels ([`crate::model::parts`]), a UV atlas ([`uv`]),
+//! skinning weights ([`weights`]) and landmarks ([`crate::model::landmarks`]), gathered by
+//! [`template::build_template`]; [`crate::model::mesh_checks`] verifies the result and
+//! [`export`] writes OBJ and Mitsuba preview scenes. The coats ([`coat`], over [`noise`]) are
+//! baked into the atlas ([`bake`]). Nothing here runs when a dataset is made: the runtime
+//! model ([`crate::model`]) reads the file this writes.
 
-use super::bake::BakeTriangle;
-use super::breeds::{BreedLibrary, Proportions};
-use super::coat::{Anatomy, Region};
-use super::morphology::Morphology;
-use super::parts::{PART_NAMES, Part};
-use super::shape_space::ShapeSpace;
-use super::template::{BASE_LEVEL, Template, build_template};
-use super::tensor_file::{Data, TensorFile};
-use super::texture_space::{ATLAS_SIZE, TextureSpace, bake_coats};
+pub mod bake;
+pub mod breeds;
+pub mod cage;
+pub mod coat;
+pub mod export;
+pub mod morphology;
+pub mod noise;
+pub mod quad_mesh;
+pub mod subdivision;
+pub mod template;
+pub mod uv;
+pub mod weights;
+
+use self::bake::BakeTriangle;
+use self::bake::bake_coats;
+use self::breeds::{BreedLibrary, Proportions};
+use self::coat::{Anatomy, COATS, Region};
+use self::morphology::Morphology;
+use self::template::{BASE_LEVEL, Template, build_template};
 use crate::error::{Error, Result};
+use crate::model::dog::FORMAT_VERSION;
+use crate::model::parts::{PART_NAMES, Part};
+use crate::model::shape_space::ShapeSpace;
+use crate::model::tensor_file::{Data, TensorFile};
+use crate::model::texture_space::{ATLAS_SIZE, TextureSpace};
 use crate::pose::joints::{JOINT_COUNT, JOINT_NAMES, JOINT_PARENTS};
 use glam::Vec3;
 use rayon::prelude::*;
 use serde_json::json;
-
-/// Version of the model file's layout.
-pub const FORMAT_VERSION: u32 = 1;
 
 /// Most shape components kept.
 pub const MAX_SHAPE_COMPONENTS: usize = 32;
@@ -131,9 +152,9 @@ pub fn clean_template(m: &Morphology) -> Result<(Template, f32)> {
     let a = m.to_array();
     for step in 0..=10 {
         let t = step as f32 / 10.0;
-        let mixed: [f32; super::morphology::PARAM_COUNT] = std::array::from_fn(|k| a[k] + (d[k] - a[k]) * t);
+        let mixed: [f32; self::morphology::PARAM_COUNT] = std::array::from_fn(|k| a[k] + (d[k] - a[k]) * t);
         let tpl = build_template(&Morphology::from_array(mixed), BASE_LEVEL)?;
-        if super::mesh_checks::self_intersections(&tpl.positions, &tpl.triangles).is_empty() {
+        if crate::model::mesh_checks::self_intersections(&tpl.positions, &tpl.triangles).is_empty() {
             return Ok((tpl, t));
         }
     }
@@ -180,7 +201,8 @@ pub fn build_model(lib: &BreedLibrary) -> Result<(TensorFile, BuildSummary)> {
 
     let reference = build_template(&Morphology::default(), BASE_LEVEL)?;
     let baked = bake_coats(&bake_triangles(&reference), &Anatomy::new(&reference.joints), ATLAS_SIZE);
-    let texture = TextureSpace::fit(&baked, ATLAS_SIZE);
+    let names: Vec<&str> = COATS.iter().map(|c| c.name).collect();
+    let texture = TextureSpace::fit(&names, &baked, ATLAS_SIZE);
 
     let mut file = TensorFile { metadata: json!({}), ..Default::default() };
     let (nv, nf) = (reference.positions.len(), reference.triangles.len());

@@ -2,13 +2,13 @@
 //! UV atlas, skinning weights and landmarks.
 
 use super::cage::build_cage;
-use super::landmarks::Landmark;
 use super::morphology::{Morphology, rest_joints};
-use super::parts::Part;
 use super::quad_mesh::{QuadMesh, Site};
 use super::subdivision::catmull_clark;
 use super::weights::{VertexWeights, skinning_weights};
 use crate::error::{Error, Result};
+use crate::model::landmarks::Landmark;
+use crate::model::parts::Part;
 use crate::pose::joints::JOINT_COUNT;
 use glam::{Vec2, Vec3};
 use std::collections::HashMap;

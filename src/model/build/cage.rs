@@ -12,8 +12,8 @@
 //! along a seam and unrolled by arc length; each cap is a grid chart.
 
 use super::morphology::Morphology;
-use super::parts::Part;
 use super::quad_mesh::{QuadMesh, Site};
+use crate::model::parts::Part;
 use crate::pose::joints::{JOINT_COUNT, joint_index};
 use glam::{Vec2, Vec3};
 use std::collections::HashMap;

@@ -3,11 +3,12 @@
 //! and every clip at a few frames. Each tile is its own small render of the dog on a grey
 //! ground under an ambient light and a sun, seen from the front left.
 
-use super::dog::{DogModel, vertex_normals};
-use super::label::{draw_text, paste_tile};
-use super::sample::{clips_dir, load_clip, lowest};
+use super::canvas::paste_tile;
+use super::text::draw_text;
 use crate::error::Result;
 use crate::math::Rgb;
+use crate::model::dog::{DogModel, vertex_normals};
+use crate::model::sample::{clips_dir, load_clip, lowest};
 use crate::output::png::{Tonemap, tonemap_to_srgb8};
 use crate::pose::clip::{Pose, Wrap};
 use crate::pose::kinematics::Skeleton;

@@ -7,7 +7,7 @@
 //! widens and smooths the blend across each joint (a narrow blend is what collapses the
 //! inside of a bent elbow), and finally cut to the four largest and renormalised.
 
-use super::parts::Part;
+use crate::model::parts::Part;
 use crate::pose::joints::{JOINT_COUNT, joint_index, parent};
 use glam::Vec3;
 

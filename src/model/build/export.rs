@@ -1,9 +1,9 @@
 //! Export of a template: Wavefront OBJ (whole, or one file per part) and a Mitsuba 3 preview
 //! scene that shows the dog colour-coded by part, for the project's renderer.
 
-use super::parts::Part;
 use super::template::Template;
 use crate::error::{Error, Result};
+use crate::model::parts::Part;
 use glam::Vec3;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

@@ -1,7 +1,7 @@
 //! A closed quad mesh with per-face labels: the control cage of the template and each level of
 //! its subdivision.
 
-use super::parts::Part;
+use crate::model::parts::Part;
 use glam::{Vec2, Vec3};
 
 /// A quad mesh whose faces each carry a part, a UV chart and four corner UVs.
