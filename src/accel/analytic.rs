@@ -6,8 +6,8 @@
 //! triangle BVH at all. A cube's hit still names the triangle of its mesh that it falls on, with
 //! barycentrics, so it is shaded as the mesh (Mitsuba's `cube` is one).
 
-use super::Hit;
 use super::decoded_cwbvh::{ChildBoxes, DecodedCwBvh, RayBoxes, set_bits};
+use super::interface::Hit;
 use crate::shape::{Analytic, Mesh};
 use glam::{DVec3, Mat4, Vec3, Vec3A};
 use obvhs::Boundable;

@@ -3,7 +3,7 @@
 //! Shadow rays then walk the closest hits too (only in scenes with such surfaces; others keep
 //! the backend's any-hit test).
 
-use super::{Accel, Hit, RaySegment};
+use super::interface::{Accel, Hit, RaySegment};
 use crate::shape::Mesh;
 use crate::shape::alpha::AlphaMask;
 use glam::Vec2;

@@ -9,8 +9,8 @@
 //! one per dataset sample would spawn threads thousands of times).
 
 use super::analytic::AnalyticShapes;
+use super::interface::{Accel, Hit, RaySegment};
 use super::obvhs_bvh::to_ray;
-use super::{Accel, Hit, RaySegment};
 use crate::error::{Error, Result};
 use crate::shape::Mesh;
 use embree::sys::*;

@@ -10,7 +10,7 @@
 
 use super::diffuse::reflectance_param;
 use super::fresnel::{self, reflect};
-use super::{Bsdf, BsdfSample};
+use super::interface::{Bsdf, BsdfSample};
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::params::LoadContext;

@@ -13,7 +13,7 @@
 
 use super::diffuse::reflectance_param;
 use super::fresnel::{self, ior_param, reflect, refract};
-use super::{Bsdf, BsdfSample};
+use super::interface::{Bsdf, BsdfSample};
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::params::LoadContext;

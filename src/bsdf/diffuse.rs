@@ -4,7 +4,7 @@
 //! - `reflectance` (rgb, float or texture; default 0.5): the albedo. An `<rgb>` must lie in
 //!   \[0, 1\] (Mitsuba refuses others).
 
-use super::{Bsdf, BsdfSample};
+use super::interface::{Bsdf, BsdfSample};
 use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::math::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};

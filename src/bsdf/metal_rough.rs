@@ -16,8 +16,8 @@
 //! Not an XML plugin: built by the glTF reader.
 
 use super::fresnel::reflect_about;
+use super::interface::{Bsdf, BsdfSample};
 use super::microfacet::{Microfacet, MicrofacetType};
-use super::{Bsdf, BsdfSample};
 use crate::math::Rgb;
 use crate::math::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
 use crate::texture::Texture;

@@ -16,7 +16,7 @@
 
 use super::diffuse::reflectance_param;
 use super::fresnel::{self, ior_param, reflect};
-use super::{Bsdf, BsdfSample};
+use super::interface::{Bsdf, BsdfSample};
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::math::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};

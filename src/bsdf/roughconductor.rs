@@ -11,8 +11,8 @@
 use super::conductor::ConductorIor;
 use super::diffuse::reflectance_param;
 use super::fresnel::reflect_about;
+use super::interface::{Bsdf, BsdfSample};
 use super::microfacet::Microfacet;
-use super::{Bsdf, BsdfSample};
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::params::LoadContext;

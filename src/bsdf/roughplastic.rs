@@ -18,9 +18,9 @@
 
 use super::diffuse::reflectance_param;
 use super::fresnel::{self, ior_param, reflect_about, refract_about};
+use super::interface::{Bsdf, BsdfSample};
 use super::microfacet::{Microfacet, MicrofacetType};
 use super::plastic::{internal_scattering, specular_probability, specular_sampling_weight};
-use super::{Bsdf, BsdfSample};
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::math::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};

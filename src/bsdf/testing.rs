@@ -2,7 +2,7 @@
 //! chi-square goodness-of-fit test of a sampling routine against its density, and one
 //! routine that checks everything a BSDF promises for one incident direction.
 
-use super::Bsdf;
+use super::interface::Bsdf;
 use crate::math::Rgb;
 use crate::params::LoadContext;
 use crate::params::node::{Node, Property, Value};
@@ -425,8 +425,11 @@ mod tests {
 /// and the mean of `bsdf.sample` weights over a stratified grid) for the same parameters.
 #[cfg(test)]
 mod mitsuba_values {
-    use super::*;
+    use super::{bsdf, build, float, node, prop, rgb, string};
+    use crate::bsdf::interface::Bsdf;
     use crate::params::node::Value;
+    use glam::{DVec3, Vec2, Vec3};
+    use std::sync::Arc;
 
     fn make(name: &str) -> Arc<dyn Bsdf> {
         let yes = |n: &str| prop(n, Value::Boolean(true));

@@ -5,13 +5,17 @@
 //! - one `<bsdf>`: used for both sides; or two: the first for the front, the second for the
 //!   back. Transmissive models (`dielectric`) cannot be nested, as in Mitsuba.
 
-use super::{Bsdf, BsdfSample};
+use super::interface::{Bsdf, BsdfSample};
 use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::params::LoadContext;
+use crate::params::node::Node;
 use crate::params::props::Props;
 use glam::{Vec2, Vec3};
 use std::sync::Arc;
+
+/// Builds the BSDF a nested declaration describes.
+pub type BuildBsdf = fn(&Arc<Node>, &mut LoadContext) -> Result<Arc<dyn Bsdf>>;
 
 /// The `twosided` BSDF.
 #[derive(Debug)]
@@ -27,8 +31,9 @@ fn flip(w: Vec3) -> Vec3 {
 }
 
 impl TwoSided {
-    /// Reads the plugin's parameters (builds the nested BSDFs).
-    pub fn from_props(props: &Props, ctx: &mut LoadContext) -> Result<Self> {
+    /// Reads the plugin's parameters; the nested BSDFs are built by `build`, the family's
+    /// factory ([`super::from_node`]), which is passed in because it is what calls this.
+    pub fn from_props(props: &Props, ctx: &mut LoadContext, build: BuildBsdf) -> Result<Self> {
         let nested = props.children("bsdf");
         if nested.is_empty() {
             return Err(props.error("a nested one-sided <bsdf> is required"));
@@ -41,9 +46,9 @@ impl TwoSided {
                 return Err(Error::at(&n.loc, "only materials without transmission can be made two-sided"));
             }
         }
-        let front = super::from_node(nested[0], ctx)?;
+        let front = build(nested[0], ctx)?;
         let back = match nested.get(1) {
-            Some(n) => super::from_node(n, ctx)?,
+            Some(n) => build(n, ctx)?,
             None => front.clone(),
         };
         Ok(Self { front, back })

@@ -9,7 +9,7 @@
 //! An analytic sphere seen from outside is sampled uniformly in the cone of directions it
 //! subtends (as Mitsuba does); from inside, uniformly over its area.
 
-use super::{EmitterSample, emission_param};
+use super::interface::{EmitterSample, emission_param};
 use crate::error::{Error, Result};
 use crate::math::Frame;
 use crate::math::Rgb;

@@ -8,7 +8,7 @@
 //! From a rough metal it draws cos^k about the lobe's axis instead ([`Aim`]).
 
 use super::aim::Aim;
-use super::{EmitterSample, emission_param};
+use super::interface::{EmitterSample, emission_param};
 use crate::error::Result;
 use crate::math::Frame;
 use crate::math::Rgb;

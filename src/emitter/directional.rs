@@ -4,7 +4,7 @@
 //! `direction` (vector): the direction the light travels, in world space; or instead
 //! `to_world` (transform), whose local +Z is that direction.
 
-use super::{EmitterSample, emission_param};
+use super::interface::{EmitterSample, emission_param};
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::params::props::Props;

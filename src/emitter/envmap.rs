@@ -24,10 +24,10 @@
 //! their cosine to the surface's normal, or a power of their cosine to a glossy lobe's axis,
 //! per bin of axes ([`super::envmap_bins`], [`super::aim`]).
 
-use super::EmitterSample;
 use super::aim::{Aim, LOBES};
 use super::constant::{pdf_about_normal, sample_about_normal};
 use super::envmap_bins::{Blocks, NormalBins, bin_of};
+use super::interface::EmitterSample;
 use crate::error::{Error, Result};
 use crate::math::Rgb;
 use crate::math::distribution::{Distribution2D, bilinear, sample_bilinear};

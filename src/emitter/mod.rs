@@ -12,6 +12,7 @@ pub mod constant;
 pub mod directional;
 pub mod envmap;
 pub mod envmap_bins;
+pub mod interface;
 pub mod point;
 pub mod spot;
 
@@ -28,6 +29,7 @@ pub use area::AreaLight;
 pub use constant::ConstantLight;
 pub use directional::DirectionalLight;
 pub use envmap::EnvMap;
+pub use interface::EmitterSample;
 pub use point::PointLight;
 pub use spot::SpotLight;
 
@@ -46,22 +48,6 @@ pub enum Emitter {
     Point(PointLight),
     /// A point light limited to a cone (glTF's spot).
     Spot(SpotLight),
-}
-
-/// A direction drawn towards an emitter from a reference point.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EmitterSample {
-    /// Unit world direction from the reference point towards the emitter.
-    pub wi: Vec3,
-    /// Distance to the sampled point (infinite for the environment and directional lights).
-    pub dist: f32,
-    /// The emitted quantity arriving along `wi`: radiance for area and environment
-    /// emitters, irradiance (directional) or intensity / r^2 (point) for delta lights.
-    pub value: Rgb,
-    /// Solid-angle density of `wi` (1 for delta lights).
-    pub pdf: f32,
-    /// True for delta lights (no MIS counterpart).
-    pub delta: bool,
 }
 
 impl Emitter {
@@ -152,13 +138,4 @@ pub fn from_node(node: &Node, _ctx: &mut LoadContext) -> Result<Emitter> {
     };
     props.finish()?;
     Ok(e)
-}
-
-/// Reads a non-negative, finite colour parameter.
-pub(crate) fn emission_param(props: &Props, name: &str, default: f32) -> Result<Rgb> {
-    let c = props.rgb(name, Rgb::splat(default))?;
-    if !c.is_finite() || c.min_element() < 0.0 {
-        return Err(props.error(format!("\"{name}\" must be finite and non-negative, got {c}")));
-    }
-    Ok(c)
 }

@@ -3,7 +3,7 @@
 //! Parameters: `intensity` (rgb or float, 1): power per unit solid angle; `position` (point),
 //! or instead `to_world` (transform) whose translation is the position.
 
-use super::{EmitterSample, emission_param};
+use super::interface::{EmitterSample, emission_param};
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::params::props::Props;

@@ -5,7 +5,8 @@
 //!
 //! Not an XML plugin: built by the glTF reader.
 
-use super::{EmitterSample, PointLight};
+use super::interface::EmitterSample;
+use super::point::PointLight;
 use crate::math::Rgb;
 use glam::Vec3;
 

@@ -2,7 +2,7 @@
 //! dataset generator build their scenes here, with the same camera, emitter and material
 //! semantics as the XML reader.
 
-use super::Scene;
+use super::assembled::Scene;
 use crate::bsdf::diffuse::Diffuse;
 use crate::camera::Perspective;
 use crate::emitter::Emitter;

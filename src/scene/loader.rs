@@ -6,7 +6,8 @@
 //! `envmap`), and `bsdf`/`texture` declarations, which are built only when a shape refers to
 //! them.
 
-use super::{Scene, xml};
+use super::assembled::Scene;
+use super::xml;
 use crate::camera::Perspective;
 use crate::emitter::{self, AreaLight, Emitter};
 use crate::error::{Error, Result};

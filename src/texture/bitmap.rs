@@ -15,8 +15,8 @@
 //! top row of the file. Bilinear lookups interpolate the four texels around
 //! (u width - 0.5, v height - 0.5); wrapping applies to texel indices.
 
-use super::Texture;
 use super::image::{RgbImage, load_rgb};
+use super::interface::Texture;
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::math::rounding::floor;

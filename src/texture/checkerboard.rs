@@ -9,7 +9,7 @@
 //!   textures are looked up at the untransformed (u, v), as Mitsuba does.
 
 use super::bitmap::UvTransform;
-use super::{Texture, spectrum_param};
+use super::interface::Texture;
 use crate::error::Result;
 use crate::math::Rgb;
 use crate::math::rounding::floor;
@@ -17,6 +17,9 @@ use crate::params::LoadContext;
 use crate::params::props::Props;
 use glam::Vec2;
 use std::sync::Arc;
+
+/// Reads a colour-valued parameter that may be a nested texture ([`super::spectrum_param`]).
+pub type ColourParam = fn(&Props, &str, f32, &mut LoadContext) -> Result<Arc<dyn Texture>>;
 
 /// The `checkerboard` texture.
 #[derive(Debug)]
@@ -27,11 +30,12 @@ pub struct Checkerboard {
 }
 
 impl Checkerboard {
-    /// Reads the plugin's parameters.
-    pub fn from_props(props: &Props, ctx: &mut LoadContext) -> Result<Self> {
+    /// Reads the plugin's parameters; the colours, which may be textures themselves, are read by
+    /// `colour`, the family's reader, passed in because the factory that calls this provides it.
+    pub fn from_props(props: &Props, ctx: &mut LoadContext, colour: ColourParam) -> Result<Self> {
         Ok(Self {
-            color0: spectrum_param(props, "color0", 0.4, ctx)?,
-            color1: spectrum_param(props, "color1", 0.2, ctx)?,
+            color0: colour(props, "color0", 0.4, ctx)?,
+            color1: colour(props, "color1", 0.2, ctx)?,
             to_uv: UvTransform::from_props(props)?,
         })
     }

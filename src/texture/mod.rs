@@ -4,41 +4,14 @@ use crate::error::Result;
 use crate::math::Rgb;
 use crate::params::context::{LoadContext, NodeKey};
 use crate::params::props::Props;
-use glam::Vec2;
-use std::fmt::Debug;
 use std::sync::Arc;
 
 pub mod bitmap;
 pub mod checkerboard;
 pub mod image;
+pub mod interface;
 
-/// A colour over texture space.
-pub trait Texture: Send + Sync + Debug {
-    /// The colour at `uv`.
-    fn eval(&self, uv: Vec2) -> Rgb;
-    /// The mean colour over \[0,1\]^2.
-    fn mean(&self) -> Rgb;
-    /// True when the colour is the same everywhere, so that `uv` need not be computed for it.
-    fn is_constant(&self) -> bool {
-        false
-    }
-}
-
-/// A uniform colour.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Constant(pub Rgb);
-
-impl Texture for Constant {
-    fn eval(&self, _uv: Vec2) -> Rgb {
-        self.0
-    }
-    fn mean(&self) -> Rgb {
-        self.0
-    }
-    fn is_constant(&self) -> bool {
-        true
-    }
-}
+pub use interface::{Constant, Texture};
 
 /// Reads a colour-valued parameter: an `<rgb>`/`<float>` value, or a nested or referenced
 /// `<texture>` (bitmap, checkerboard). Absent: the grey `default`.
@@ -64,7 +37,7 @@ pub fn from_node(node: &Arc<crate::params::node::Node>, ctx: &mut LoadContext) -
     let props = Props::new(node);
     let tex: Arc<dyn Texture> = match node.plugin.as_str() {
         "bitmap" => Arc::new(bitmap::Bitmap::from_props(&props, ctx)?),
-        "checkerboard" => Arc::new(checkerboard::Checkerboard::from_props(&props, ctx)?),
+        "checkerboard" => Arc::new(checkerboard::Checkerboard::from_props(&props, ctx, spectrum_param)?),
         other => return Err(props.error(format!("unknown texture plugin \"{other}\""))),
     };
     props.finish()?;

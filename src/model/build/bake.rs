@@ -189,9 +189,8 @@ mod tests {
 mod texture_space_tests {
     //! The texture space fitted to coats baked here (it is tested with the builder because
     //! only the builder bakes coats).
-    use super::*;
-    use crate::model::build::coat::Region;
-    use crate::model::build::coat::{Anatomy, COATS};
+    use super::{BakeTriangle, bake_coats};
+    use crate::model::build::coat::{Anatomy, COATS, Region};
     use crate::model::tensor_file::TensorFile;
     use crate::model::texture_space::TextureSpace;
     use crate::pose::joints::neutral_rest_joints;

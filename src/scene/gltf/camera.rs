@@ -5,7 +5,8 @@
 //! aspect ratio (else 4:3) makes it.
 
 use super::document::Document;
-use super::{GltfOptions, PosedNodes};
+use super::nodes::PosedNodes;
+use super::options::GltfOptions;
 use crate::camera::Perspective;
 use crate::error::Result;
 use crate::shape::Mesh;

@@ -3,8 +3,8 @@
 //! (W/sr for point and spot, W/m^2 for directional; no 683 lm/W conversion); `range` is
 //! ignored, with a warning: light falls off with the inverse square.
 
-use super::PosedNodes;
 use super::document::Document;
+use super::nodes::PosedNodes;
 use crate::emitter::{Emitter, PointLight, SpotLight};
 use crate::error::Result;
 use crate::math::Rgb;

@@ -15,8 +15,12 @@ pub mod geometry;
 pub mod lights;
 pub mod material;
 pub mod nodes;
+pub mod options;
 
-use super::Scene;
+pub use nodes::PosedNodes;
+pub use options::{Environment, GltfOptions};
+
+use super::assembled::Scene;
 use super::builder::SceneBuilder;
 use crate::emitter::EnvMap;
 use crate::error::{Error, Result};
@@ -24,59 +28,8 @@ use crate::math::Rgb;
 use crate::shape::Mesh;
 use animation::AnimatedPose;
 use document::Document;
-use glam::{Mat3, Mat4, Vec3};
+use glam::{Mat3, Mat4};
 use std::path::{Path, PathBuf};
-
-/// The environment to light a glTF scene with.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Environment {
-    /// Uniform radiance.
-    Constant(Rgb),
-    /// An equirectangular image (Mitsuba's envmap orientation: +Y up).
-    Map(PathBuf),
-}
-
-/// What a glTF file leaves open.
-#[derive(Clone, Debug)]
-pub struct GltfOptions {
-    /// Animation time in seconds; with `animation` `None`, the first animation is used.
-    pub time: Option<f32>,
-    /// Animation by name or index.
-    pub animation: Option<String>,
-    /// Camera by index (among the nodes' cameras, in node order). Default: the first.
-    pub camera: Option<usize>,
-    /// A camera at `.0` looking at `.1` instead of the file's (+Y up).
-    pub lookat: Option<(Vec3, Vec3)>,
-    /// The environment. Default: none when the file has lights, else a uniform radiance 1.
-    pub environment: Option<Environment>,
-    /// Image width in pixels.
-    pub width: u32,
-    /// Image height (default: from the camera's aspect ratio, else 3/4 of the width).
-    pub height: Option<u32>,
-    /// Samples per pixel.
-    pub spp: u32,
-    /// Seed.
-    pub seed: u64,
-    /// Longest path (-1: unbounded).
-    pub max_depth: i32,
-}
-
-impl Default for GltfOptions {
-    fn default() -> Self {
-        Self {
-            time: None,
-            animation: None,
-            camera: None,
-            lookat: None,
-            environment: None,
-            width: 640,
-            height: None,
-            spp: 64,
-            seed: 0,
-            max_depth: -1,
-        }
-    }
-}
 
 /// A loaded glTF scene, with what a caller needs to name its parts.
 #[derive(Debug)]
@@ -213,16 +166,6 @@ pub struct PosedPrimitive {
     pub skin_joints: Vec<usize>,
     /// Its material's index.
     pub material: Option<usize>,
-}
-
-/// The scene's nodes at one pose: world matrices, parents and the nodes drawn.
-pub struct PosedNodes {
-    /// World matrix of every node.
-    pub world: Vec<Mat4>,
-    /// Parent of every node.
-    pub parent: Vec<Option<usize>>,
-    /// Nodes of the scene, in index order.
-    pub drawn: Vec<usize>,
 }
 
 /// Poses the nodes and every triangle primitive of the drawn nodes; `material` builds (or

@@ -6,6 +6,16 @@ use super::document::Document;
 use crate::error::Result;
 use glam::{Mat4, Quat, Vec3};
 
+/// The scene's nodes at one pose: world matrices, parents and the nodes drawn.
+pub struct PosedNodes {
+    /// World matrix of every node.
+    pub world: Vec<Mat4>,
+    /// Parent of every node.
+    pub parent: Vec<Option<usize>>,
+    /// Nodes of the scene, in index order.
+    pub drawn: Vec<usize>,
+}
+
 /// A node's local transform: its matrix, or T * R * S with animated parts substituted.
 pub fn local_matrix(node: &gltf::Node, pose: &AnimatedPose) -> Mat4 {
     let i = node.index();
