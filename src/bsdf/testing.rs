@@ -4,6 +4,7 @@
 
 use super::interface::Bsdf;
 use crate::math::Rgb;
+use crate::math::statistics::gamma_q;
 use crate::params::LoadContext;
 use crate::params::node::{Node, Property, Value};
 use glam::{DVec3, Vec2, Vec3};
@@ -83,72 +84,6 @@ fn cell_of(w: Vec3) -> usize {
 /// Integral of a solid-angle density over the whole sphere (adaptive cubature).
 pub fn integrate_sphere(pdf: impl Fn(Vec3) -> f32) -> f32 {
     cell_probabilities(&pdf).iter().sum::<f64>() as f32
-}
-
-/// ln Gamma(x) for x > 0 (Lanczos).
-fn ln_gamma(x: f64) -> f64 {
-    const C: [f64; 6] = [
-        76.180_091_729_471_46,
-        -86.505_320_329_416_77,
-        24.014_098_240_830_91,
-        -1.231_739_572_450_155,
-        0.120_865_097_386_617_9e-2,
-        -0.539_523_938_495_3e-5,
-    ];
-    let tmp = x + 5.5 - (x + 0.5) * (x + 5.5).ln();
-    let mut ser = 1.000_000_000_190_015;
-    for (k, c) in C.iter().enumerate() {
-        ser += c / (x + 1.0 + k as f64);
-    }
-    -tmp + (2.506_628_274_631_000_5 * ser / x).ln()
-}
-
-/// The upper regularised incomplete gamma function Q(a, x).
-fn gamma_q(a: f64, x: f64) -> f64 {
-    if x <= 0.0 {
-        return 1.0;
-    }
-    let gln = ln_gamma(a);
-    if x < a + 1.0 {
-        // Series for P, Q = 1 - P.
-        let (mut ap, mut del) = (a, 1.0 / a);
-        let mut sum = del;
-        for _ in 0..100_000 {
-            ap += 1.0;
-            del *= x / ap;
-            sum += del;
-            if del.abs() < sum.abs() * 1e-15 {
-                break;
-            }
-        }
-        1.0 - sum * (-x + a * x.ln() - gln).exp()
-    } else {
-        // Continued fraction (modified Lentz).
-        let tiny = 1e-300;
-        let mut b = x + 1.0 - a;
-        let mut c = 1.0 / tiny;
-        let mut d = 1.0 / b;
-        let mut h = d;
-        for i in 1..100_000 {
-            let an = -(i as f64) * (i as f64 - a);
-            b += 2.0;
-            d = an * d + b;
-            if d.abs() < tiny {
-                d = tiny;
-            }
-            c = b + an / c;
-            if c.abs() < tiny {
-                c = tiny;
-            }
-            d = 1.0 / d;
-            let del = d * c;
-            h *= del;
-            if (del - 1.0).abs() < 1e-15 {
-                break;
-            }
-        }
-        (-x + a * x.ln() - gln).exp() * h
-    }
 }
 
 /// Relative slack allowed between the sampled fraction of smooth samples and the integral of
@@ -395,14 +330,6 @@ pub fn rgb(name: &str, r: f32, g: f32, b: f32) -> Property {
 mod tests {
     use super::*;
     use crate::math::sampling::{cosine_hemisphere_pdf, square_to_cosine_hemisphere};
-
-    #[test]
-    fn gamma_q_matches_known_values() {
-        // chi-square survival: 1 dof at 3.841 -> 0.05; 10 dof at 23.209 -> 0.01.
-        assert!((gamma_q(0.5, 3.841 / 2.0) - 0.05).abs() < 1e-3);
-        assert!((gamma_q(5.0, 23.209 / 2.0) - 0.01).abs() < 1e-4);
-        assert!((gamma_q(500.0, 500.0) - 0.494).abs() < 0.01);
-    }
 
     #[test]
     fn chi2_accepts_a_correct_warp_and_rejects_a_wrong_one() {

@@ -5,6 +5,7 @@
 //! Nothing here draws random numbers: the caller picks the file and passes the uniforms that
 //! place the crop, so the same inputs give the same pixels on any number of threads.
 
+use crate::math::spectrum::srgb_to_linear_f64;
 use crate::{Error, Result};
 use image::imageops::{self, FilterType};
 use image::{DynamicImage, ImageFormat, ImageReader, Rgb, Rgb32FImage};
@@ -176,11 +177,6 @@ pub fn load_background(set: &BackgroundSet, index: usize, u: [f32; 3], width: u3
     Ok(Background { file: rel.clone(), source_size, crop, linear })
 }
 
-/// The exact sRGB EOTF (IEC 61966-2-1): encoded value in [0, 1] to linear light.
-pub fn srgb_to_linear(c: f64) -> f64 {
-    if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
-}
-
 fn check_frame(width: u32, height: u32) -> Result<()> {
     if width == 0 || height == 0 || width > MAX_FRAME_SIDE || height > MAX_FRAME_SIDE {
         return Err(Error::msg(format!("background frame {width}x{height}: each side must be 1 to {MAX_FRAME_SIDE}")));
@@ -244,7 +240,7 @@ fn to_linear(img: &DynamicImage) -> Rgb32FImage {
         | DynamicImage::ImageLumaA8(_)
         | DynamicImage::ImageRgb8(_)
         | DynamicImage::ImageRgba8(_) => {
-            let lut: [f32; 256] = std::array::from_fn(|i| srgb_to_linear(i as f64 / 255.0) as f32);
+            let lut: [f32; 256] = std::array::from_fn(|i| srgb_to_linear_f64(i as f64 / 255.0) as f32);
             let src = img.to_rgb8();
             Rgb32FImage::from_fn(w, h, |x, y| Rgb(src.get_pixel(x, y).0.map(|c| lut[usize::from(c)])))
         }
@@ -259,7 +255,7 @@ fn to_linear(img: &DynamicImage) -> Rgb32FImage {
         _ => {
             let src = img.to_rgb16();
             Rgb32FImage::from_fn(w, h, |x, y| {
-                Rgb(src.get_pixel(x, y).0.map(|c| srgb_to_linear(f64::from(c) / 65535.0) as f32))
+                Rgb(src.get_pixel(x, y).0.map(|c| srgb_to_linear_f64(f64::from(c) / 65535.0) as f32))
             })
         }
     }
@@ -579,9 +575,9 @@ mod tests {
         assert_eq!(flat.file, Path::new("flat.png"));
         assert_eq!(flat.source_size, (40, 30));
         assert_eq!(flat.linear.len(), 24 * 10);
-        let want = srgb_to_linear(188.0 / 255.0) as f32;
+        let want = srgb_to_linear_f64(188.0 / 255.0) as f32;
         assert!(flat.linear.iter().flatten().all(|&c| (c - want).abs() < 1e-6), "want {want}");
-        assert!((srgb_to_linear(0.5) - 0.214_041_140_5).abs() < 1e-9);
+        assert!((srgb_to_linear_f64(0.5) - 0.214_041_140_5).abs() < 1e-9);
 
         for (w, h) in [(455, 256), (3, 2), (1, 1), (5, 40)] {
             let a = load_background(&set, 1, [0.1, 0.7, 0.2], w, h).unwrap();

@@ -11,10 +11,23 @@ pub fn luminance(c: Rgb) -> f32 {
     0.212671 * c.x + 0.715160 * c.y + 0.072169 * c.z
 }
 
+/// The sRGB EOTF (IEC 61966-2-1), written once for both precisions.
+macro_rules! srgb_decode {
+    ($v:expr) => {
+        if $v <= 0.04045 { $v / 12.92 } else { (($v + 0.055) / 1.055).powf(2.4) }
+    };
+}
+
 /// sRGB transfer function, decoding: encoded value in \[0,1\] to linear.
 #[inline]
 pub fn srgb_to_linear(v: f32) -> f32 {
-    if v <= 0.04045 { v / 12.92 } else { ((v + 0.055) / 1.055).powf(2.4) }
+    srgb_decode!(v)
+}
+
+/// [`srgb_to_linear`] in double precision, for decoding 8- and 16-bit photos exactly.
+#[inline]
+pub fn srgb_to_linear_f64(v: f64) -> f64 {
+    srgb_decode!(v)
 }
 
 /// sRGB transfer function, encoding: linear to encoded value in \[0,1\] (input clamped).

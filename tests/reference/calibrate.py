@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Calibrates the cross-check's statistics on real renders, with Mitsuba standing in for
 dynadog. Writes candidate render pairs that the ignored Rust test
-`calibrate_with_external_renders` (tests/mitsuba_crosscheck.rs) compares with the references:
+`calibrate_with_external_renders` (tests/integration/mitsuba_crosscheck.rs) compares with the references:
 
     .venv/bin/python tests/reference/calibrate.py /tmp/xcheck-cal          # ~3 min on 2 cores
     DYNADOG_XCHECK_CANDIDATES=/tmp/xcheck-cal \
-        cargo test --test mitsuba_crosscheck calibrate -- --ignored --show-output
+        cargo test --release --test integration mitsuba_crosscheck::calibrate -- --ignored --show-output
 
 Two kinds of candidates, each two independent renders (<dir>/<label>/<scene>.c1.exr, .c2.exr)
 at the spp dynadog uses in the test:
@@ -30,7 +30,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 SCENES = os.path.normpath(os.path.join(HERE, "..", "scenes"))
 sys.path.insert(0, HERE)
 
-# spp of the dynadog renders in tests/mitsuba_crosscheck.rs (per render).
+# spp of the dynadog renders in tests/integration/mitsuba_crosscheck.rs (per render).
 TEST_SPP = {
     "cbox": 512,
     "cbox_depth3": 512,

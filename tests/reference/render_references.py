@@ -8,7 +8,7 @@ Usage (from the repository root, with Mitsuba installed in .venv):
     .venv/bin/python tests/reference/render_references.py    # all scenes, ~10 min on 2 idle cores
     .venv/bin/python tests/reference/render_references.py --only cbox glass --scale 0.25
 
-Output format (what tests/mitsuba_crosscheck.rs reads):
+Output format (what tests/integration/mitsuba_crosscheck.rs reads):
 
   * Every scene is rendered TWICE, as two statistically independent halves with different
     sampler seeds, each with `spp_per_half` samples per pixel:

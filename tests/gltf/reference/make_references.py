@@ -14,7 +14,7 @@ under a uniform environment of radiance 1, seen from the dog's side.
 
 Every pose is rendered twice, two independent halves (seeds SEED_A + i, SEED_B + i), written as
 <name>.a.exr and <name>.b.exr (R, G, B float32), with manifest.json: the times, the camera, the
-image size and spp, which tests/gltf_crosscheck.rs reads to render the same views from the GLB.
+image size and spp, which tests/integration/gltf_crosscheck.rs reads to render the same views from the GLB.
 """
 
 import json

@@ -5,7 +5,7 @@ use dynadog::report::collect::collect;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 
-mod common;
+use crate::common;
 use common::exe;
 
 fn scratch(name: &str) -> PathBuf {

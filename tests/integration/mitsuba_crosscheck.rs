@@ -5,15 +5,15 @@
 //! independent reference halves (`<scene>.a.exr`, `<scene>.b.exr`, written by
 //! `tests/reference/render_references.py`) and run the three tests of [`common::stats`]:
 //! 8x8 block means against a Bonferroni z bound, whole-image means within 1%, and the MSE
-//! against what noise explains (at most 1.6x). See `tests/common/stats.rs` for the details.
+//! against what noise explains (at most 1.6x). See `tests/integration/common/stats.rs` for the details.
 //!
-//! Run (optimised; the test profile has opt-level 3):
+//! Run (optimised):
 //!
 //! ```text
-//! cargo test --test mitsuba_crosscheck -- --show-output          # all scenes, with figures
-//! cargo test --test mitsuba_crosscheck cbox -- --show-output     # scenes matching "cbox"
-//! cargo test --test mitsuba_crosscheck stats                     # only the stats unit tests
-//! cargo test --test mitsuba_crosscheck mutant -- --show-output   # only the mutants
+//! cargo test --release --test integration mitsuba_crosscheck:: -- --show-output        # all scenes
+//! cargo test --release --test integration mitsuba_crosscheck::cbox -- --show-output    # cbox*
+//! cargo test --release --test integration common::stats                               # the statistics
+//! cargo test --release --test integration mitsuba_crosscheck::mutant -- --show-output  # the mutants
 //! ```
 //!
 //! Environment:
@@ -40,7 +40,7 @@
 //! against the original path (so includes and assets resolve) and rendered exactly as the
 //! scene's own test renders it, must fail the comparison (about 9 s in all).
 
-mod common;
+use crate::common;
 
 use common::stats::{self, RgbImage, Thresholds};
 use dynadog::accel::Backend;

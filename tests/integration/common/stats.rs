@@ -310,7 +310,8 @@ pub fn compare(c1: &RgbImage, c2: &RgbImage, r1: &RgbImage, r2: &RgbImage, th: &
     // 1. Block means.
     let tiles = blocks(w, h, th.block);
     let block_tests = tiles.len() * 3;
-    let z_threshold = th.z_margin * normal_upper_quantile(th.family_alpha / (2.0 * block_tests as f64));
+    let z_threshold =
+        th.z_margin * dynadog::math::statistics::normal_upper_quantile(th.family_alpha / (2.0 * block_tests as f64));
     let mut max_z = 0.0f64;
     let mut worst = (0, 0, 0);
     let mut worst_means = (0.0, 0.0);
@@ -429,39 +430,6 @@ pub fn compare(c1: &RgbImage, c2: &RgbImage, r1: &RgbImage, r2: &RgbImage, th: &
         ref_noise_share: if tot_vm > 0.0 { tot_vr / tot_vm } else { 0.0 },
         failures,
     }
-}
-
-/// Complementary error function, fractional error below 1.2e-7 everywhere (Chebyshev fit,
-/// Numerical Recipes' `erfcc`).
-pub fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let ans = t
-        * (-z * z - 1.26551223
-            + t * (1.00002368
-                + t * (0.37409196
-                    + t * (0.09678418
-                        + t * (-0.18628806
-                            + t * (0.27886807
-                                + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277)))))))))
-            .exp();
-    if x >= 0.0 { ans } else { 2.0 - ans }
-}
-
-/// The z with P(Z > z) = p for a standard normal Z (0 < p < 1), by bisection.
-pub fn normal_upper_quantile(p: f64) -> f64 {
-    assert!(p > 0.0 && p < 1.0, "probability {p} out of (0, 1)");
-    let tail = |z: f64| 0.5 * erfc(z / std::f64::consts::SQRT_2);
-    let (mut lo, mut hi) = (-40.0, 40.0);
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if tail(mid) > p {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
 }
 
 #[cfg(test)]
@@ -655,14 +623,6 @@ mod tests {
     fn run(cand: &RgbImage, reference: &RgbImage, rel: f64, seed: u64) -> Report {
         let [a, b, c, d] = four(cand, reference, rel, seed);
         compare(&a, &b, &c, &d, &Thresholds::default())
-    }
-
-    #[test]
-    fn quantiles() {
-        assert!((normal_upper_quantile(0.025) - 1.959964).abs() < 1e-4);
-        assert!((normal_upper_quantile(1e-6) - 4.753424).abs() < 1e-3);
-        assert!((normal_upper_quantile(0.5)).abs() < 1e-6);
-        assert!((erfc(0.0) - 1.0).abs() < 1e-7);
     }
 
     #[test]

@@ -6,11 +6,12 @@ use dynadog::dataset::config::DatasetConfig;
 use dynadog::dataset::draw::draw_sample;
 use dynadog::dataset::frame::{build_frame, parametric_dog};
 use dynadog::dataset::run::generator;
+use dynadog::math::statistics::{ks_one_sample, normal_cdf};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-mod common;
+use crate::common;
 use common::exe;
 
 fn scratch(name: &str) -> PathBuf {
@@ -224,31 +225,6 @@ fn check_labels_against_pixels(out: &Path, n: u64, size: (u32, u32), coco: &serd
         assert_eq!(ann["area"].as_u64().unwrap(), rle.area());
     }
     assert!(visible > checked / 5, "only {visible} of {checked} keypoints visible");
-}
-
-/// The standard normal CDF (Abramowitz and Stegun 7.1.26 for erf, error below 1.5e-7).
-fn normal_cdf(z: f64) -> f64 {
-    let x = z.abs() / std::f64::consts::SQRT_2;
-    let t = 1.0 / (1.0 + 0.327_591_1 * x);
-    let poly =
-        t * (0.254_829_592 + t * (-0.284_496_736 + t * (1.421_413_741 + t * (-1.453_152_027 + t * 1.061_405_429))));
-    let erf = 1.0 - poly * (-x * x).exp();
-    if z >= 0.0 { 0.5 * (1.0 + erf) } else { 0.5 * (1.0 - erf) }
-}
-
-/// One-sample Kolmogorov-Smirnov p-value of `xs` against `cdf`.
-fn ks_one_sample(xs: &mut [f64], cdf: impl Fn(f64) -> f64) -> (f64, f64) {
-    xs.sort_by(f64::total_cmp);
-    let n = xs.len() as f64;
-    let d = xs
-        .iter()
-        .enumerate()
-        .map(|(i, &x)| {
-            let f = cdf(x);
-            (f - i as f64 / n).abs().max((f - (i + 1) as f64 / n).abs())
-        })
-        .fold(0.0f64, f64::max);
-    (d, dynadog::math::statistics::kolmogorov_p((n.sqrt() + 0.12 + 0.11 / n.sqrt()) * d))
 }
 
 /// 500 samples placed (not rendered): their box sizes against the prior's (two-sample KS),

@@ -6,7 +6,7 @@
 //! unknown nodes and animations): one line naming the file and the object, exit code 2, no
 //! output file, never a panic.
 
-mod common;
+use crate::common;
 
 use base64::Engine;
 use dynadog::emitter::Emitter;

@@ -9,7 +9,7 @@
 //! net for the next ones (a few seconds in release mode). `DYNADOG_MUTATIONS=N` multiplies the
 //! counts for a longer hunt, `DYNADOG_MUTATION_SEED` changes the seed.
 
-mod common;
+use crate::common;
 
 use dynadog::render::{RenderOptions, render};
 use dynadog::scene::{LoadOptions, Scene, load_file, load_string};

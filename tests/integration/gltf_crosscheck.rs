@@ -8,10 +8,10 @@
 //! The power check: the same view posed 0.05 s later must fail.
 //!
 //! ```text
-//! cargo test --release --test gltf_crosscheck -- --show-output
+//! cargo test --release --test integration gltf_crosscheck:: -- --show-output
 //! ```
 
-mod common;
+use crate::common;
 
 use common::stats::{self, RgbImage, Thresholds};
 use dynadog::output::exr::read_exr;

@@ -3,7 +3,7 @@
 //! the ground, no joint bending backwards, seamless loops).
 //!
 //! Regenerate the files after changing the authoring code with
-//! `DYNADOG_REGEN_CLIPS=1 cargo test --test pose_clips`.
+//! `DYNADOG_REGEN_CLIPS=1 cargo test --release --test integration pose_clips::`.
 
 use std::path::{Path, PathBuf};
 
