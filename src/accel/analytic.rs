@@ -233,8 +233,8 @@ fn intersect_sphere(center: Vec3, radius: f32, ray: &Ray) -> f32 {
 /// less than a BVH's traversal.
 const LINEAR_MAX: usize = 8;
 
-/// Up to this many shapes, each box is tested on its own instead (cheaper than the 8-wide
-/// test for one or two: glass and cbox_depth3, one sphere each, ran 5% slower with it).
+/// Up to this many shapes, each box is tested on its own instead: for one or two, that is
+/// cheaper than the 8-wide test (measured on the one-sphere scenes; `docs/benchmarks.md`).
 const SINGLE_MAX: usize = 2;
 
 /// The analytic shapes of a scene.

@@ -14,11 +14,9 @@
 //!    into a CWBVH (`bvh2_to_cwbvh`, as `build_cwbvh_from_tris` does), with
 //!    [`CLUSTERS_PER_LEAF`] cluster in a leaf.
 //!
-//! On the 500k mesh of `benches/accel_ratio.rs` that makes 85,371 clusters of 5.9 triangles
-//! in 17,406 nodes. Clusters of up to four (at most three a leaf) made 160,813 clusters of
-//! 3.1 in 17,492 nodes; rays visited about as many nodes, but tested 2.5 clusters where they
-//! now test 1.5: Embree's lead on its closest hits (`accel_ratio`, medians, coherent and
-//! incoherent rays) went from 1.47x and 1.45x to 1.21x and 1.11x.
+//! Against clusters of up to four, rays visit about as many nodes but test fewer clusters,
+//! since fuller clusters leave fewer to test: the counts and what they did to the speed are in
+//! `docs/benchmarks.md` (a368d2a).
 
 use obvhs::BvhBuildParams;
 use obvhs::bvh2::Bvh2;

@@ -7,8 +7,7 @@
 //! exactly obvhs' (the CWBVH of Ylitie, Karras and Laine, "Efficient incoherent ray traversal
 //! on GPUs through compressed wide BVHs", HPG 2017). One traversal,
 //! [`DecodedCwBvh::traverse_nearest`], nearest child first, serves closest hits and shadow rays
-//! alike (near first, a shadow ray meets its blocker sooner: cbox renders 1.13x faster than in
-//! obvhs' octant order). It hands a node's entered leaves over together, so that their
+//! alike (near first, a shadow ray meets its blocker sooner than in obvhs' octant order). It hands a node's entered leaves over together, so that their
 //! triangles are tested a SIMD block at a time ([`super::triangle_block`]).
 
 use super::huge_pages::HugeVec;
@@ -59,8 +58,8 @@ pub struct DecodedNode {
     /// Bit i set when child i is a leaf.
     pub leaf_slots: u8,
     /// Per slot: how many of the slots before it hold internal children, so that an internal
-    /// child's node index is one addition (a population count is a dozen instructions on
-    /// baseline x86-64, which has no `popcnt`).
+    /// child's node index is one addition (baseline x86-64 has no `popcnt`, and counting bits
+    /// without it takes a sequence of shifts and masks).
     pub rank: [u8; 8],
 }
 

@@ -23,10 +23,8 @@
 //! shadow catcher's) aims about the normal with the cosine, and still reaches every direction
 //! above the surface, through the floor.
 //!
-//! Measured on the cross-check scenes lit by the envmap (12 seeds at 256 spp, against the
-//! references): the mean squared error at equal samples fell 1.48x on mesh_normals and 1.24x
-//! on envmap_spheres with the cosine about the normal; the glossy lobes' gain is in
-//! [`super::aim`].
+//! What the tables gain at equal samples on the cross-check scenes is logged in
+//! `docs/benchmarks.md`.
 
 use crate::math::distribution::{AliasSlot, Distribution1D, pick};
 use glam::{Vec2, Vec3};
@@ -168,8 +166,8 @@ const FLOOR: f32 = 0.1;
 /// cos for the diffuse k = 1), but never below [`FLOOR`] times the k-th power of the largest
 /// cosine between any axis and direction of the two. So a block some normal of the bin sees
 /// above its horizon is still drawn, which the shadow catcher's estimate needs (it has no BSDF
-/// samples to cover what the bins leave out); against the plain bound, the axes' cosine lowered
-/// the error on the envmap scenes by 4-5%.
+/// samples to cover what the bins leave out). The axes' cosine, rather than the plain bound
+/// alone, keeps a block's weight near the integrand's.
 fn factor(n: Cone, d: Cone, lobe: u32) -> f32 {
     // With theta the angle between the axes and r the sum of the half-angles, the bound is
     // cos(max(theta - r, 0)), and 0 from theta - r = pi/2 on; the radii are below pi/2 each,

@@ -103,8 +103,8 @@ unsafe fn splat_avx<const FULL: bool>(sums: &mut [PixelSum], at: &Block, v: &Sam
         }
     };
     // Four taps across, the default gaussian's footprint for nearly every sample: the row is
-    // unrolled, which leaves 9 instructions a pixel instead of the loop's 14 (its counters and
-    // a multiply per pixel). The same products wx * wy, so the same bits as the general loop.
+    // unrolled, which drops the loop's counters and a multiply per pixel. The same products
+    // wx * wy, so the same bits as the general loop.
     if let Ok(wx4) = <&[f32; 4]>::try_from(wxs) {
         for (dy, &wy) in wys.iter().enumerate() {
             let row: &mut [PixelSum; 4] = (&mut sums[start + dy * stride..][..4]).try_into().unwrap();

@@ -19,10 +19,10 @@
 //! light behind a transmissive surface) keeps a fair chance. Every emitter keeps a positive
 //! probability everywhere and MIS weighs BSDF-sampled hits with the same probabilities
 //! ([`EmitterSelection::pdf`] at the vertex the ray left), so the image's expectation is
-//! unchanged: only its noise is. On the Mitsuba cross-check scenes with several emitters, at
-//! equal samples, this lowers the mean squared error 1.1x (glass, clip_hide) to 10x (twosided),
-//! and raises it 2% on textures_jpg_exr, a constant sky and a weak sun over flat cards, where
-//! uniform picking happens to balance the two exactly (README, Benchmarks).
+//! unchanged: only its noise is. On the Mitsuba cross-check scenes with several emitters it
+//! lowers the error at equal samples on all but one, a constant sky and a weak sun over flat
+//! cards (textures_jpg_exr), where uniform picking happens to balance the two exactly; the
+//! figures are in `docs/benchmarks.md`.
 //!
 //! With a single emitter nothing is computed.
 

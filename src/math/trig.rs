@@ -1,8 +1,8 @@
 //! atan2, sine and cosine without a libm call, for the per-ray mappings between directions and
 //! (u, v) or the unit square (envmap lookups and sampling, sphere and disk parametrisations,
-//! the disk and hemisphere warps), where `atan2f`, `acosf` and `sincosf` took 8-10% of the time
-//! of scenes lit by an environment. Being plain arithmetic, they also give the same bits on
-//! every machine whatever its libm.
+//! the disk and hemisphere warps), where libm's `atan2f`, `acosf` and `sincosf` took a share
+//! of the time of scenes lit by an environment worth saving (`docs/benchmarks.md`). Being plain
+//! arithmetic, they also give the same bits on every machine whatever its libm.
 //!
 //! atan2: one division and a degree-9 odd polynomial on \[-tan(pi/8), tan(pi/8)\] (the
 //! coefficients of Cephes' `atanf`), after reducing the argument by the octant. The error is

@@ -5,8 +5,9 @@
 //! The size is the box's longer side as a fraction of the frame along that side
 //! (max(w / W, h / H)). Box area would be the other reading, but a real box's area is often out
 //! of reach in our 16:9 frame for a dog of another aspect (a sitting dog seen from the front
-//! cannot cover 40% of a wide frame): with area, 17% of 500 draws from the bundled prior could
-//! not reach their size; with the longer side every size up to the frame is reachable.
+//! cannot cover 40% of a wide frame): with area, a good share of the draws from the bundled
+//! prior could not reach their size (`docs/benchmarks.md`); with the longer side every size up
+//! to the frame is reachable.
 
 use super::centre::Rect;
 use crate::camera::Perspective;
