@@ -5,6 +5,7 @@
 mod common;
 
 mod analytic;
+mod architecture;
 mod backends;
 mod cli;
 mod dataset;
