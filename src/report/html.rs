@@ -77,6 +77,29 @@ th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}\
 .gallery figure img{width:100%;display:block}.pair{display:flex;flex-direction:column;gap:2px}\
 .thumbs img{height:120px;margin:2px}";
 
+/// The placement prior's box sizes (longer side / frame) and their two-sample KS test against
+/// the dataset's: the summary and the placement section both quote it.
+struct PriorSizes {
+    sizes: Vec<f64>,
+    ks: (f64, f64),
+}
+
+impl PriorSizes {
+    fn new(st: &DatasetStats) -> Self {
+        let sizes: Vec<f64> =
+            st.prior.as_ref().map(|p| p.records.iter().map(|r| r.w.max(r.h) as f64).collect()).unwrap_or_default();
+        let ks = ks_two_sample(&mut st.box_sizes.clone(), &mut sizes.clone());
+        Self { sizes, ks }
+    }
+}
+
+/// The fraction of `conv`'s keypoints flagged visible over all samples.
+fn visible_rate(st: &DatasetStats, conv: &str) -> Option<f64> {
+    let (_, kps) = st.visibility.iter().find(|(c, _)| c == conv)?;
+    let (v, n) = kps.iter().fold((0, 0), |(v, n), (_, c)| (v + c[0], n + c.iter().sum::<u64>()));
+    Some(v as f64 / n.max(1) as f64)
+}
+
 /// The page.
 pub fn page(dir_name: &str, st: &DatasetStats, real: Option<&RealSet>, tiles: &[Tile]) -> Result<String> {
     let mut h = String::new();
@@ -96,29 +119,34 @@ pub fn page(dir_name: &str, st: &DatasetStats, real: Option<&RealSet>, tiles: &[
     );
     h += "<nav><a href=\"#summary\">summary</a><a href=\"#placement\">placement</a><a href=\"#masks\">silhouettes &amp; depth</a>\
 <a href=\"#keypoints\">keypoints</a><a href=\"#coverage\">coverage</a><a href=\"#colour\">colour</a><a href=\"#gallery\">gallery</a></nav>\n";
+    let prior = PriorSizes::new(st);
+    summary(&mut h, st, real, &prior);
+    placement(&mut h, st, &prior)?;
+    silhouettes_and_depth(&mut h, st)?;
+    keypoints(&mut h, st)?;
+    coverage(&mut h, st)?;
+    colour(&mut h, st, real)?;
+    gallery(&mut h, tiles);
+    h += "</body></html>\n";
+    Ok(h)
+}
 
-    // Summary.
-    let prior_sizes: Vec<f64> =
-        st.prior.as_ref().map(|p| p.records.iter().map(|r| r.w.max(r.h) as f64).collect()).unwrap_or_default();
-    let (ks_d, ks_p) = ks_two_sample(&mut st.box_sizes.clone(), &mut prior_sizes.clone());
-    let visible_rate = |conv: &str| -> Option<f64> {
-        let (_, kps) = st.visibility.iter().find(|(c, _)| c == conv)?;
-        let (v, n) = kps.iter().fold((0, 0), |(v, n), (_, c)| (v + c[0], n + c.iter().sum::<u64>()));
-        Some(v as f64 / n.max(1) as f64)
-    };
-    h += "<h2 id=\"summary\">Summary</h2><table><tr><th>figure</th><th>value</th></tr>\n";
+/// The table of headline figures.
+fn summary(h: &mut String, st: &DatasetStats, real: Option<&RealSet>, prior: &PriorSizes) {
+    *h += "<h2 id=\"summary\">Summary</h2><table><tr><th>figure</th><th>value</th></tr>\n";
     let mut row = |k: &str, v: String| {
         let _ = writeln!(h, "<tr><td>{k}</td><td>{v}</td></tr>");
     };
     row("samples", st.count.to_string());
     row("box size (longer side / frame), mean", format!("{:.3}", mean(&st.box_sizes)));
-    if !prior_sizes.is_empty() {
+    if !prior.sizes.is_empty() {
+        let (ks_d, ks_p) = prior.ks;
         row("box size vs placement prior, two-sample KS", format!("D = {ks_d:.3}, p = {ks_p:.3}"));
     }
     row("mask area / frame, mean", format!("{:.3}", mean(&st.mask_areas)));
     row("d_root (m), mean", format!("{:.2}", mean(&st.root_depths)));
     for (conv, _) in &st.visibility {
-        if let Some(r) = visible_rate(conv) {
+        if let Some(r) = visible_rate(st, conv) {
             row(&format!("{} visible", escape(conv)), format!("{:.1}%", 100.0 * r));
         }
     }
@@ -130,30 +158,33 @@ pub fn page(dir_name: &str, st: &DatasetStats, real: Option<&RealSet>, tiles: &[
             (0..3).map(|c| format!("{:.3}", js_divergence(&st.colour.all.counts[c], &r.stats.all.counts[c]))).collect();
         row("colour histograms vs real photos, JS divergence R G B (bits)", js.join(" "));
     }
-    h += "</table>\n";
+    *h += "</table>\n";
+}
 
-    // Placement.
-    h += "<h2 id=\"placement\">Placement</h2><p>The dog's distance is set so that its box has the size of a real box \
+/// Box sizes, centres and areas against the placement prior.
+fn placement(h: &mut String, st: &DatasetStats, prior: &PriorSizes) -> Result<()> {
+    *h += "<h2 id=\"placement\">Placement</h2><p>The dog's distance is set so that its box has the size of a real box \
 drawn from the placement prior, and its image position is drawn from a Gaussian over the centres of real boxes of similar \
 area. Both should follow the prior.</p><div class=\"grid\">\n";
     let size_bins = 30;
     let synth_sizes = bin(&st.box_sizes, size_bins, 0.0, 1.0, false);
     let mut series = vec![Hist { name: "dynadog".into(), colour: SYNTHETIC, counts: &synth_sizes, dashed: false }];
-    let prior_hist = bin(&prior_sizes, size_bins, 0.0, 1.0, false);
-    if !prior_sizes.is_empty() {
+    let prior_hist = bin(&prior.sizes, size_bins, 0.0, 1.0, false);
+    if !prior.sizes.is_empty() {
         series.push(Hist { name: "placement prior".into(), colour: REFERENCE, counts: &prior_hist, dashed: true });
     }
-    h += &figure(
+    let (ks_d, ks_p) = prior.ks;
+    *h += &figure(
         &plots::histograms("Box size", "longer box side / frame side", 0.0, 1.0, false, &series)?,
         &format!(
             "Box sizes of {} samples{}.",
             st.count,
-            if prior_sizes.is_empty() {
+            if prior.sizes.is_empty() {
                 String::new()
             } else {
                 format!(
                     " against the {} boxes of the prior ({}); KS D = {ks_d:.3}, p = {ks_p:.3}",
-                    prior_sizes.len(),
+                    prior.sizes.len(),
                     escape(&st.prior.as_ref().map(|p| p.source.clone()).unwrap_or_default())
                 )
             }
@@ -166,7 +197,7 @@ area. Both should follow the prior.</p><div class=\"grid\">\n";
         pts.push(Points { name: "placement prior".into(), colour: REFERENCE, xy: &prior_centres });
     }
     pts.push(Points { name: "dynadog".into(), colour: SYNTHETIC, xy: &st.centres });
-    h += &figure(
+    *h += &figure(
         &plots::image_scatter("Box centres", &pts)?,
         "Centres of the boxes in the frame (y down, as in the image).",
     );
@@ -178,17 +209,20 @@ area. Both should follow the prior.</p><div class=\"grid\">\n";
     if !prior_areas.is_empty() {
         series.push(Hist { name: "placement prior".into(), colour: REFERENCE, counts: &prior_area_bins, dashed: true });
     }
-    h += &figure(
+    *h += &figure(
         &plots::histograms("Box area", "box area / frame area", 0.0, 1.0, false, &series)?,
         "Box areas; the prior's photos have other aspect ratios than the frame, so areas need not match where the longer \
 sides do.",
     );
-    h += "</div>\n";
+    *h += "</div>\n";
+    Ok(())
+}
 
-    // Silhouettes and depth.
-    h += "<h2 id=\"masks\">Silhouettes and depth</h2><div class=\"grid\">\n";
+/// Mask areas and the depths of the dog's pixels and root.
+fn silhouettes_and_depth(h: &mut String, st: &DatasetStats) -> Result<()> {
+    *h += "<h2 id=\"masks\">Silhouettes and depth</h2><div class=\"grid\">\n";
     let mask_bins = bin(&st.mask_areas, 30, 0.0, 0.6, false);
-    h += &figure(
+    *h += &figure(
         &plots::histograms(
             "Mask area",
             "mask pixels / frame",
@@ -200,7 +234,7 @@ sides do.",
         &format!("Fraction of the frame covered by the dog (coverage >= 0.5); mean {:.3}.", mean(&st.mask_areas)),
     );
     let root_bins = bin(&st.root_depths, DEPTH_BINS, DEPTH_RANGE[0], DEPTH_RANGE[1], true);
-    h += &figure(
+    *h += &figure(
         &plots::histograms(
             "Depth",
             "metres (log scale)",
@@ -214,10 +248,13 @@ sides do.",
         )?,
         "Depth of every dog pixel (the EXR's Z inside the mask) and the root's distance per sample.",
     );
-    h += "</div>\n";
+    *h += "</div>\n";
+    Ok(())
+}
 
-    // Keypoints.
-    h += "<h2 id=\"keypoints\">Keypoint visibility</h2><p>Visibility is traced: visible (2), occluded by the dog \
+/// Each keypoint's visibility flags, per convention.
+fn keypoints(h: &mut String, st: &DatasetStats) -> Result<()> {
+    *h += "<h2 id=\"keypoints\">Keypoint visibility</h2><p>Visibility is traced: visible (2), occluded by the dog \
 itself or the scene (1), outside the frame (0), as COCO flags it.</p><div class=\"grid\">\n";
     for (conv, kps) in &st.visibility {
         let labels: Vec<String> = kps.iter().map(|(n, _)| n.clone()).collect();
@@ -229,67 +266,95 @@ itself or the scene (1), outside the frame (0), as COCO flags it.</p><div class=
             })
             .collect();
         let legend = [("visible", (44, 160, 44)), ("occluded", (214, 39, 40)), ("outside the frame", (170, 170, 170))];
-        h += &figure(
+        *h += &figure(
             &plots::stacked_bars(conv, "fraction of samples", &labels, &stacks, &legend.map(|l| l.1))?,
             &format!(
                 "{}<br>{}: {:.1}% of all points visible.",
                 swatches(&legend),
                 escape(conv),
-                100.0 * visible_rate(conv).unwrap_or(0.0)
+                100.0 * visible_rate(st, conv).unwrap_or(0.0)
             ),
         );
     }
-    h += "</div>\n";
+    *h += "</div>\n";
+    Ok(())
+}
 
-    // Coverage.
-    h += "<h2 id=\"coverage\">Coverage</h2><div class=\"grid\">\n";
+/// Samples by breed, coat, clip and the other drawn categories.
+fn coverage(h: &mut String, st: &DatasetStats) -> Result<()> {
+    *h += "<h2 id=\"coverage\">Coverage</h2><div class=\"grid\">\n";
     for (what, counts) in &st.coverage {
         let mut items: Vec<(&String, &u64)> = counts.iter().collect();
         items.sort_by(|a, b| b.1.cmp(a.1).then(a.0.cmp(b.0)));
         let labels: Vec<String> = items.iter().map(|(k, _)| (*k).clone()).collect();
         let stacks: Vec<Vec<f64>> = items.iter().map(|(_, v)| vec![**v as f64]).collect();
-        h += &figure(
+        *h += &figure(
             &plots::stacked_bars(&format!("Samples by {what}"), "samples", &labels, &stacks, &[SYNTHETIC])?,
             &format!("{} distinct values over {} samples.", counts.len(), st.count),
         );
     }
-    h += "</div>\n";
+    *h += "</div>\n";
+    Ok(())
+}
 
-    // Colour.
-    h += "<h2 id=\"colour\">Colour statistics</h2>";
-    h += if real.is_some() {
+/// The channels, as the captions name them.
+const CHANNEL_NAMES: [&str; 3] = ["red", "green", "blue"];
+
+/// Bins of the coarse colour histograms.
+const COARSE: usize = 64;
+
+/// Colour histograms and per-image figures, beside the real photos when there are some.
+fn colour(h: &mut String, st: &DatasetStats, real: Option<&RealSet>) -> Result<()> {
+    *h += "<h2 id=\"colour\">Colour statistics</h2>";
+    *h += if real.is_some() {
         "<p>The composites (solid) against the real photos (dashed): per-channel histograms of the 8-bit sRGB values, \
 and per-image figures. A first look at the domain gap; distances are listed below.</p>"
     } else {
         "<p>Per-channel histograms of the composites' 8-bit sRGB values and per-image figures (pass <code>--real DIR</code> \
 to lay a folder of real photos beside them).</p>"
     };
-    h += "<div class=\"grid\">\n";
-    let coarse = 64;
-    let names = ["red", "green", "blue"];
-    for c in 0..3 {
-        let s = st.colour.all.coarse(c, coarse);
-        let r = real.map(|r| r.stats.all.coarse(c, coarse));
+    *h += "<div class=\"grid\">\n";
+    channel_histograms(h, st, real)?;
+    dog_against_background(h, st)?;
+    let figure_rows = image_figures(h, st, real)?;
+    *h += "</div>\n";
+    if let Some(r) = real {
+        against_real(h, st, r, &figure_rows);
+    }
+    Ok(())
+}
+
+/// One histogram per channel of every composite's pixels.
+fn channel_histograms(h: &mut String, st: &DatasetStats, real: Option<&RealSet>) -> Result<()> {
+    for (c, name) in CHANNEL_NAMES.iter().enumerate() {
+        let s = st.colour.all.coarse(c, COARSE);
+        let r = real.map(|r| r.stats.all.coarse(c, COARSE));
         let mut series = vec![Hist { name: "dynadog".into(), colour: CHANNELS[c], counts: &s, dashed: false }];
         if let (Some(r), Some(real)) = (&r, real) {
             series.push(Hist { name: escape(&real.name), colour: REFERENCE, counts: r, dashed: true });
         }
-        h += &figure(
-            &plots::histograms(&format!("{} channel", names[c]), "sRGB level / 255", 0.0, 1.0, false, &series)?,
+        *h += &figure(
+            &plots::histograms(&format!("{name} channel"), "sRGB level / 255", 0.0, 1.0, false, &series)?,
             &format!("Mean {:.3}.", st.colour.all.mean(c)),
         );
     }
-    let dog = [0, 1, 2].map(|c| st.dog_colour.coarse(c, coarse));
-    let bg = [0, 1, 2].map(|c| st.background_colour.coarse(c, coarse));
+    Ok(())
+}
+
+/// The rendered dog's colours against the photo's around it.
+fn dog_against_background(h: &mut String, st: &DatasetStats) -> Result<()> {
+    let dog = [0, 1, 2].map(|c| st.dog_colour.coarse(c, COARSE));
+    let bg = [0, 1, 2].map(|c| st.background_colour.coarse(c, COARSE));
     let luma_series: Vec<Hist> = (0..3)
         .flat_map(|c| {
+            let name = CHANNEL_NAMES[c];
             [
-                Hist { name: format!("dog {}", names[c]), colour: CHANNELS[c], counts: &dog[c], dashed: false },
-                Hist { name: format!("background {}", names[c]), colour: CHANNELS[c], counts: &bg[c], dashed: true },
+                Hist { name: format!("dog {name}"), colour: CHANNELS[c], counts: &dog[c], dashed: false },
+                Hist { name: format!("background {name}"), colour: CHANNELS[c], counts: &bg[c], dashed: true },
             ]
         })
         .collect();
-    h += &figure(
+    *h += &figure(
         &plots::histograms("Dog vs background", "sRGB level / 255", 0.0, 1.0, false, &luma_series)?,
         &format!(
             "The rendered dog's pixels (solid) against the photo around it (dashed). Means: dog {:.3} {:.3} {:.3}, \
@@ -302,6 +367,12 @@ background {:.3} {:.3} {:.3}.",
             st.background_colour.mean(2)
         ),
     );
+    Ok(())
+}
+
+/// A histogram of each per-image figure; returns the table rows comparing them with the real
+/// photos' (none without real photos).
+fn image_figures(h: &mut String, st: &DatasetStats, real: Option<&RealSet>) -> Result<String> {
     let mut figure_rows = String::new();
     for (name, get) in FIGURES {
         let mut s: Vec<f64> = st.colour.per_image.iter().map(get).collect();
@@ -313,7 +384,7 @@ background {:.3} {:.3} {:.3}.",
         if let Some(real) = real {
             series.push(Hist { name: escape(&real.name), colour: REFERENCE, counts: &rb, dashed: true });
         }
-        h += &figure(
+        *h += &figure(
             &plots::histograms(&format!("Per-image {name}"), name, 0.0, hi, false, &series)?,
             &format!("{} of each image.", name),
         );
@@ -326,37 +397,41 @@ background {:.3} {:.3} {:.3}.",
             );
         }
     }
-    h += "</div>\n";
-    if let Some(r) = real {
+    Ok(figure_rows)
+}
+
+/// The distances to the real photos, per channel and per image figure, and a few of the photos.
+fn against_real(h: &mut String, st: &DatasetStats, r: &RealSet, figure_rows: &str) {
+    let _ = writeln!(
+        h,
+        "<h3>Against {} ({} photos used of {} found)</h3><table><tr><th>channel</th><th>mean, dynadog</th><th>mean, real</th>\
+<th>JS divergence (bits)</th><th>Wasserstein-1 (levels / 255)</th></tr>",
+        escape(&r.name),
+        r.stats.per_image.len(),
+        r.found
+    );
+    for (c, name) in CHANNEL_NAMES.iter().enumerate() {
         let _ = writeln!(
             h,
-            "<h3>Against {} ({} photos used of {} found)</h3><table><tr><th>channel</th><th>mean, dynadog</th><th>mean, real</th>\
-<th>JS divergence (bits)</th><th>Wasserstein-1 (levels / 255)</th></tr>",
-            escape(&r.name),
-            r.stats.per_image.len(),
-            r.found
+            "<tr><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td></tr>",
+            name,
+            st.colour.all.mean(c),
+            r.stats.all.mean(c),
+            js_divergence(&st.colour.all.counts[c], &r.stats.all.counts[c]),
+            wasserstein1(&st.colour.all.counts[c], &r.stats.all.counts[c], 1.0 / (LEVELS - 1) as f64)
         );
-        for (c, name) in names.iter().enumerate() {
-            let _ = writeln!(
-                h,
-                "<tr><td>{}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td><td>{:.4}</td></tr>",
-                name,
-                st.colour.all.mean(c),
-                r.stats.all.mean(c),
-                js_divergence(&st.colour.all.counts[c], &r.stats.all.counts[c]),
-                wasserstein1(&st.colour.all.counts[c], &r.stats.all.counts[c], 1.0 / (LEVELS - 1) as f64)
-            );
-        }
-        h += "</table><p></p><table><tr><th>per-image figure</th><th>mean, dynadog</th><th>mean, real</th><th>KS D</th><th>KS p</th></tr>\n";
-        h += &figure_rows;
-        h += "</table>\n<div class=\"thumbs\">";
-        for t in &r.thumbnails {
-            let _ = write!(h, "<img alt=\"real photo\" src=\"{}\">", data_uri(t));
-        }
-        h += "</div>\n";
     }
+    *h += "</table><p></p><table><tr><th>per-image figure</th><th>mean, dynadog</th><th>mean, real</th><th>KS D</th><th>KS p</th></tr>\n";
+    *h += figure_rows;
+    *h += "</table>\n<div class=\"thumbs\">";
+    for t in &r.thumbnails {
+        let _ = write!(h, "<img alt=\"real photo\" src=\"{}\">", data_uri(t));
+    }
+    *h += "</div>\n";
+}
 
-    // Gallery.
+/// The samples with their labels drawn and their part segmentation.
+fn gallery(h: &mut String, tiles: &[Tile]) {
     let _ = writeln!(
         h,
         "<h2 id=\"gallery\">Gallery</h2><p>{} samples: silhouette outline (blue), box (yellow), keypoints and limbs \
@@ -374,8 +449,7 @@ background {:.3} {:.3} {:.3}.",
             escape(&t.caption)
         );
     }
-    h += "</div>\n</body></html>\n";
-    Ok(h)
+    *h += "</div>\n";
 }
 
 #[cfg(test)]
