@@ -125,6 +125,27 @@ fn finite(values: impl IntoIterator<Item = f32>) -> bool {
     values.into_iter().all(f32::is_finite)
 }
 
+/// The GLB container: the 12-byte header, then the JSON chunk (padded with spaces) and the
+/// binary chunk (`data`, already padded).
+fn glb(mut json: Vec<u8>, data: &[u8]) -> std::result::Result<Vec<u8>, String> {
+    while !json.len().is_multiple_of(4) {
+        json.push(b' ');
+    }
+    let total = 12 + 8 + json.len() + 8 + data.len();
+    let total = u32::try_from(total).map_err(|_| "the model exceeds the 4 GB limit of GLB".to_string())?;
+    let mut out = Vec::with_capacity(total as usize);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&total.to_le_bytes());
+    out.extend_from_slice(&(json.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&json);
+    out.extend_from_slice(&(data.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"BIN\0");
+    out.extend_from_slice(data);
+    Ok(out)
+}
+
 impl SkinnedMesh {
     /// Checks the data for what would make an invalid file.
     fn validate(&self) -> std::result::Result<(), String> {
@@ -182,6 +203,40 @@ impl SkinnedMesh {
     pub fn to_glb(&self) -> std::result::Result<Vec<u8>, String> {
         self.validate()?;
         let mut bin = Bin::default();
+        let mut primitive = self.primitive(&mut bin);
+        // Inverse bind matrices: the bind pose is the rest pose with unrotated joints.
+        let ibm: Vec<f32> =
+            self.rest_joints.iter().flat_map(|p| glam::Mat4::from_translation(-*p).to_cols_array()).collect();
+        let inverse_bind = bin.floats(&ibm, 16, "MAT4", None, false);
+        let (nodes, roots) = self.nodes();
+        let nj = self.joint_names.len();
+        let mut root = json!({
+            "asset": {"version": "2.0", "generator": concat!("dynadog ", env!("CARGO_PKG_VERSION"))},
+            "extensionsUsed": ["KHR_materials_specular"],
+            "scene": 0,
+            "scenes": [{"name": self.name, "nodes": roots, "extras": self.extras}],
+            "nodes": nodes,
+            "skins": [{"name": "skeleton", "joints": (0..nj).collect::<Vec<_>>(), "skeleton": 0,
+                       "inverseBindMatrices": inverse_bind}],
+        });
+        self.material(&mut bin, &mut root);
+        primitive["material"] = json!(0);
+        root["meshes"] = json!([{"name": self.name, "primitives": [primitive]}]);
+        if let Some(anim) = &self.animation {
+            root["animations"] = json!([self.animation_json(&mut bin, anim)]);
+        }
+        while !bin.data.len().is_multiple_of(4) {
+            bin.data.push(0);
+        }
+        root["buffers"] = json!([{"byteLength": bin.data.len()}]);
+        root["bufferViews"] = json!(bin.views);
+        root["accessors"] = json!(bin.accessors);
+        let json_bytes = serde_json::to_vec(&root).map_err(|e| e.to_string())?;
+        glb(json_bytes, &bin.data)
+    }
+
+    /// The mesh's one primitive, its vertex attributes and triangles packed into `bin`.
+    fn primitive(&self, bin: &mut Bin) -> Value {
         let flat3 = |v: &[Vec3]| v.iter().flat_map(|p| p.to_array()).collect::<Vec<f32>>();
         let position = bin.floats(&flat3(&self.positions), 3, "VEC3", Some(ARRAY_BUFFER), true);
         let normal = bin.floats(&flat3(&self.normals), 3, "VEC3", Some(ARRAY_BUFFER), false);
@@ -195,12 +250,16 @@ impl SkinnedMesh {
         let idx: Vec<u8> = self.triangles.iter().flatten().flat_map(|i| i.to_le_bytes()).collect();
         let a = bin.accessor(&idx, Some(ELEMENT_ARRAY_BUFFER), UNSIGNED_INT, self.triangles.len() * 3, "SCALAR");
         let indices = bin.push(a);
-        // Inverse bind matrices: the bind pose is the rest pose with unrotated joints.
-        let ibm: Vec<f32> =
-            self.rest_joints.iter().flat_map(|p| glam::Mat4::from_translation(-*p).to_cols_array()).collect();
-        let inverse_bind = bin.floats(&ibm, 16, "MAT4", None, false);
+        json!({
+            "attributes": {"POSITION": position, "NORMAL": normal, "TEXCOORD_0": texcoord,
+                           "JOINTS_0": joints0, "WEIGHTS_0": weights0},
+            "indices": indices,
+            "mode": 4
+        })
+    }
 
-        // Nodes: joints first (node j = joint j), then the mesh node.
+    /// The nodes, joints first (node j = joint j) and then the mesh node, and the scene's roots.
+    fn nodes(&self) -> (Vec<Value>, Vec<usize>) {
         let nj = self.joint_names.len();
         let mut nodes = Vec::new();
         for j in 0..nj {
@@ -220,22 +279,11 @@ impl SkinnedMesh {
         }
         nodes.push(json!({"name": self.name, "mesh": 0, "skin": 0}));
         let roots: Vec<usize> = (0..nj).filter(|&j| self.joint_parents[j].is_none()).chain([nj]).collect();
+        (nodes, roots)
+    }
 
-        let mut primitive = json!({
-            "attributes": {"POSITION": position, "NORMAL": normal, "TEXCOORD_0": texcoord,
-                           "JOINTS_0": joints0, "WEIGHTS_0": weights0},
-            "indices": indices,
-            "mode": 4
-        });
-        let mut root = json!({
-            "asset": {"version": "2.0", "generator": concat!("dynadog ", env!("CARGO_PKG_VERSION"))},
-            "extensionsUsed": ["KHR_materials_specular"],
-            "scene": 0,
-            "scenes": [{"name": self.name, "nodes": roots, "extras": self.extras}],
-            "nodes": nodes,
-            "skins": [{"name": "skeleton", "joints": (0..nj).collect::<Vec<_>>(), "skeleton": 0,
-                       "inverseBindMatrices": inverse_bind}],
-        });
+    /// The coat material into `root`, with its texture packed into `bin` when there is one.
+    fn material(&self, bin: &mut Bin, root: &mut Value) {
         // The renderer shades fur as Lambertian; specularFactor 0 says so (without it glTF's
         // dielectric has a 4% specular layer), so the file renders as the dataset does.
         let mut material = json!({
@@ -251,53 +299,28 @@ impl SkinnedMesh {
             material["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0, "texCoord": 0});
         }
         root["materials"] = json!([material]);
-        primitive["material"] = json!(0);
-        root["meshes"] = json!([{"name": self.name, "primitives": [primitive]}]);
+    }
 
-        if let Some(anim) = &self.animation {
-            let times = bin.floats(&anim.times, 1, "SCALAR", None, true);
-            let (mut samplers, mut channels) = (Vec::new(), Vec::new());
-            for j in 0..nj {
-                let q: Vec<f32> = anim.rotations.iter().flat_map(|f| f[j].normalize().to_array()).collect();
-                let out = bin.floats(&q, 4, "VEC4", None, false);
+    /// `anim` as a glTF animation: a rotation channel per joint, a translation channel per root.
+    fn animation_json(&self, bin: &mut Bin, anim: &Animation) -> Value {
+        let times = bin.floats(&anim.times, 1, "SCALAR", None, true);
+        let (mut samplers, mut channels) = (Vec::new(), Vec::new());
+        for j in 0..self.joint_names.len() {
+            let q: Vec<f32> = anim.rotations.iter().flat_map(|f| f[j].normalize().to_array()).collect();
+            let out = bin.floats(&q, 4, "VEC4", None, false);
+            samplers.push(json!({"input": times, "output": out, "interpolation": "LINEAR"}));
+            channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": j, "path": "rotation"}}));
+        }
+        for (j, parent) in self.joint_parents.iter().enumerate() {
+            if parent.is_none() {
+                let t: Vec<f32> =
+                    anim.root_offsets.iter().flat_map(|o| (self.rest_joints[j] + *o).to_array()).collect();
+                let out = bin.floats(&t, 3, "VEC3", None, false);
                 samplers.push(json!({"input": times, "output": out, "interpolation": "LINEAR"}));
-                channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": j, "path": "rotation"}}));
+                channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": j, "path": "translation"}}));
             }
-            for (j, parent) in self.joint_parents.iter().enumerate() {
-                if parent.is_none() {
-                    let t: Vec<f32> =
-                        anim.root_offsets.iter().flat_map(|o| (self.rest_joints[j] + *o).to_array()).collect();
-                    let out = bin.floats(&t, 3, "VEC3", None, false);
-                    samplers.push(json!({"input": times, "output": out, "interpolation": "LINEAR"}));
-                    channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": j, "path": "translation"}}));
-                }
-            }
-            root["animations"] = json!([{"name": anim.name, "samplers": samplers, "channels": channels}]);
         }
-        while !bin.data.len().is_multiple_of(4) {
-            bin.data.push(0);
-        }
-        root["buffers"] = json!([{"byteLength": bin.data.len()}]);
-        root["bufferViews"] = json!(bin.views);
-        root["accessors"] = json!(bin.accessors);
-
-        let mut json_bytes = serde_json::to_vec(&root).map_err(|e| e.to_string())?;
-        while !json_bytes.len().is_multiple_of(4) {
-            json_bytes.push(b' ');
-        }
-        let total = 12 + 8 + json_bytes.len() + 8 + bin.data.len();
-        let total = u32::try_from(total).map_err(|_| "the model exceeds the 4 GB limit of GLB".to_string())?;
-        let mut out = Vec::with_capacity(total as usize);
-        out.extend_from_slice(b"glTF");
-        out.extend_from_slice(&2u32.to_le_bytes());
-        out.extend_from_slice(&total.to_le_bytes());
-        out.extend_from_slice(&(json_bytes.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"JSON");
-        out.extend_from_slice(&json_bytes);
-        out.extend_from_slice(&(bin.data.len() as u32).to_le_bytes());
-        out.extend_from_slice(b"BIN\0");
-        out.extend_from_slice(&bin.data);
-        Ok(out)
+        json!({"name": anim.name, "samplers": samplers, "channels": channels})
     }
 
     /// Writes the GLB file atomically (a temporary name, then a rename).
