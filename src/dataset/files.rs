@@ -108,6 +108,5 @@ pub fn write_sample(out: &Path, s: &SampleOutput) -> Result<()> {
     write_png8(&out.join("parts").join(format!("{stem}.png")), w, h, &s.parts, Some(&part_palette()))?;
     crate::output::exr::write_exr(&s.aovs, &out.join("aovs").join(format!("{stem}.exr")))?;
     let path = labels_path(out, s.id);
-    let text = serde_json::to_string_pretty(&s.labels).map_err(|e| Error::file(&path, e.to_string()))?;
-    write_text(&path, &(text + "\n"))
+    crate::output::write_json(&path, &s.labels)
 }

@@ -29,6 +29,12 @@ pub fn write_text(path: &Path, text: &str) -> Result<()> {
     atomic_write(path, |tmp| std::fs::write(tmp, text).map_err(|e| Error::file(path, e.to_string())))
 }
 
+/// Writes `value` to `path` as indented JSON with a final newline, atomically.
+pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<()> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| Error::file(path, e.to_string()))?;
+    write_text(path, &(text + "\n"))
+}
+
 /// `dir/.name.tmp-PID` for `dir/name`: same directory (so the rename is atomic), hidden, and
 /// unique per process.
 fn temp_name(path: &Path) -> PathBuf {
