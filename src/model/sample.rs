@@ -125,6 +125,14 @@ pub fn parse_pose_spec(spec: &str) -> Result<(Clip, f32)> {
     Ok((load_clip(name)?, time))
 }
 
+/// The pose `CLIP[:SECONDS]` names ([`parse_pose_spec`]), retargeted to the dog's hip height.
+pub fn pose_from_spec(model: &DogModel, dog: &DrawnDog, spec: &str) -> Result<Pose> {
+    let (clip, t) = parse_pose_spec(spec)?;
+    let (_, joints) = model.rest(&dog.shape);
+    let hip = Skeleton::new(joints)?.hip_height();
+    Ok(clip.sample_retargeted(t, Wrap::Loop, hip))
+}
+
 /// The lowest point of `positions`, so a posed dog can be stood on the ground.
 pub fn lowest(positions: &[Vec3]) -> f32 {
     positions.iter().map(|p| p.y).fold(f32::INFINITY, f32::min)

@@ -163,6 +163,12 @@ impl BreedLibrary {
         Self::parse(BUNDLED, Path::new("assets/model/breeds.toml"))
     }
 
+    /// Reads and parses the breed file at `path`.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::file(path, e.to_string()))?;
+        Self::parse(&text, path)
+    }
+
     /// Parses a breed file; `path` names it in errors.
     pub fn parse(text: &str, path: &Path) -> Result<Self> {
         let file: LibraryFile = toml::from_str(text).map_err(|e| {
