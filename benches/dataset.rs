@@ -8,6 +8,7 @@
 //! Not a criterion bench: a sample takes about a second, and what matters is the whole
 //! pipeline's rate over many samples, which a plain timed run measures directly.
 
+use dynadog::accel::Backend;
 use dynadog::dataset::config::DatasetConfig;
 use dynadog::dataset::files::{prepare, write_sample};
 use dynadog::dataset::run::{GenerateOptions, generate, generator};
@@ -18,8 +19,9 @@ use std::time::Instant;
 fn main() {
     let count: u64 = std::env::args().skip(1).find_map(|a| a.parse().ok()).unwrap_or(32);
     let cfg = DatasetConfig { count, ..DatasetConfig::default() };
-    let backend: dynadog::accel::Backend =
-        std::env::var("DYNADOG_BACKEND").map(|b| b.parse().expect("DYNADOG_BACKEND")).unwrap_or_default();
+    let backend = std::env::var("DYNADOG_BACKEND")
+        .map(|b| <Backend as clap::ValueEnum>::from_str(&b, false).expect("DYNADOG_BACKEND: obvhs or embree"))
+        .unwrap_or_default();
     println!("backend: {}", backend.name());
     let out = std::env::temp_dir().join(format!("dynadog-bench-dataset-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);

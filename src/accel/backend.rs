@@ -15,7 +15,7 @@ pub fn build(meshes: &[Mesh]) -> Box<dyn Accel> {
 }
 
 /// Which acceleration structure traces the rays.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum Backend {
     /// obvhs' CWBVH (always built in).
     #[default]
@@ -41,20 +41,21 @@ impl Backend {
             Backend::Embree => "embree",
         }
     }
+
+    /// `self` when this build has it, else the error that says how to get a build that does.
+    pub fn check_built(self) -> Result<Self> {
+        if self == Backend::Embree && !cfg!(feature = "embree") {
+            return Err(not_built());
+        }
+        Ok(self)
+    }
 }
 
-impl std::str::FromStr for Backend {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "obvhs" => Ok(Backend::Obvhs),
-            "embree" if cfg!(feature = "embree") => Ok(Backend::Embree),
-            "embree" => Err(Error::msg(
-                "this dynadog was built without Embree: build with `cargo build --release --features embree` (needs libembree-dev)",
-            )),
-            _ => Err(Error::msg(format!("--backend must be obvhs or embree, not \"{s}\""))),
-        }
-    }
+/// What a build without the `embree` feature says when asked for Embree.
+fn not_built() -> Error {
+    Error::msg(
+        "this dynadog was built without Embree: build with `cargo build --release --features embree` (needs libembree-dev)",
+    )
 }
 
 /// Builds `backend` over `meshes`.
@@ -64,6 +65,6 @@ pub fn build_with(meshes: &[Mesh], backend: Backend) -> Result<Box<dyn Accel>> {
         #[cfg(feature = "embree")]
         Backend::Embree => Ok(cutout::wrap(Box::new(embree_bvh::EmbreeAccel::new(meshes)?), meshes)),
         #[cfg(not(feature = "embree"))]
-        Backend::Embree => Err("embree".parse::<Backend>().unwrap_err()),
+        Backend::Embree => Err(not_built()),
     }
 }

@@ -31,7 +31,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// How a ground-truth PNG is read.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum GtFormat {
     /// Trimap when the levels say so, else a mask.
     Auto,
@@ -42,7 +42,7 @@ pub enum GtFormat {
 }
 
 /// What a trimap's border (level 3) counts as.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Border {
     /// Part of the pet.
@@ -51,30 +51,6 @@ pub enum Border {
     Background,
     /// Not counted.
     Ignore,
-}
-
-impl std::str::FromStr for Border {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "pet" => Ok(Border::Pet),
-            "background" => Ok(Border::Background),
-            "ignore" => Ok(Border::Ignore),
-            _ => Err(Error::msg(format!("--border must be pet, background or ignore, not \"{s}\""))),
-        }
-    }
-}
-
-impl std::str::FromStr for GtFormat {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "auto" => Ok(GtFormat::Auto),
-            "mask" => Ok(GtFormat::Mask),
-            "trimap" => Ok(GtFormat::Trimap),
-            _ => Err(Error::msg(format!("--gt-format must be auto, mask or trimap, not \"{s}\""))),
-        }
-    }
 }
 
 /// The ground truth of one image, row-major.

@@ -7,27 +7,17 @@ use crate::math::spectrum::linear_to_srgb;
 use std::path::Path;
 
 /// How linear radiance is compressed into \[0, 1\] before sRGB encoding.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum Tonemap {
     /// Clip at 1 (what Mitsuba does when it writes an 8-bit image).
     #[default]
+    #[value(alias = "linear", alias = "none")]
     Clamp,
     /// The ACES filmic curve, Narkowicz's fit (2015) of the ACES reference rendering transform.
     Aces,
     /// Hable's filmic curve (the "Uncharted 2" operator), white point 11.2.
+    #[value(alias = "hable")]
     Filmic,
-}
-
-impl std::str::FromStr for Tonemap {
-    type Err = Error;
-    fn from_str(s: &str) -> Result<Self> {
-        match s {
-            "clamp" | "linear" | "none" => Ok(Tonemap::Clamp),
-            "aces" => Ok(Tonemap::Aces),
-            "filmic" | "hable" => Ok(Tonemap::Filmic),
-            _ => Err(Error::msg(format!("unknown tonemap \"{s}\" (clamp, aces, filmic)"))),
-        }
-    }
 }
 
 #[inline]
