@@ -171,7 +171,7 @@ struct GenerateArgs {
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
-    /// Settings file (TOML; see the README). Flags below override it.
+    /// Settings file (TOML; every key is in docs/dataset.md). Flags below override it.
     #[arg(long)]
     config: Option<PathBuf>,
     /// Number of samples (ids 0..COUNT).
@@ -205,7 +205,7 @@ struct GenerateArgs {
     #[arg(long)]
     dog: Option<PathBuf>,
     /// The --dog's joint map (TOML): its nodes for dynadog's joints, vertices for the
-    /// landmarks, joints or materials for the parts (README: "A dog of your own").
+    /// landmarks, joints or materials for the parts (docs/dataset.md: "A dog of your own").
     #[arg(long)]
     joint_map: Option<PathBuf>,
     /// Make only shard I of N (ids with id % N == I). Default: from SLURM_ARRAY_TASK_ID /
