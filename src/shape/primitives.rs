@@ -112,17 +112,9 @@ pub fn from_node(node: &Arc<Node>, ctx: &mut LoadContext, defaults: &DefaultBsdf
 
     let mut bsdfs: Vec<&Arc<Node>> = props.children("bsdf");
     let mut emitters: Vec<&Arc<Node>> = props.children("emitter");
-    for p in &node.props {
-        if let Value::Object(o) = &p.value {
-            let list = match o.kind.as_str() {
-                "bsdf" => &mut bsdfs,
-                "emitter" => &mut emitters,
-                _ => continue,
-            };
-            if let Some(o) = props.object(&p.name)? {
-                list.push(o);
-            }
-        }
+    // Named ones too: Mitsuba ignores the names of a shape's nested objects.
+    for (kind, o) in props.named_objects(&["bsdf", "emitter"]) {
+        if kind == "bsdf" { bsdfs.push(o) } else { emitters.push(o) }
     }
     if let [_, second, ..] = bsdfs.as_slice() {
         return Err(Error::at(&second.loc, format!("{} takes only one BSDF", node.describe())));
