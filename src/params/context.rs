@@ -51,6 +51,15 @@ impl LoadContext {
             .and_then(|c| c.downcast_ref::<HashMap<K, V>>())
             .map_or(0, |c| c.len())
     }
+
+    /// True when no object of type `V` under keys of type `K` is stored.
+    pub fn is_empty<K, V>(&self) -> bool
+    where
+        K: Hash + Eq + 'static,
+        V: 'static,
+    {
+        self.len::<K, V>() == 0
+    }
 }
 
 /// The key of a declaration by its identity: a declaration referenced twice (`<ref>`) is the
@@ -79,6 +88,7 @@ mod tests {
         assert_eq!(ctx.get::<usize, &str>(&1), Some("one"));
         assert_eq!(ctx.get::<usize, Arc<u32>>(&3), None);
         assert_eq!(ctx.get::<u8, Arc<u32>>(&1), None);
+        assert!(ctx.is_empty::<u8, Arc<u32>>() && !ctx.is_empty::<usize, &str>());
         assert_eq!(ctx.len::<usize, Arc<u32>>(), 2);
         assert_eq!(ctx.len::<usize, &str>(), 1);
         ctx.insert(1usize, Arc::new(6u32));
