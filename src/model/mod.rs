@@ -2,12 +2,12 @@
 //!
 //! Frame convention: metres, +Y up, the dog faces +Z, its left side is +X.
 //!
-//! The template is built from a [`morphology::Morphology`]: its rest skeleton
-//! ([`morphology::rest_joints`]), a quad cage of fixed connectivity ([`cage`]), Catmull–Clark
-//! subdivision ([`subdivision`]), part labels ([`parts`]), a UV atlas ([`uv`]), skinning
-//! weights ([`weights`]) and landmarks ([`landmarks`]), gathered by
-//! [`template::build_template`]. [`mesh_checks`] verifies the result; [`export`] writes OBJ
-//! and Mitsuba preview scenes.
+//! The template is built, offline, in [`build`] from a [`build::morphology::Morphology`]: its
+//! rest skeleton ([`build::morphology::rest_joints`]), a quad cage of fixed connectivity
+//! ([`build::cage`]), Catmull–Clark subdivision ([`build::subdivision`]), part labels
+//! ([`parts`]), a UV atlas ([`build::uv`]), skinning weights ([`build::weights`]) and landmarks
+//! ([`landmarks`]), gathered by [`build::template::build_template`]. [`mesh_checks`] verifies
+//! the result; [`build::export`] writes OBJ and Mitsuba preview scenes.
 
 pub mod build;
 pub mod dog;
