@@ -1,8 +1,14 @@
 //! `independent`: uniform random numbers, one stream per (seed, pixel, sample).
 //!
-//! Parameters (`<sampler type="independent">`): `sample_count` (integer, 4), `seed`
-//! (integer, 0). Each stream is seeded from a hash of the seed, the pixel index and the sample
-//! index, so every pixel's value is the same whichever thread renders it and in what order.
+//! Parameters of `independent`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `sample_count` | integer | 4 | Samples per pixel, 1 to [`MAX_SPP`]. |
+//! | `seed` | integer | 0 | The seed of every stream. |
+//!
+//! Each stream is seeded from a hash of the seed, the pixel index and the sample index, so
+//! every pixel's value is the same whichever thread renders it and in what order.
 
 use crate::error::Result;
 use crate::params::node::Node;

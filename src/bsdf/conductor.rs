@@ -1,12 +1,14 @@
 //! `conductor`: a smooth metal, a delta reflection weighted by the exact conductor Fresnel
 //! reflectance; one-sided, as Mitsuba's.
 //!
-//! XML parameters:
-//! - `material` (string, default `none`): only `none` (no Fresnel: an ideal mirror, eta = 0
-//!   and k = 1) is supported; Mitsuba's measured-metal presets (Au, Cu, ...) are not.
-//! - `eta`, `k` (rgb, float or texture; defaults 0 and 1): the complex index of refraction
-//!   eta + i k of the metal relative to the outside. Must not be negative.
-//! - `specular_reflectance` (rgb, float or texture; default 1): a tint.
+//! Parameters of `conductor`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `material` | string | `none` | Only `none` (no Fresnel: an ideal mirror, eta = 0 and k = 1) is supported; Mitsuba's measured-metal presets (Au, Cu, ...) are not. Not together with `eta` or `k`. |
+//! | `eta` | rgb, float or texture | 0 | The real part of the complex index of refraction eta + i k of the metal relative to the outside. Must not be negative. |
+//! | `k` | rgb, float or texture | 1 | The imaginary part, k. Must not be negative. |
+//! | `specular_reflectance` | rgb, float or texture | 1 | A tint. |
 
 use super::diffuse::reflectance_param;
 use super::fresnel::{self, reflect};

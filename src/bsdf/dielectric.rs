@@ -2,11 +2,14 @@
 //! reflection and a delta refraction, one chosen in proportion to the Fresnel reflectance,
 //! from either side, as Mitsuba's.
 //!
-//! XML parameters:
-//! - `int_ior` (float or material name, default `bk7` = 1.5046): inside (below the normal).
-//! - `ext_ior` (float or material name, default `air` = 1.000277): outside.
-//! - `specular_reflectance`, `specular_transmittance` (rgb, float or texture; default 1):
-//!   tints of the two lobes.
+//! Parameters of `dielectric`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `int_ior` | float or material name | `bk7` (1.5046) | The index of refraction inside (below the normal). |
+//! | `ext_ior` | float or material name | `air` (1.000277) | The index of refraction outside. |
+//! | `specular_reflectance` | rgb, float or texture | 1 | A tint of the reflected lobe. |
+//! | `specular_transmittance` | rgb, float or texture | 1 | A tint of the refracted lobe. |
 //!
 //! Refracted radiance is scaled by 1/eta^2 (eta the relative index along the path), as
 //! Mitsuba does in radiance transport, and `BsdfSample::eta` carries eta for the integrator.

@@ -1,8 +1,10 @@
 //! `diffuse`: an ideal Lambertian reflector, one-sided (black from behind), as Mitsuba's.
 //!
-//! XML parameters:
-//! - `reflectance` (rgb, float or texture; default 0.5): the albedo. An `<rgb>` must lie in
-//!   \[0, 1\] (Mitsuba refuses others).
+//! Parameters of `diffuse`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `reflectance` | rgb, float or texture | 0.5 | The albedo. An `<rgb>` must lie in \[0, 1\] (Mitsuba refuses others). |
 
 use super::interface::{Bsdf, BsdfSample};
 use crate::error::{Error, Result};

@@ -2,9 +2,11 @@
 //! ([`interface`]), one file per plugin, and [`from_node`], which builds the plugin a
 //! declaration names.
 //!
-//! Each plugin file documents its XML parameters at the top and reads them once, in its
-//! `from_props` constructor. A plugin that nests others (`twosided`) is handed the factory
-//! rather than importing it.
+//! Each plugin file lists its XML parameters in a table at the top, in the format
+//! [`crate::params`] describes, and reads them once, in its `from_props` constructor. A plugin
+//! that nests others (`twosided`) is handed the factory rather than importing it.
+//!
+//! [`metal_rough`] is built from glTF only: it is not an XML plugin.
 
 use crate::error::Result;
 use crate::params::context::{LoadContext, NodeKey};

@@ -2,14 +2,15 @@
 //! plus a diffuse lobe attenuated by Fresnel transmission in and out and normalised for
 //! internal scattering; one-sided, as Mitsuba's.
 //!
-//! XML parameters:
-//! - `diffuse_reflectance` (rgb, float or texture; default 0.5): the base's albedo.
-//! - `specular_reflectance` (rgb, float or texture; default 1): a tint of the coating's
-//!   reflection.
-//! - `int_ior` (float or material name, default `polypropylene` = 1.49), `ext_ior` (float or
-//!   name, default `air` = 1.000277).
-//! - `nonlinear` (boolean, default false): model the colour shift of repeated internal
-//!   bounces (R / (1 - R Fdr) instead of R / (1 - Fdr)).
+//! Parameters of `plastic`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `diffuse_reflectance` | rgb, float or texture | 0.5 | The base's albedo. |
+//! | `specular_reflectance` | rgb, float or texture | 1 | A tint of the coating's reflection. |
+//! | `int_ior` | float or material name | `polypropylene` (1.49) | The coating's index of refraction. |
+//! | `ext_ior` | float or material name | `air` (1.000277) | The index of refraction outside. |
+//! | `nonlinear` | boolean | false | Model the colour shift of repeated internal bounces (R / (1 - R Fdr) instead of R / (1 - Fdr)). |
 //!
 //! Lobes are picked in proportion to F_i w and (1 - F_i)(1 - w) with w = mean specular /
 //! (mean diffuse + mean specular) of the textures, as Mitsuba steers its samples.

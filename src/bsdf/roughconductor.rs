@@ -1,12 +1,21 @@
 //! `roughconductor`: a rough metal, the Cook-Torrance microfacet model with conductor
 //! Fresnel and Smith shadowing (Walter et al. 2007), one-sided, as Mitsuba's.
 //!
-//! XML parameters:
-//! - `distribution` (string): `beckmann` (default) or `ggx`.
-//! - `alpha` (float, default 0.1), or `alpha_u` and `alpha_v`: roughness (floats only).
-//! - `sample_visible` (boolean, default true): sample visible normals.
-//! - `material`, `eta`, `k`: as `conductor` (default: `none`, a perfect reflector).
-//! - `specular_reflectance` (rgb, float or texture; default 1): a tint.
+//! Parameters of `roughconductor`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `distribution` | string | `beckmann` | Microfacet distribution: `beckmann` or `ggx`. |
+//! | `alpha` | float | 0.1 | Roughness; or give `alpha_u` and `alpha_v` instead. |
+//! | `alpha_u` | float | 0.1 | Roughness along the first tangent, given with `alpha_v` (an anisotropic surface). |
+//! | `alpha_v` | float | 0.1 | Roughness along the second tangent, given with `alpha_u`. |
+//! | `sample_visible` | boolean | true | Sample visible normals. |
+//! | `material` | string | `none` | As `conductor`'s: only `none`, a perfect reflector. |
+//! | `eta` | rgb, float or texture | 0 | As `conductor`'s. |
+//! | `k` | rgb, float or texture | 1 | As `conductor`'s. |
+//! | `specular_reflectance` | rgb, float or texture | 1 | A tint. |
+//!
+//! Roughnesses are floats only (no textures) and must not be negative.
 
 use super::conductor::ConductorIor;
 use super::diffuse::reflectance_param;

@@ -2,13 +2,20 @@
 //! lobe plus a diffuse lobe weighted by the coating's rough transmittance in and out; one-sided,
 //! as Mitsuba's.
 //!
-//! XML parameters:
-//! - `diffuse_reflectance` (rgb, float or texture; default 0.5), `specular_reflectance` (rgb,
-//!   float or texture; default 1), `int_ior` (default `polypropylene` = 1.49), `ext_ior`
-//!   (default `air` = 1.000277), `nonlinear` (default false): as `plastic`. The two indices
-//!   must differ.
-//! - `distribution` (`beckmann` default, or `ggx`), `alpha` (float, default 0.1; isotropic
-//!   only), `sample_visible` (default true): the coating's roughness.
+//! Parameters of `roughplastic`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `diffuse_reflectance` | rgb, float or texture | 0.5 | As `plastic`'s. |
+//! | `specular_reflectance` | rgb, float or texture | 1 | As `plastic`'s. |
+//! | `int_ior` | float or material name | `polypropylene` (1.49) | As `plastic`'s; must differ from `ext_ior`. |
+//! | `ext_ior` | float or material name | `air` (1.000277) | As `plastic`'s. |
+//! | `nonlinear` | boolean | false | As `plastic`'s. |
+//! | `distribution` | string | `beckmann` | The coating's microfacet distribution: `beckmann` or `ggx`. |
+//! | `alpha` | float | 0.1 | The coating's roughness (isotropic only). |
+//! | `alpha_u` | float | 0.1 | With `alpha_v`, instead of `alpha`: accepted when the two are equal; unequal (anisotropic) is an error. |
+//! | `alpha_v` | float | 0.1 | See `alpha_u`. |
+//! | `sample_visible` | boolean | true | Sample the coating's visible normals. |
 //!
 //! As Mitsuba does, the coating's external transmittance T(cos theta) is tabulated at 64
 //! cosines and interpolated linearly, and its internal diffuse reflectance is

@@ -1,9 +1,11 @@
 //! `twosided`: makes one-sided reflection models reflect on both sides. The back side sees
 //! its directions mirrored through the surface (z negated), as Mitsuba's adapter does.
 //!
-//! XML parameters (nested, unnamed):
-//! - one `<bsdf>`: used for both sides; or two: the first for the front, the second for the
-//!   back. Transmissive models (`dielectric`) cannot be nested, as in Mitsuba.
+//! Parameters of `twosided`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | nested `<bsdf>` | bsdf, unnamed | required | One: used for both sides; or two: the first for the front, the second for the back. Transmissive models (`dielectric`) cannot be nested, as in Mitsuba. |
 
 use super::interface::{Bsdf, BsdfSample};
 use crate::error::{Error, Result};

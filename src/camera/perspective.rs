@@ -1,20 +1,20 @@
 //! `perspective`: a pinhole camera, with Mitsuba 3's conventions.
 //!
-//! Parameters (`<sensor type="perspective">`):
-//! - `fov` (float, degrees): the field of view along `fov_axis`. Absent, Mitsuba's default
-//!   lens applies: a 50 mm focal length on a 36 mm wide frame (39.6 degrees along x).
-//! - `fov_axis` (string, `x`): `x`, `y`, `diagonal`, `smaller` or `larger`.
-//! - `near_clip` (float, 0.01), `far_clip` (float, 10000): distances along the ray direction
-//!   projected on the view axis, as Mitsuba measures them.
-//! - `to_world` (transform): camera to world; the camera looks down local +Z, local +X is the
-//!   image's left and local +Y its top (what `lookat` builds). It must not scale.
-//! - `principal_point_offset_x`, `principal_point_offset_y` (floats, 0): the principal point's
-//!   offset from the film's centre, in fractions of its width and height. As in Mitsuba 3.9.1,
-//!   the image moves the other way: with an x offset of 0.1, a sphere at the centre of a 64 x 48
-//!   film rendered by Mitsuba moved 6.4 pixels to the left, and with a y offset of 0.1 up by 4.7
-//!   (the centroid of its mask; 4.8 expected).
-//! - nested `film` (see [`crate::film::FilmConfig`]) and `sampler`
-//!   (see [`crate::sampler::SamplerConfig`]).
+//! Parameters of `perspective`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `fov` | float | 39.6 | The field of view along `fov_axis`, in degrees, in (0, 180). Absent, Mitsuba's default lens applies: a 50 mm focal length on a 36 mm wide frame (39.6 degrees along x). |
+//! | `fov_axis` | string | `x` | `x`, `y`, `diagonal`, `smaller` or `larger`. |
+//! | `near_clip` | float | 0.01 | A distance along the ray direction projected on the view axis, as Mitsuba measures it; 0 < `near_clip` < `far_clip`. |
+//! | `far_clip` | float | 10000 | Likewise. |
+//! | `to_world` | transform | identity | Camera to world; the camera looks down local +Z, local +X is the image's left and local +Y its top (what `lookat` builds). It must not scale. |
+//! | `principal_point_offset_x` | float | 0 | The principal point's offset from the film's centre, in fractions of the film's width. As in Mitsuba 3.9.1, the image moves the other way: a positive offset moves it left. |
+//! | `principal_point_offset_y` | float | 0 | Likewise in fractions of its height: a positive offset moves the image up. |
+//! | nested `<film>` | film | `hdrfilm` | See [`crate::film::FilmConfig`]. |
+//! | nested `<sampler>` | sampler | `independent` | See [`crate::sampler::SamplerConfig`]. |
+//!
+//! The renders of Mitsuba that showed the offset's convention are logged in `docs/benchmarks.md`.
 
 use crate::error::Result;
 use crate::film::FilmConfig;

@@ -1,7 +1,12 @@
 //! `area`: emission from the front side of the shape it is nested in.
 //!
-//! Parameters: `radiance` (rgb or float, 1). The front side is the side the shading normal
-//! points to (Mitsuba's `cos_theta(si.wi) > 0`).
+//! Parameters of `area`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `radiance` | rgb or float | 1 | Emitted radiance, finite and not negative. |
+//!
+//! The front side is the side the shading normal points to (Mitsuba's `cos_theta(si.wi) > 0`).
 //!
 //! Sampling a mesh picks a triangle in proportion to its area and a uniform point on it, so the
 //! density is 1 / (total area) over the surface, converted to solid angle; an untextured

@@ -1,6 +1,10 @@
 //! `constant`: the ambient light, uniform radiance from every direction.
 //!
-//! Parameters: `radiance` (rgb or float, 1).
+//! Parameters of `constant`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `radiance` | rgb or float | 1 | Radiance from every direction, finite and not negative. |
 //!
 //! Mitsuba samples it uniformly over the sphere; dynadog draws cosine-weighted directions
 //! around the gathering point's normal instead, which is exact importance sampling for diffuse

@@ -1,8 +1,12 @@
 //! `directional`: parallel light, as from a very distant sun.
 //!
-//! Parameters: `irradiance` (rgb or float, 1): power per unit area perpendicular to the light;
-//! `direction` (vector): the direction the light travels, in world space; or instead
-//! `to_world` (transform), whose local +Z is that direction.
+//! Parameters of `directional`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `irradiance` | rgb or float | 1 | Power per unit area perpendicular to the light, finite and not negative. |
+//! | `direction` | vector | +Z | The direction the light travels, in world space (finite, not zero); or give `to_world` instead. |
+//! | `to_world` | transform | identity | Instead of `direction`: its local +Z is that direction. |
 
 use super::interface::{EmitterSample, emission_param};
 use crate::error::Result;

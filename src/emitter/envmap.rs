@@ -1,7 +1,12 @@
 //! `envmap`: environment radiance from an equirectangular (latitude-longitude) image.
 //!
-//! Parameters: `filename` (string; EXR, HDR, or an LDR image, which is linearised), `scale`
-//! (float, 1), `to_world` (transform, a rotation).
+//! Parameters of `envmap`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `filename` | string | required | EXR, HDR, or an LDR image, which is linearised; relative to the file that declares it. |
+//! | `scale` | float | 1 | Multiplies the image's radiance; not negative. |
+//! | `to_world` | transform | identity | Emitter to world: a rotation (any finite, invertible transform is taken). |
 //!
 //! Conventions (Mitsuba 3.9.1): an emitter-space direction d maps to u = atan2(d.x, -d.z) / 2pi,
 //! v = acos(d.y) / pi, so +Y is the top row and the image centre faces +Z. The lookup is
@@ -17,12 +22,11 @@
 //! sampling*, SIGGRAPH Asia 2019): the luminance *above the map's mean*, so that
 //! next-event estimation spends its rays on the bright part, and the dim rest, which the
 //! BSDF-sampled ray finds as readily, is left to that ray (MIS with the same densities keeps
-//! the estimate unbiased). On the cross-check scenes lit by the envmap alone this lowers the
-//! mean squared error at equal samples by about 1.16x. A map with nothing above its mean (a
-//! uniform one) keeps the plain weights. An estimate with no BSDF-sampled counterpart uses
-//! [`EnvMap::sample_covering`]. From a surface, the cells are weighted further by a factor for
-//! their cosine to the surface's normal, or a power of their cosine to a glossy lobe's axis,
-//! per bin of axes ([`super::envmap_bins`], [`super::aim`]).
+//! the estimate unbiased; what it gains is logged in `docs/benchmarks.md`). A map with nothing
+//! above its mean (a uniform one) keeps the plain weights. An estimate with no BSDF-sampled
+//! counterpart uses [`EnvMap::sample_covering`]. From a surface, the cells are weighted further
+//! by a factor for their cosine to the surface's normal, or a power of their cosine to a glossy
+//! lobe's axis, per bin of axes ([`super::envmap_bins`], [`super::aim`]).
 
 use super::aim::{Aim, LOBES};
 use super::constant::{pdf_about_normal, sample_about_normal};

@@ -5,6 +5,10 @@
 //! direction towards it from a point ([`Emitter::sample`]), and the solid-angle density with
 //! which that strategy would have produced a direction found otherwise ([`Emitter::pdf_env`],
 //! [`AreaLight::pdf_hit`]).
+//!
+//! Each plugin file (`area`, `constant`, `envmap`, `directional`, `point`) lists its XML
+//! parameters in a table at the top, in the format [`crate::params`] describes. The spot light
+//! is built from glTF only: it is not an XML plugin.
 
 pub mod aim;
 pub mod area;

@@ -1,7 +1,12 @@
 //! `point`: an isotropic point light.
 //!
-//! Parameters: `intensity` (rgb or float, 1): power per unit solid angle; `position` (point),
-//! or instead `to_world` (transform) whose translation is the position.
+//! Parameters of `point`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `intensity` | rgb or float | 1 | Power per unit solid angle, finite and not negative. |
+//! | `position` | point | origin | The light's position; or give `to_world` instead. |
+//! | `to_world` | transform | identity | Instead of `position`: its translation is the position. |
 
 use super::interface::{EmitterSample, emission_param};
 use crate::error::Result;

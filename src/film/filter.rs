@@ -5,10 +5,19 @@
 //! does. Sharing samples between neighbouring pixels this way lowers each pixel's variance
 //! (by about 3x for the default gaussian) at the same samples per pixel.
 //!
-//! `<rfilter type="gaussian">`: `stddev` (float, 0.5); radius 4 stddev; the curve is shifted
-//! down so it reaches zero at the radius, and, as in Mitsuba, evaluated from a table of 32
-//! values at `radius * i / 31` (a staircase, which is what Mitsuba actually splats with).
-//! `<rfilter type="box">`: each sample counts only in the pixel it falls in.
+//! Parameters of `gaussian`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `stddev` | float | 0.5 | The standard deviation in pixels, in (0, 4]; the radius is 4 `stddev`. |
+//!
+//! The gaussian is shifted down so it reaches zero at the radius, and, as in Mitsuba, evaluated
+//! from a table of 32 values at `radius * i / 31` (a staircase, which is what Mitsuba actually
+//! splats with).
+//!
+//! Parameters of `box`: none.
+//!
+//! With the box each sample counts only in the pixel it falls in.
 
 use crate::error::Result;
 use crate::math::rounding::{ceil_i64, floor_i64};

@@ -1,5 +1,20 @@
 //! The film: image size, reconstruction filter, and the per-pixel accumulation of beauty and
-//! AOV channels.
+//! AOV channels. The film plugin, `hdrfilm`, is read here ([`FilmConfig`]); the reconstruction
+//! filters, `gaussian` and `box`, in [`filter`]. Each plugin documents its parameters in a
+//! table, in the format [`crate::params`] describes.
+//!
+//! Parameters of `hdrfilm`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `width` | integer | 768 | The width in pixels. |
+//! | `height` | integer | 576 | The height in pixels. Sizes up to [`MAX_FILM_SIDE`] a side and [`MAX_FILM_PIXELS`] in all are accepted. |
+//! | `pixel_format` | string | - | Accepted and ignored: dynadog always writes 32-bit float EXR with named channels. |
+//! | `component_format` | string | - | Likewise. |
+//! | `file_format` | string | - | Likewise. |
+//! | `banner` | boolean | false | Accepted and ignored. |
+//! | `sample_border` | boolean | false | Accepted and ignored. |
+//! | nested `<rfilter>` | rfilter | `gaussian` | At most one: `<rfilter type="gaussian">` or `<rfilter type="box"/>` ([`filter`]). |
 
 pub mod filter;
 pub mod image;
@@ -17,12 +32,7 @@ pub const MAX_FILM_SIDE: u32 = 1 << 15;
 /// The largest pixel count accepted (refused before anything is allocated).
 pub const MAX_FILM_PIXELS: u64 = 1 << 28;
 
-/// `<film type="hdrfilm">` parameters:
-/// - `width` (integer, 768), `height` (integer, 576);
-/// - nested `<rfilter type="gaussian">` (`stddev`, 0.5) or `<rfilter type="box"/>`; gaussian
-///   by default;
-/// - `pixel_format`, `component_format`, `file_format` are accepted and ignored: dynadog
-///   always writes 32-bit float EXR with named channels.
+/// What a `<film type="hdrfilm">` declares (its parameters: the [module](self)'s table).
 #[derive(Clone, Debug, PartialEq)]
 pub struct FilmConfig {
     /// Width in pixels.

@@ -2,10 +2,13 @@
 //! ([`crate::integrator::path`]), read here so that the scene layer stays below the integrator
 //! that renders it.
 //!
-//! Parameters: `max_depth` (integer, -1 = unbounded; 1 = only emitters seen directly, 2 =
-//! direct lighting), `rr_depth` (integer, 5: from this depth a path survives with probability
-//! min(max(throughput) * eta^2, 0.95)), `hide_emitters` (boolean, false: when true, emitters
-//! seen directly by the camera are black).
+//! Parameters of `path`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `max_depth` | integer | -1 | The longest path in vertices: -1 = unbounded; 1 = only emitters seen directly, 2 = direct lighting. |
+//! | `rr_depth` | integer | 5 | From this depth a path survives with probability min(max(throughput) * eta^2, 0.95); positive. |
+//! | `hide_emitters` | boolean | false | When true, emitters seen directly by the camera are black. |
 
 use crate::error::Result;
 use crate::params::node::Node;

@@ -1,5 +1,8 @@
 //! Shapes. Every shape becomes a triangle [`Mesh`] in world space; spheres, disks and
 //! rectangles keep their analytic description so that hits, shading normals and (u, v) are exact.
+//!
+//! Every shape plugin is built in [`primitives`], whose module doc lists their XML parameters in
+//! tables, in the format [`crate::params`] describes.
 
 pub mod alpha;
 pub mod mesh;

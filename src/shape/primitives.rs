@@ -2,12 +2,36 @@
 //! (read by [`super::obj`] and [`super::ply`]), all turned into world-space triangle
 //! [`Mesh`]es with Mitsuba 3's conventions.
 //!
-//! Parameters every shape accepts: `to_world` (transform), `flip_normals` (boolean, false),
-//! one nested or referenced `<bsdf>` (default: `diffuse` 0.5, or a black `diffuse` on a shape
-//! that emits, as in Mitsuba) and one nested
-//! `<emitter type="area">`. `obj` and `ply` also take `filename`, `face_normals` (boolean,
-//! false) and `flip_tex_coords` (boolean; true for obj, false for ply). `sphere` takes
-//! `center` (point, origin) and `radius` (float, 1).
+//! Parameters of every shape (`obj`, `ply`, `rectangle`, `disk`, `cube`, `sphere`):
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `to_world` | transform | identity | Object to world; finite and invertible. |
+//! | `flip_normals` | boolean | false | Turn the normals, and so the front side, around. |
+//! | `silhouette_sampling_weight` | float | 1 | Read and ignored: Mitsuba's shapes take it for differentiable rendering only. |
+//! | nested `<bsdf>` | bsdf | `diffuse` 0.5 | One, nested or referenced (with a name or without: names are ignored). Absent: `diffuse` 0.5, or a black `diffuse` on a shape that emits, as in Mitsuba. |
+//! | nested `<emitter>` | emitter | none | One `<emitter type="area">`: the shape emits. |
+//!
+//! Parameters of `obj`, `ply`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `filename` | string | required | The mesh file ([`super::obj`], [`super::ply`]), relative to the file that declares it. |
+//! | `face_normals` | boolean | false | Discard the file's vertex normals and shade with the faces' normals. |
+//! | `flip_tex_coords` | boolean | true for `obj`, false for `ply` | Map v to 1 - v. |
+//!
+//! Parameters of `cube`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `face_normals` | boolean | false | Shade with the faces' normals (no vertex normals). |
+//!
+//! Parameters of `sphere`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `center` | point | origin | The centre. |
+//! | `radius` | float | 1 | The radius; positive. |
 //!
 //! Orientation follows Mitsuba: meshes (obj, ply, cube) take their geometric normal from the
 //! world-space winding and transform vertex normals by the inverse transpose, so a mirroring

@@ -1,15 +1,14 @@
 //! `bitmap`: an image texture, looked up as Mitsuba 3's bitmap plugin does.
 //!
-//! XML parameters:
-//! - `filename` (string, required): PNG, JPEG, OpenEXR or Radiance HDR, relative to the file
-//!   that declares it.
-//! - `filter_type` (string): `bilinear` (default) or `nearest`.
-//! - `wrap_mode` (string): `repeat` (default), `mirror` or `clamp`.
-//! - `raw` (boolean, default false): keep stored values; otherwise sRGB-encoded (8/16-bit)
-//!   images are linearised.
-//! - `to_uv` (transform, default identity): applied to (u, v) before the lookup; of a 4x4
-//!   matrix only the upper-left 2x2 block and the x/y translation are used (Mitsuba's
-//!   `Transform4f::extract`).
+//! Parameters of `bitmap`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `filename` | string | required | PNG, JPEG, OpenEXR or Radiance HDR, relative to the file that declares it. |
+//! | `filter_type` | string | `bilinear` | `bilinear` or `nearest`. |
+//! | `wrap_mode` | string | `repeat` | `repeat`, `mirror` or `clamp`. |
+//! | `raw` | boolean | false | Keep stored values; otherwise sRGB-encoded (8/16-bit) images are linearised. |
+//! | `to_uv` | transform | identity | Applied to (u, v) before the lookup; of a 4x4 matrix only the upper-left 2x2 block and the x/y translation are used (Mitsuba's `Transform4f::extract`). |
 //!
 //! Texel (i, j) has its centre at ((i + 0.5) / width, (j + 0.5) / height), and v = 0 is the
 //! top row of the file. Bilinear lookups interpolate the four texels around

@@ -1,12 +1,13 @@
 //! `checkerboard`: a procedural two-colour checkerboard with 2x2 checks per unit of (u, v),
 //! as Mitsuba 3's.
 //!
-//! XML parameters:
-//! - `color0` (rgb, float or texture; default 0.4): the checks where frac(u) and frac(v) are
-//!   on the same side of 0.5 (including the one at the origin).
-//! - `color1` (rgb, float or texture; default 0.2): the others.
-//! - `to_uv` (transform, default identity): applied to (u, v) first (see `bitmap`). Nested
-//!   textures are looked up at the untransformed (u, v), as Mitsuba does.
+//! Parameters of `checkerboard`:
+//!
+//! | Parameter | Type | Default | Description |
+//! |---|---|---|---|
+//! | `color0` | rgb, float or texture | 0.4 | The checks where frac(u) and frac(v) are on the same side of 0.5 (including the one at the origin). |
+//! | `color1` | rgb, float or texture | 0.2 | The others. |
+//! | `to_uv` | transform | identity | Applied to (u, v) first (as `bitmap`'s). Nested textures are looked up at the untransformed (u, v), as Mitsuba does. |
 
 use super::bitmap::UvTransform;
 use super::interface::Texture;

@@ -1,4 +1,6 @@
 //! Textures: colours that vary over a surface's (u, v), usable wherever a colour parameter is.
+//! Each plugin file (`bitmap`, `checkerboard`) lists its XML parameters in a table at the top,
+//! in the format [`crate::params`] describes.
 
 use crate::error::Result;
 use crate::math::Rgb;
