@@ -26,6 +26,11 @@
 //! (`twosided`'s `<bsdf>`, a shape's `<bsdf>` and `<emitter>`) are rows whose first cell is not
 //! one name in backticks (``nested `<bsdf>` ``). What the table cannot hold (conventions, how
 //! Mitsuba differs) goes in prose after it.
+//!
+//! A test in the scene layer keeps the tables exact: it builds every plugin from declarations
+//! that take each branch of its constructor, records the names it asks for
+//! ([`props::record_parameter_names`]) and fails on any name read but not in its tables, or in
+//! its tables but never read.
 
 pub mod context;
 pub mod node;

@@ -7,6 +7,8 @@ pub mod builder;
 pub mod gltf;
 pub mod integrator;
 pub mod loader;
+#[cfg(test)]
+mod plugin_tables;
 pub mod xml;
 
 pub use assembled::Scene;

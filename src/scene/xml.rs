@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// Elements that declare plugin objects.
-const OBJECT_TAGS: [&str; 9] =
+pub(super) const OBJECT_TAGS: [&str; 9] =
     ["integrator", "sensor", "film", "rfilter", "sampler", "shape", "bsdf", "texture", "emitter"];
 
 /// Elements that declare properties.
