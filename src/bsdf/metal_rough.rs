@@ -96,9 +96,8 @@ impl MetalRough {
         let metal = (l.base + (Rgb::ONE - l.base) * schlick) * spec;
         // The layer's weight is Fresnel at the incident angle, not at v.h as in the
         // specification's fresnel_mix: with v.h a white base reflects more than arrives at
-        // grazing angles (2.6% more at 85 degrees for roughness 0.15, measured with
-        // check_bsdf); at the incident angle it is a convex mix of two lobes that each
-        // conserve energy.
+        // grazing angles (`check_bsdf` measures it; docs/gltf.md gives the figure); at the
+        // incident angle it is a convex mix of two lobes that each conserve energy.
         let f = self.specular * (DIELECTRIC_F0 + (1.0 - DIELECTRIC_F0) * (1.0 - wi.z).powi(5));
         let dielectric = l.base * (FRAC_1_PI * (1.0 - f)) + Rgb::splat(f * spec);
         (dielectric * (1.0 - l.metallic) + metal * l.metallic) * wo.z

@@ -89,9 +89,8 @@ pub struct EnvMap {
     /// The same, times a factor for the cosine to the surface normal or a power of it to a
     /// glossy lobe's axis (see [`NormalBins`]), one table per lobe of [`Aim`], for samples from
     /// a surface; only for a rigid `to_world`, which keeps angles. Each is built on first use
-    /// (for the 128 x 64 test map, the shared blocks took 2.7 ms and each lobe's 384 bins
-    /// 4.6 ms): an envmap that is only seen, never sampled, needs none, and scenes without
-    /// rough metals need only the cosine's. Boxed: four tables' headers would make every
+    /// (their build times are in `docs/benchmarks.md`): an envmap that is only seen, never
+    /// sampled, needs none, and scenes without rough metals need only the cosine's. Boxed: four tables' headers would make every
     /// emitter as large.
     bins: Box<Bins>,
     /// Integral of the bilinear weights over \[0,1\]^2 (0: a black map).
