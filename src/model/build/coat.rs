@@ -333,113 +333,137 @@ impl CoatSpec {
     }
 
     fn pattern_colour(&self, s: &SurfacePoint, a: &Anatomy) -> Colour {
-        let (p, n) = (s.position, s.normal);
-        let base = self.base;
+        let (base, seed) = (self.base, self.seed);
         match self.pattern {
             Pattern::Solid => base,
             Pattern::Points { tan } => {
-                let t = tan_points(s, a, self.seed);
+                let t = tan_points(s, a, seed);
                 mix(base, tan, t)
             }
-            Pattern::Tricolour { tan, white } => {
-                // Black saddle over the back of the trunk, tan elsewhere, white below.
-                let saddle = match s.region {
-                    Region::Torso => {
-                        let inside = smoothstep(a.pelvis.z - 0.02, a.pelvis.z + 0.08, p.z)
-                            * (1.0 - smoothstep(a.withers.z - 0.06, a.withers.z + 0.04, p.z));
-                        inside * smoothstep(-0.05, 0.25, n.y + 0.1 * fbm(self.seed, p * 12.0, 2, 0.5))
-                    }
-                    _ => 0.0,
-                };
-                let mut c = mix(tan, base, saddle);
-                let w = white_markings(s, a, self.seed, true);
-                c = mix(c, white, w);
-                c
-            }
-            Pattern::Brindle { stripe } => {
-                // Stripes run dorso-ventrally: bands across the body's long axis, wobbled by
-                // noise; thinner and fainter on the head and legs.
-                let wobble = 0.35 * fbm(self.seed, p * 6.0, 3, 0.55);
-                let phase = (p.z * 38.0 + p.y * 9.0 + wobble * 6.0).sin();
-                let thin = 0.45 + 0.25 * gradient_noise(self.seed ^ 9, p * 20.0);
-                let t = smoothstep(thin, thin + 0.25, phase);
-                let strength = match s.region {
-                    Region::Head | Region::Muzzle | Region::Ear => 0.5,
-                    Region::LowerLeg | Region::Paw => 0.6,
-                    _ => 0.9,
-                };
-                let muzzle_mask = if s.region == Region::Muzzle { 0.8 } else { 0.0 };
-                mix(mix(base, stripe, t * strength), stripe, muzzle_mask)
-            }
-            Pattern::Merle { patch } => {
-                // Patches of undiluted colour: thresholded noise at two scales, ragged edges.
-                let big = fbm(self.seed, p * 7.0, 4, 0.55);
-                let small = gradient_noise(self.seed ^ 3, p * 28.0);
-                let t = smoothstep(0.12, 0.2, big + 0.25 * small);
-                let mut c = mix(base, patch, t);
-                // Merles usually carry tan points and white trim too.
-                c = mix(c, TAN, 0.8 * tan_points(s, a, self.seed) * (1.0 - t));
-                mix(c, WHITE, white_markings(s, a, self.seed, false))
-            }
-            Pattern::Spots { spot } => {
-                // Round spots, 2-3 cm, denser on the body; smaller on the legs and head.
-                let size = match s.region {
-                    Region::Head | Region::Muzzle | Region::LowerLeg | Region::Paw => 36.0,
-                    Region::Ear => 1.0,
-                    _ => 24.0,
-                };
-                if s.region == Region::Ear {
-                    // Dalmatian ears are often solidly spotted.
-                    return mix(base, spot, smoothstep(-0.1, 0.1, fbm(self.seed, p * 30.0, 2, 0.5)));
-                }
-                let (d, id) = cellular(self.seed, p * size);
-                let radius = 0.22 + 0.18 * id;
-                let t = 1.0 - smoothstep(radius - 0.05, radius + 0.02, d + 0.03 * gradient_noise(self.seed, p * 90.0));
-                mix(base, spot, t)
-            }
-            Pattern::Piebald { patch } => {
-                let bias = match s.region {
-                    Region::Head | Region::Ear => 0.55,
-                    Region::Muzzle => 0.1,
-                    Region::LowerLeg | Region::Paw => -0.6,
-                    Region::Tail => 0.1,
-                    _ => 0.0,
-                };
-                let v = fbm(self.seed, p * 4.5, 4, 0.5) + bias - 0.05 * n.y.min(0.0).abs() * 4.0;
-                let t = smoothstep(0.0, 0.06, v);
-                // A white blaze down the face even where the head is coloured.
-                let blaze = blaze(s, a);
-                mix(base, patch, t * (1.0 - blaze))
-            }
-            Pattern::Sable { tips } => {
-                let dorsal = smoothstep(-0.1, 0.7, n.y);
-                let amount = match s.region {
-                    Region::Torso | Region::Neck => 0.75 * dorsal,
-                    Region::Tail => 0.6 * dorsal,
-                    Region::Ear => 0.8,
-                    Region::Muzzle => 0.85,
-                    Region::Head => 0.35 + 0.3 * dorsal,
-                    _ => 0.1,
-                };
-                let tipping = 0.5 + 0.5 * gradient_noise(self.seed ^ 5, p * 70.0);
-                let lighter_below = mix(base, WHITE, 0.35 * smoothstep(0.0, -0.8, n.y));
-                mix(lighter_below, tips, (amount * (0.7 + 0.5 * tipping)).min(1.0))
-            }
-            Pattern::Roan { fleck } => {
-                // A few large patches (head, ears, saddle) plus flecks everywhere else.
-                let patch_bias = match s.region {
-                    Region::Head | Region::Ear => 0.6,
-                    _ => -0.15,
-                };
-                let patches = smoothstep(0.05, 0.12, fbm(self.seed, p * 5.0, 4, 0.5) + patch_bias);
-                let (d, _) = cellular(self.seed ^ 77, p * 160.0);
-                let fleck_t = 1.0 - smoothstep(0.25, 0.4, d);
-                let density = 0.55 + 0.35 * fbm(self.seed ^ 4, p * 3.0, 2, 0.5);
-                let c = mix(base, fleck, fleck_t * density);
-                mix(c, fleck, patches)
-            }
+            Pattern::Tricolour { tan, white } => tricolour(base, tan, white, s, a, seed),
+            Pattern::Brindle { stripe } => brindle(base, stripe, s, seed),
+            Pattern::Merle { patch } => merle(base, patch, s, a, seed),
+            Pattern::Spots { spot } => spots(base, spot, s, seed),
+            Pattern::Piebald { patch } => piebald(base, patch, s, a, seed),
+            Pattern::Sable { tips } => sable(base, tips, s, seed),
+            Pattern::Roan { fleck } => roan(base, fleck, s, seed),
         }
     }
+}
+
+/// [`Pattern::Tricolour`]: a black saddle over the back of the trunk, tan elsewhere, white
+/// below.
+fn tricolour(base: Colour, tan: Colour, white: Colour, s: &SurfacePoint, a: &Anatomy, seed: u32) -> Colour {
+    let (p, n) = (s.position, s.normal);
+    let saddle = match s.region {
+        Region::Torso => {
+            let inside = smoothstep(a.pelvis.z - 0.02, a.pelvis.z + 0.08, p.z)
+                * (1.0 - smoothstep(a.withers.z - 0.06, a.withers.z + 0.04, p.z));
+            inside * smoothstep(-0.05, 0.25, n.y + 0.1 * fbm(seed, p * 12.0, 2, 0.5))
+        }
+        _ => 0.0,
+    };
+    let mut c = mix(tan, base, saddle);
+    let w = white_markings(s, a, seed, true);
+    c = mix(c, white, w);
+    c
+}
+
+/// [`Pattern::Brindle`]: stripes run dorso-ventrally, bands across the body's long axis
+/// wobbled by noise; thinner and fainter on the head and legs.
+fn brindle(base: Colour, stripe: Colour, s: &SurfacePoint, seed: u32) -> Colour {
+    let p = s.position;
+    let wobble = 0.35 * fbm(seed, p * 6.0, 3, 0.55);
+    let phase = (p.z * 38.0 + p.y * 9.0 + wobble * 6.0).sin();
+    let thin = 0.45 + 0.25 * gradient_noise(seed ^ 9, p * 20.0);
+    let t = smoothstep(thin, thin + 0.25, phase);
+    let strength = match s.region {
+        Region::Head | Region::Muzzle | Region::Ear => 0.5,
+        Region::LowerLeg | Region::Paw => 0.6,
+        _ => 0.9,
+    };
+    let muzzle_mask = if s.region == Region::Muzzle { 0.8 } else { 0.0 };
+    mix(mix(base, stripe, t * strength), stripe, muzzle_mask)
+}
+
+/// [`Pattern::Merle`]: patches of undiluted colour, thresholded noise at two scales with
+/// ragged edges.
+fn merle(base: Colour, patch: Colour, s: &SurfacePoint, a: &Anatomy, seed: u32) -> Colour {
+    let p = s.position;
+    let big = fbm(seed, p * 7.0, 4, 0.55);
+    let small = gradient_noise(seed ^ 3, p * 28.0);
+    let t = smoothstep(0.12, 0.2, big + 0.25 * small);
+    let mut c = mix(base, patch, t);
+    // Merles usually carry tan points and white trim too.
+    c = mix(c, TAN, 0.8 * tan_points(s, a, seed) * (1.0 - t));
+    mix(c, WHITE, white_markings(s, a, seed, false))
+}
+
+/// [`Pattern::Spots`]: round spots, 2-3 cm, denser on the body; smaller on the legs and head.
+fn spots(base: Colour, spot: Colour, s: &SurfacePoint, seed: u32) -> Colour {
+    let p = s.position;
+    let size = match s.region {
+        Region::Head | Region::Muzzle | Region::LowerLeg | Region::Paw => 36.0,
+        Region::Ear => 1.0,
+        _ => 24.0,
+    };
+    if s.region == Region::Ear {
+        // Dalmatian ears are often solidly spotted.
+        return mix(base, spot, smoothstep(-0.1, 0.1, fbm(seed, p * 30.0, 2, 0.5)));
+    }
+    let (d, id) = cellular(seed, p * size);
+    let radius = 0.22 + 0.18 * id;
+    let t = 1.0 - smoothstep(radius - 0.05, radius + 0.02, d + 0.03 * gradient_noise(seed, p * 90.0));
+    mix(base, spot, t)
+}
+
+/// [`Pattern::Piebald`]: large patches, most likely on the head and least on the legs.
+fn piebald(base: Colour, patch: Colour, s: &SurfacePoint, a: &Anatomy, seed: u32) -> Colour {
+    let (p, n) = (s.position, s.normal);
+    let bias = match s.region {
+        Region::Head | Region::Ear => 0.55,
+        Region::Muzzle => 0.1,
+        Region::LowerLeg | Region::Paw => -0.6,
+        Region::Tail => 0.1,
+        _ => 0.0,
+    };
+    let v = fbm(seed, p * 4.5, 4, 0.5) + bias - 0.05 * n.y.min(0.0).abs() * 4.0;
+    let t = smoothstep(0.0, 0.06, v);
+    // A white blaze down the face even where the head is coloured.
+    let blaze = blaze(s, a);
+    mix(base, patch, t * (1.0 - blaze))
+}
+
+/// [`Pattern::Sable`]: dark-tipped hair, most on the back, ears and muzzle; lighter below.
+fn sable(base: Colour, tips: Colour, s: &SurfacePoint, seed: u32) -> Colour {
+    let (p, n) = (s.position, s.normal);
+    let dorsal = smoothstep(-0.1, 0.7, n.y);
+    let amount = match s.region {
+        Region::Torso | Region::Neck => 0.75 * dorsal,
+        Region::Tail => 0.6 * dorsal,
+        Region::Ear => 0.8,
+        Region::Muzzle => 0.85,
+        Region::Head => 0.35 + 0.3 * dorsal,
+        _ => 0.1,
+    };
+    let tipping = 0.5 + 0.5 * gradient_noise(seed ^ 5, p * 70.0);
+    let lighter_below = mix(base, WHITE, 0.35 * smoothstep(0.0, -0.8, n.y));
+    mix(lighter_below, tips, (amount * (0.7 + 0.5 * tipping)).min(1.0))
+}
+
+/// [`Pattern::Roan`]: a few large patches (head, ears, saddle) plus flecks everywhere else.
+fn roan(base: Colour, fleck: Colour, s: &SurfacePoint, seed: u32) -> Colour {
+    let p = s.position;
+    let patch_bias = match s.region {
+        Region::Head | Region::Ear => 0.6,
+        _ => -0.15,
+    };
+    let patches = smoothstep(0.05, 0.12, fbm(seed, p * 5.0, 4, 0.5) + patch_bias);
+    let (d, _) = cellular(seed ^ 77, p * 160.0);
+    let fleck_t = 1.0 - smoothstep(0.25, 0.4, d);
+    let density = 0.55 + 0.35 * fbm(seed ^ 4, p * 3.0, 2, 0.5);
+    let c = mix(base, fleck, fleck_t * density);
+    mix(c, fleck, patches)
 }
 
 /// Where black-and-tan (and merle, tricolour) dogs carry tan: 0..1.
