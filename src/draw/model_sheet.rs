@@ -85,15 +85,24 @@ fn render_tile(model: &DogModel, spec: &TileSpec, opts: &SheetOptions) -> Result
     Ok(tonemap_to_srgb8(&img.rgb(), 0.0, Tonemap::Filmic))
 }
 
+/// Tiles per row of the breed and clip rows.
+const PER_ROW: usize = 6;
+
 /// The sheet as 8-bit RGB: rows of tiles, each labelled; returns (width, height, pixels).
 pub fn contact_sheet(model: &DogModel, opts: &SheetOptions) -> Result<(u32, u32, Vec<u8>)> {
+    let mut rows = component_rows(model, opts);
+    rows.extend(breed_rows(model));
+    rows.extend(clip_rows(model, opts)?);
+    render_rows(model, &rows, opts)
+}
+
+/// One row per component: a shape component at -2 / 0 / +2 sigma (mean texture), then a
+/// texture component (mean shape).
+fn component_rows(model: &DogModel, opts: &SheetOptions) -> Vec<Vec<TileSpec>> {
     let zero_s = vec![0.0; model.shape.len()];
     let zero_t = vec![0.0; model.texture.len()];
-    let mut rows: Vec<Vec<TileSpec>> = Vec::new();
-    let rest = || Pose::REST;
-    // Each row: a shape component at -2 / 0 / +2 sigma (mean texture), then a texture
-    // component (mean shape).
     let sigmas = [-2.0f32, 0.0, 2.0];
+    let mut rows: Vec<Vec<TileSpec>> = Vec::new();
     for k in 0..opts.components.min(model.shape.len().max(model.texture.len())) {
         let mut row = Vec::new();
         if k < model.shape.len() {
@@ -104,7 +113,7 @@ pub fn contact_sheet(model: &DogModel, opts: &SheetOptions) -> Result<(u32, u32,
                     label: format!("SHAPE {k} {s:+}S"),
                     shape: beta,
                     texture: zero_t.clone(),
-                    pose: rest(),
+                    pose: Pose::REST,
                 });
             }
         }
@@ -116,14 +125,18 @@ pub fn contact_sheet(model: &DogModel, opts: &SheetOptions) -> Result<(u32, u32,
                     label: format!("TEXTURE {k} {s:+}S"),
                     shape: zero_s.clone(),
                     texture: beta,
-                    pose: rest(),
+                    pose: Pose::REST,
                 });
             }
         }
         rows.push(row);
     }
-    // Every breed, at its mean, in its most typical coat.
-    let per_row = 6;
+    rows
+}
+
+/// Every breed, at its mean, in its most typical coat.
+fn breed_rows(model: &DogModel) -> Vec<Vec<TileSpec>> {
+    let zero_t = vec![0.0; model.texture.len()];
     let breeds: Vec<TileSpec> = model
         .shape
         .breeds
@@ -132,20 +145,20 @@ pub fn contact_sheet(model: &DogModel, opts: &SheetOptions) -> Result<(u32, u32,
         .map(|(b, name)| {
             let coat = model.breed_coats(name).and_then(|c| c.first().cloned()).unwrap_or_default();
             let texture = model.texture.coat(&coat).map(<[f32]>::to_vec).unwrap_or_else(|| zero_t.clone());
-            TileSpec { label: name.to_uppercase(), shape: model.shape.breed_mean[b].clone(), texture, pose: rest() }
+            TileSpec { label: name.to_uppercase(), shape: model.shape.breed_mean[b].clone(), texture, pose: Pose::REST }
         })
         .collect();
-    let mut breeds = breeds.into_iter().peekable();
-    while breeds.peek().is_some() {
-        rows.push(breeds.by_ref().take(per_row).collect());
-    }
-    // Every clip at a few frames, on the Labrador in yellow.
+    in_rows(breeds, PER_ROW)
+}
+
+/// Every clip at a few frames, on the Labrador in yellow; each row holds whole clips.
+fn clip_rows(model: &DogModel, opts: &SheetOptions) -> Result<Vec<Vec<TileSpec>>> {
     let lab = model
         .shape
         .breed_index("labrador_retriever")
         .map(|b| model.shape.breed_mean[b].clone())
-        .unwrap_or_else(|| zero_s.clone());
-    let yellow = model.texture.coat("yellow").map(<[f32]>::to_vec).unwrap_or_else(|| zero_t.clone());
+        .unwrap_or_else(|| vec![0.0; model.shape.len()]);
+    let yellow = model.texture.coat("yellow").map(<[f32]>::to_vec).unwrap_or_else(|| vec![0.0; model.texture.len()]);
     let hip = Skeleton::new(model.rest(&lab).1)?.hip_height();
     let mut clips: Vec<TileSpec> = Vec::new();
     let mut names: Vec<String> = std::fs::read_dir(clips_dir())
@@ -156,9 +169,9 @@ pub fn contact_sheet(model: &DogModel, opts: &SheetOptions) -> Result<(u32, u32,
         })
         .unwrap_or_default();
     names.sort();
+    let n = opts.frames_per_clip.max(1);
     for name in names {
         let clip = load_clip(&name)?;
-        let n = opts.frames_per_clip.max(1);
         for f in 0..n {
             let t = clip.duration() * f as f32 / n as f32;
             clips.push(TileSpec {
@@ -169,12 +182,21 @@ pub fn contact_sheet(model: &DogModel, opts: &SheetOptions) -> Result<(u32, u32,
             });
         }
     }
-    let mut clips = clips.into_iter().peekable();
-    let clip_row = (per_row / opts.frames_per_clip.max(1)).max(1) * opts.frames_per_clip.max(1);
-    while clips.peek().is_some() {
-        rows.push(clips.by_ref().take(clip_row).collect());
-    }
+    Ok(in_rows(clips, (PER_ROW / n).max(1) * n))
+}
 
+/// `tiles` in rows of `per_row`, in order.
+fn in_rows(tiles: Vec<TileSpec>, per_row: usize) -> Vec<Vec<TileSpec>> {
+    let mut rows = Vec::new();
+    let mut tiles = tiles.into_iter().peekable();
+    while tiles.peek().is_some() {
+        rows.push(tiles.by_ref().take(per_row).collect());
+    }
+    rows
+}
+
+/// Renders the tiles of `rows`, labels them and lays them out on one white sheet.
+fn render_rows(model: &DogModel, rows: &[Vec<TileSpec>], opts: &SheetOptions) -> Result<(u32, u32, Vec<u8>)> {
     let (tw, th) = opts.tile;
     let cols = rows.iter().map(Vec::len).max().unwrap_or(1) as u32;
     let (w, h) = (cols * tw, rows.len() as u32 * th);
