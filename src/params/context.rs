@@ -41,7 +41,7 @@ impl LoadContext {
     }
 
     /// How many objects of type `V` under keys of type `K` are stored.
-    pub fn len<K, V>(&self) -> usize
+    pub fn count<K, V>(&self) -> usize
     where
         K: Hash + Eq + 'static,
         V: 'static,
@@ -79,10 +79,10 @@ mod tests {
         assert_eq!(ctx.get::<usize, &str>(&1), Some("one"));
         assert_eq!(ctx.get::<usize, Arc<u32>>(&3), None);
         assert_eq!(ctx.get::<u8, Arc<u32>>(&1), None);
-        assert_eq!(ctx.len::<usize, Arc<u32>>(), 2);
-        assert_eq!(ctx.len::<usize, &str>(), 1);
+        assert_eq!(ctx.count::<usize, Arc<u32>>(), 2);
+        assert_eq!(ctx.count::<usize, &str>(), 1);
         ctx.insert(1usize, Arc::new(6u32));
         assert_eq!(ctx.get::<usize, Arc<u32>>(&1).as_deref(), Some(&6));
-        assert_eq!(ctx.len::<usize, Arc<u32>>(), 2);
+        assert_eq!(ctx.count::<usize, Arc<u32>>(), 2);
     }
 }

@@ -354,7 +354,7 @@ mod tests {
         assert!((raw.eval(Vec2::new(0.25, 0.25)).x - 188.0 / 255.0).abs() < 1e-5);
         // The third texture on the PNG reuses the decoded, linearised image.
         assert!(near(again.mean(), lin.mean()));
-        assert_eq!(ctx.len::<(PathBuf, bool), Arc<RgbImage>>(), 3);
+        assert_eq!(ctx.count::<(PathBuf, bool), Arc<RgbImage>>(), 3);
         assert!(near(hdr.eval(Vec2::new(0.2, 0.5)), Rgb::new(2.5, 0.25, 0.0)));
 
         let missing = bitmap_node(&dir, "nope.png", vec![]);
