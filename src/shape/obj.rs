@@ -24,119 +24,142 @@ struct Binding {
 
 /// Parses OBJ text; `file` names it in messages.
 pub fn parse(data: &[u8], file: &Path, flip_tex_coords: bool) -> Result<MeshData> {
-    let mut pos: Vec<Vec3> = Vec::new();
-    let mut nrm: Vec<Vec3> = Vec::new();
-    let mut tex: Vec<Vec2> = Vec::new();
-    // Per position, the first binding; bindings chain to the next one for that position.
-    let mut head: Vec<u32> = Vec::new();
-    let mut bindings: Vec<Binding> = Vec::new();
-    // Per output vertex: (position, uv, normal) indices (NONE when absent).
-    let mut corners: Vec<[u32; 3]> = Vec::new();
-    let mut triangles: Vec<[u32; 3]> = Vec::new();
-    let mut face: Vec<u32> = Vec::new();
-
+    let mut obj = Reader::default();
     for (i, raw) in data.split(|&b| b == b'\n').enumerate() {
-        let line_no = (i + 1) as u32;
-        let err = |msg: String| Error::line(file, line_no, msg);
-        if raw.contains(&0) {
-            return Err(err("binary data in an OBJ file (NUL byte)".into()));
-        }
-        let line =
-            std::str::from_utf8(raw).map_err(|_| err("not valid UTF-8 text: is this really an OBJ file?".into()))?;
-        let line = line.split('#').next().unwrap_or("");
-        let mut it = line.split_ascii_whitespace();
+        let err = |msg: String| Error::line(file, (i + 1) as u32, msg);
+        let mut it = text(raw).map_err(&err)?.split_ascii_whitespace();
         let Some(keyword) = it.next() else { continue };
         match keyword {
-            "v" | "vn" => {
-                let mut v = [0.0f32; 3];
-                for c in &mut v {
-                    let t = it.next().ok_or_else(|| err(format!("\"{keyword}\" needs three numbers")))?;
-                    *c = number(t).ok_or_else(|| err(format!("could not parse the number \"{t}\"")))?;
-                }
-                let v = Vec3::from_array(v);
-                if !v.is_finite() {
-                    return Err(err(format!("\"{keyword}\" has a non-finite coordinate")));
-                }
-                if keyword == "v" { pos.push(v) } else { nrm.push(v) }
-            }
-            "vt" => {
-                let t = it.next().ok_or_else(|| err("\"vt\" needs at least one number".into()))?;
-                let u = number(t).ok_or_else(|| err(format!("could not parse the number \"{t}\"")))?;
-                let v = match it.next() {
-                    Some(t) => number(t).ok_or_else(|| err(format!("could not parse the number \"{t}\"")))?,
-                    None => 0.0,
-                };
-                if !(u.is_finite() && v.is_finite()) {
-                    return Err(err("\"vt\" has a non-finite coordinate".into()));
-                }
-                tex.push(Vec2::new(u, if flip_tex_coords { 1.0 - v } else { v }));
-            }
-            "f" => {
-                face.clear();
-                for t in it {
-                    let mut parts = t.split('/');
-                    let v = resolve(parts.next(), pos.len(), "vertex", t).map_err(&err)?;
-                    let vt = resolve(parts.next(), tex.len(), "texture coordinate", t).map_err(&err)?;
-                    let vn = resolve(parts.next(), nrm.len(), "normal", t).map_err(&err)?;
-                    if parts.next().is_some() {
-                        return Err(err(format!("could not parse the face corner \"{t}\"")));
-                    }
-                    let v = v.ok_or_else(|| err(format!("the face corner \"{t}\" has no vertex index")))?;
-                    let (vt, vn) = (vt.unwrap_or(NONE), vn.unwrap_or(NONE));
-                    if head.len() < pos.len() {
-                        head.resize(pos.len(), NONE);
-                    }
-                    // Find this corner's vertex, or make one.
-                    let mut b = head[v as usize];
-                    let mut last = NONE;
-                    while b != NONE && !(bindings[b as usize].vt == vt && bindings[b as usize].vn == vn) {
-                        last = b;
-                        b = bindings[b as usize].next;
-                    }
-                    let id = if b != NONE {
-                        bindings[b as usize].out
-                    } else {
-                        let out = u32::try_from(corners.len())
-                            .ok()
-                            .filter(|&o| o != NONE)
-                            .ok_or_else(|| err("too many vertices".into()))?;
-                        corners.push([v, vt, vn]);
-                        let nb = bindings.len() as u32;
-                        bindings.push(Binding { vt, vn, out, next: NONE });
-                        if last == NONE {
-                            head[v as usize] = nb
-                        } else {
-                            bindings[last as usize].next = nb
-                        }
-                        out
-                    };
-                    face.push(id);
-                }
-                // Mitsuba ignores faces of fewer than three corners.
-                for k in 2..face.len() {
-                    triangles.push([face[0], face[k - 1], face[k]]);
-                }
-            }
+            "v" => obj.pos.push(vector(keyword, &mut it).map_err(&err)?),
+            "vn" => obj.nrm.push(vector(keyword, &mut it).map_err(&err)?),
+            "vt" => obj.tex.push(tex_coord(&mut it, flip_tex_coords).map_err(&err)?),
+            "f" => obj.face(it).map_err(&err)?,
             _ => {}
         }
     }
-
-    let positions = corners.iter().map(|c| pos[c[0] as usize]).collect();
-    let uvs = if tex.is_empty() {
-        Vec::new()
-    } else {
-        corners.iter().map(|c| tex.get(c[1] as usize).copied().unwrap_or(Vec2::ZERO)).collect()
-    };
-    let normals = if nrm.is_empty() {
-        Vec::new()
-    } else {
-        corners.iter().map(|c| nrm.get(c[2] as usize).copied().unwrap_or(Vec3::ZERO)).collect()
-    };
-    Ok(MeshData { positions, normals, uvs, triangles })
+    Ok(obj.mesh())
 }
 
-fn number(t: &str) -> Option<f32> {
-    t.parse::<f32>().ok()
+/// What the statements read so far make.
+#[derive(Default)]
+struct Reader {
+    pos: Vec<Vec3>,
+    nrm: Vec<Vec3>,
+    tex: Vec<Vec2>,
+    /// Per position, the first binding; bindings chain to the next one for that position.
+    head: Vec<u32>,
+    bindings: Vec<Binding>,
+    /// Per output vertex: (position, uv, normal) indices (NONE when absent).
+    corners: Vec<[u32; 3]>,
+    triangles: Vec<[u32; 3]>,
+    /// The output vertices of the face being read.
+    face: Vec<u32>,
+}
+
+impl Reader {
+    /// An `f` statement, its corners in `corners`.
+    fn face<'a>(&mut self, corners: impl Iterator<Item = &'a str>) -> std::result::Result<(), String> {
+        self.face.clear();
+        for t in corners {
+            let mut parts = t.split('/');
+            let v = resolve(parts.next(), self.pos.len(), "vertex", t)?;
+            let vt = resolve(parts.next(), self.tex.len(), "texture coordinate", t)?;
+            let vn = resolve(parts.next(), self.nrm.len(), "normal", t)?;
+            if parts.next().is_some() {
+                return Err(format!("could not parse the face corner \"{t}\""));
+            }
+            let v = v.ok_or_else(|| format!("the face corner \"{t}\" has no vertex index"))?;
+            let id = self.vertex(v, vt.unwrap_or(NONE), vn.unwrap_or(NONE))?;
+            self.face.push(id);
+        }
+        // Mitsuba ignores faces of fewer than three corners.
+        for k in 2..self.face.len() {
+            self.triangles.push([self.face[0], self.face[k - 1], self.face[k]]);
+        }
+        Ok(())
+    }
+
+    /// The output vertex of corner (`v`, `vt`, `vn`): the one made at its first use, or a
+    /// new one.
+    fn vertex(&mut self, v: u32, vt: u32, vn: u32) -> std::result::Result<u32, String> {
+        if self.head.len() < self.pos.len() {
+            self.head.resize(self.pos.len(), NONE);
+        }
+        let bindings = &mut self.bindings;
+        let mut b = self.head[v as usize];
+        let mut last = NONE;
+        while b != NONE && !(bindings[b as usize].vt == vt && bindings[b as usize].vn == vn) {
+            last = b;
+            b = bindings[b as usize].next;
+        }
+        if b != NONE {
+            return Ok(bindings[b as usize].out);
+        }
+        let out = u32::try_from(self.corners.len()).ok().filter(|&o| o != NONE).ok_or("too many vertices")?;
+        self.corners.push([v, vt, vn]);
+        let nb = bindings.len() as u32;
+        bindings.push(Binding { vt, vn, out, next: NONE });
+        if last == NONE {
+            self.head[v as usize] = nb
+        } else {
+            bindings[last as usize].next = nb
+        }
+        Ok(out)
+    }
+
+    /// The mesh: every output vertex's position, and its uv and normal if the file has any.
+    fn mesh(self) -> MeshData {
+        let corners = &self.corners;
+        let positions = corners.iter().map(|c| self.pos[c[0] as usize]).collect();
+        let uvs = if self.tex.is_empty() {
+            Vec::new()
+        } else {
+            corners.iter().map(|c| self.tex.get(c[1] as usize).copied().unwrap_or(Vec2::ZERO)).collect()
+        };
+        let normals = if self.nrm.is_empty() {
+            Vec::new()
+        } else {
+            corners.iter().map(|c| self.nrm.get(c[2] as usize).copied().unwrap_or(Vec3::ZERO)).collect()
+        };
+        MeshData { positions, normals, uvs, triangles: self.triangles }
+    }
+}
+
+/// A line's text, without its comment.
+fn text(raw: &[u8]) -> std::result::Result<&str, String> {
+    if raw.contains(&0) {
+        return Err("binary data in an OBJ file (NUL byte)".into());
+    }
+    let line = std::str::from_utf8(raw).map_err(|_| "not valid UTF-8 text: is this really an OBJ file?")?;
+    Ok(line.split('#').next().unwrap_or(""))
+}
+
+/// The three coordinates of a `v` or `vn` (`keyword`) statement.
+fn vector<'a>(keyword: &str, it: &mut impl Iterator<Item = &'a str>) -> std::result::Result<Vec3, String> {
+    let mut v = [0.0f32; 3];
+    for c in &mut v {
+        let t = it.next().ok_or_else(|| format!("\"{keyword}\" needs three numbers"))?;
+        *c = number(t)?;
+    }
+    let v = Vec3::from_array(v);
+    if !v.is_finite() {
+        return Err(format!("\"{keyword}\" has a non-finite coordinate"));
+    }
+    Ok(v)
+}
+
+/// The texture coordinates of a `vt` statement (v defaults to 0).
+fn tex_coord<'a>(it: &mut impl Iterator<Item = &'a str>, flip: bool) -> std::result::Result<Vec2, String> {
+    let u = number(it.next().ok_or("\"vt\" needs at least one number")?)?;
+    let v = it.next().map_or(Ok(0.0), number)?;
+    if !(u.is_finite() && v.is_finite()) {
+        return Err("\"vt\" has a non-finite coordinate".into());
+    }
+    Ok(Vec2::new(u, if flip { 1.0 - v } else { v }))
+}
+
+fn number(t: &str) -> std::result::Result<f32, String> {
+    t.parse::<f32>().map_err(|_| format!("could not parse the number \"{t}\""))
 }
 
 /// Resolves one OBJ index (1-based, or negative from the end) against `len` entries so far.
