@@ -33,53 +33,119 @@ fn vec3s(v: Vec<f32>) -> Vec<Vec3> {
 
 /// Reads primitive `p` of `mesh`. Points and lines have no surface: `None`.
 pub fn read_primitive(doc: &Document, mesh: &gltf::Mesh, p: &gltf::Primitive) -> Result<Option<Primitive>> {
+    use gltf::Semantic;
     use gltf::mesh::Mode;
-    let what = |attr: &str| format!("{attr} of mesh {} primitive {}", mesh.index(), p.index());
-    let name = format!("mesh {} primitive {}", mesh.index(), p.index());
-    let f = &doc.file;
-    let b = &doc.buffers;
     let mode = p.mode();
     if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
         return Ok(None);
     }
-    let pos_acc = p.get(&gltf::Semantic::Positions).ok_or_else(|| doc.error(format!("{name}: no POSITION")))?;
-    let positions = vec3s(read_f32(&pos_acc, b, f, &what("POSITION"))?);
+    let name = format!("mesh {} primitive {}", mesh.index(), p.index());
+    let pos_acc = p.get(&Semantic::Positions).ok_or_else(|| doc.error(format!("{name}: no POSITION")))?;
+    let r = Reader { doc, name };
+    let positions = vec3s(r.f32s(&pos_acc, "POSITION")?);
     let n = positions.len();
-    let check_len = |len: usize, attr: &str| {
-        if len != n { Err(doc.error(format!("{name}: {attr} has {len} elements, POSITION has {n}"))) } else { Ok(()) }
-    };
-    let normals = match p.get(&gltf::Semantic::Normals) {
-        Some(a) => {
-            let v = vec3s(read_f32(&a, b, f, &what("NORMAL"))?);
-            check_len(v.len(), "NORMAL")?;
-            v
-        }
-        None => Vec::new(),
-    };
-    let uvs = match p.get(&gltf::Semantic::TexCoords(0)) {
-        Some(a) => {
-            let v: Vec<Vec2> = read_f32(&a, b, f, &what("TEXCOORD_0"))?.chunks_exact(2).map(Vec2::from_slice).collect();
-            check_len(v.len(), "TEXCOORD_0")?;
-            v
-        }
-        None => Vec::new(),
-    };
-    let tangents = match p.get(&gltf::Semantic::Tangents) {
-        Some(a) => {
-            let v: Vec<Vec4> = read_f32(&a, b, f, &what("TANGENT"))?.chunks_exact(4).map(Vec4::from_slice).collect();
-            check_len(v.len(), "TANGENT")?;
-            v
-        }
-        None => Vec::new(),
-    };
+    let normals = r.per_vertex(p.get(&Semantic::Normals), "NORMAL", n, 3, Vec3::from_slice)?;
+    let uvs = r.per_vertex(p.get(&Semantic::TexCoords(0)), "TEXCOORD_0", n, 2, Vec2::from_slice)?;
+    let tangents = r.per_vertex(p.get(&Semantic::Tangents), "TANGENT", n, 4, Vec4::from_slice)?;
     let indices: Vec<u32> = match p.indices() {
-        Some(a) => read_u32(&a, b, f, &what("indices"))?,
+        Some(a) => r.u32s(&a, "indices")?,
         None => (0..n as u32).collect(),
     };
     if let Some(&bad) = indices.iter().find(|&&i| i as usize >= n) {
-        return Err(doc.error(format!("{name}: index {bad} is out of range ({n} vertices)")));
+        return Err(doc.error(format!("{}: index {bad} is out of range ({n} vertices)", r.name)));
     }
-    let triangles = match mode {
+    let skin = match (p.get(&Semantic::Joints(0)), p.get(&Semantic::Weights(0))) {
+        (Some(j), Some(w)) => r.skin(&j, &w, n)?,
+        (None, None) => Vec::new(),
+        _ => return Err(doc.error(format!("{}: JOINTS_0 and WEIGHTS_0 must come together", r.name))),
+    };
+    let mut targets = Vec::new();
+    for (k, t) in p.morph_targets().enumerate() {
+        let displacements = |a: Option<gltf::Accessor>, attr: &str| match a {
+            Some(a) => r.f32s(&a, &format!("morph target {k} {attr}")).map(vec3s),
+            None => Ok(Vec::new()),
+        };
+        let (dp, dn) = (displacements(t.positions(), "POSITION")?, displacements(t.normals(), "NORMAL")?);
+        for (len, attr) in [(dp.len(), "POSITION"), (dn.len(), "NORMAL")] {
+            if len != 0 {
+                r.check_len(len, n, &format!("morph target {k} {attr}"))?;
+            }
+        }
+        targets.push((dp, dn));
+    }
+    let triangles = unrolled(mode, &indices);
+    Ok(Some(Primitive { positions, normals, uvs, tangents, triangles, skin, targets, material: p.material().index() }))
+}
+
+/// Reads the accessors of one primitive, naming it in messages.
+struct Reader<'a> {
+    doc: &'a Document,
+    /// "mesh M primitive P".
+    name: String,
+}
+
+impl Reader<'_> {
+    fn f32s(&self, a: &gltf::Accessor, attr: &str) -> Result<Vec<f32>> {
+        read_f32(a, &self.doc.buffers, &self.doc.file, &format!("{attr} of {}", self.name))
+    }
+
+    fn u32s(&self, a: &gltf::Accessor, attr: &str) -> Result<Vec<u32>> {
+        read_u32(a, &self.doc.buffers, &self.doc.file, &format!("{attr} of {}", self.name))
+    }
+
+    /// Checks that attribute `attr`, of `len` elements, has one per vertex (`n`).
+    fn check_len(&self, len: usize, n: usize, attr: &str) -> Result<()> {
+        if len != n {
+            return Err(self.doc.error(format!("{}: {attr} has {len} elements, POSITION has {n}", self.name)));
+        }
+        Ok(())
+    }
+
+    /// Per-vertex attribute `attr` of `width` floats an element, made by `make`; empty when
+    /// the primitive does not have it.
+    fn per_vertex<T>(
+        &self,
+        a: Option<gltf::Accessor>,
+        attr: &str,
+        n: usize,
+        width: usize,
+        make: fn(&[f32]) -> T,
+    ) -> Result<Vec<T>> {
+        let Some(a) = a else { return Ok(Vec::new()) };
+        let v: Vec<T> = self.f32s(&a, attr)?.chunks_exact(width).map(make).collect();
+        self.check_len(v.len(), n, attr)?;
+        Ok(v)
+    }
+
+    /// The skin of `n` vertices: four joints (accessor `j`) and weights (`w`) each, the
+    /// weights renormalised.
+    fn skin(&self, j: &gltf::Accessor, w: &gltf::Accessor, n: usize) -> Result<Vec<([u32; 4], Vec4)>> {
+        let joints = self.u32s(j, "JOINTS_0")?;
+        let weights = self.f32s(w, "WEIGHTS_0")?;
+        self.check_len(joints.len() / 4, n, "JOINTS_0")?;
+        self.check_len(weights.len() / 4, n, "WEIGHTS_0")?;
+        let mut skin = Vec::with_capacity(n);
+        for v in 0..n {
+            let jv = [joints[4 * v], joints[4 * v + 1], joints[4 * v + 2], joints[4 * v + 3]];
+            let wv = Vec4::from_slice(&weights[4 * v..4 * v + 4]);
+            let sum = wv.x + wv.y + wv.z + wv.w;
+            if wv.min_element() < 0.0 || sum.is_nan() || sum <= 0.0 {
+                return Err(self.doc.error(format!(
+                    "{}: vertex {v} has skin weights {:?} (they must be non-negative and not all zero)",
+                    self.name,
+                    wv.to_array()
+                )));
+            }
+            skin.push((jv, wv / sum));
+        }
+        Ok(skin)
+    }
+}
+
+/// The triangles of `indices` drawn in `mode` (a list, a strip or a fan), counter-clockwise.
+fn unrolled(mode: gltf::mesh::Mode, indices: &[u32]) -> Vec<[u32; 3]> {
+    use gltf::mesh::Mode;
+    match mode {
         Mode::Triangles => indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect(),
         // Every other triangle of a strip is wound the other way round.
         Mode::TriangleStrip => (2..indices.len())
@@ -89,49 +155,7 @@ pub fn read_primitive(doc: &Document, mesh: &gltf::Mesh, p: &gltf::Primitive) ->
             })
             .collect(),
         _ => (2..indices.len()).map(|i| [indices[0], indices[i - 1], indices[i]]).collect(),
-    };
-    let skin = match (p.get(&gltf::Semantic::Joints(0)), p.get(&gltf::Semantic::Weights(0))) {
-        (Some(j), Some(w)) => {
-            let joints = read_u32(&j, b, f, &what("JOINTS_0"))?;
-            let weights = read_f32(&w, b, f, &what("WEIGHTS_0"))?;
-            check_len(joints.len() / 4, "JOINTS_0")?;
-            check_len(weights.len() / 4, "WEIGHTS_0")?;
-            let mut skin = Vec::with_capacity(n);
-            for v in 0..n {
-                let jv = [joints[4 * v], joints[4 * v + 1], joints[4 * v + 2], joints[4 * v + 3]];
-                let wv = Vec4::from_slice(&weights[4 * v..4 * v + 4]);
-                let sum = wv.x + wv.y + wv.z + wv.w;
-                if wv.min_element() < 0.0 || sum.is_nan() || sum <= 0.0 {
-                    return Err(doc.error(format!(
-                        "{name}: vertex {v} has skin weights {:?} (they must be non-negative and not all zero)",
-                        wv.to_array()
-                    )));
-                }
-                skin.push((jv, wv / sum));
-            }
-            skin
-        }
-        (None, None) => Vec::new(),
-        _ => return Err(doc.error(format!("{name}: JOINTS_0 and WEIGHTS_0 must come together"))),
-    };
-    let mut targets = Vec::new();
-    for (k, t) in p.morph_targets().enumerate() {
-        let dp = match t.positions() {
-            Some(a) => vec3s(read_f32(&a, b, f, &what(&format!("morph target {k} POSITION")))?),
-            None => Vec::new(),
-        };
-        let dn = match t.normals() {
-            Some(a) => vec3s(read_f32(&a, b, f, &what(&format!("morph target {k} NORMAL")))?),
-            None => Vec::new(),
-        };
-        for (len, attr) in [(dp.len(), "POSITION"), (dn.len(), "NORMAL")] {
-            if len != 0 {
-                check_len(len, &format!("morph target {k} {attr}"))?;
-            }
-        }
-        targets.push((dp, dn));
     }
-    Ok(Some(Primitive { positions, normals, uvs, tangents, triangles, skin, targets, material: p.material().index() }))
 }
 
 /// World-space positions and normals of a primitive.
