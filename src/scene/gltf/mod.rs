@@ -188,104 +188,129 @@ pub fn posed_primitives(
             Some(w) => w.clone(),
             None => node.weights().or_else(|| mesh.weights()).map(<[f32]>::to_vec).unwrap_or_default(),
         };
-        let joints = node.skin().map(|s| &skins[s.index()]);
-        for p in mesh.primitives() {
-            let Some(prim) = geometry::read_primitive(doc, &mesh, &p)? else {
-                warn(format!("mesh {}: points and lines are not rendered", mesh.index()));
-                continue;
-            };
-            if prim.triangles.is_empty() {
-                continue;
+        let skin = node.skin().map(|s| (skins[s.index()].as_slice(), s.joints().map(|j| j.index()).collect()));
+        let drawn_node = DrawnNode { index: ni, mesh, id: &ids[ni], world: world[ni], weights, skin };
+        for p in drawn_node.mesh.primitives() {
+            if let Some(posed) = posed_primitive(doc, &drawn_node, &p, material, warn)? {
+                out.push(posed);
             }
-            if let Some(j) = joints {
-                if prim.skin.is_empty() {
-                    return Err(
-                        doc.error(format!("node {ni}: skinned, but mesh {} has no JOINTS_0/WEIGHTS_0", mesh.index()))
-                    );
-                }
-                if let Some((v, _)) =
-                    prim.skin.iter().enumerate().find(|(_, (jv, _))| jv.iter().any(|&x| x as usize >= j.len()))
-                {
-                    return Err(doc.error(format!(
-                        "mesh {} primitive {}: vertex {v} names joint {:?}, the skin has {} joints",
-                        mesh.index(),
-                        p.index(),
-                        prim.skin[v].0,
-                        j.len()
-                    )));
-                }
-            }
-            let posed = geometry::pose(&prim, &weights, joints.map(Vec::as_slice), world[ni]);
-            if let Some(v) = crate::shape::mesh::first_out_of_range(&posed.positions) {
-                return Err(doc.error(format!(
-                    "mesh {} primitive {}: vertex {v} is not finite, or beyond {:e}, once posed",
-                    mesh.index(),
-                    p.index(),
-                    crate::shape::mesh::MAX_COORDINATE
-                )));
-            }
-            let m = material(prim.material)?;
-            for what in &m.ignored {
-                warn(format!("material {}: {what} not rendered", prim.material.map_or(-1, |i| i as i64)));
-            }
-            // A normal map needs normals, uvs and tangents (the file's, else MikkTSpace's).
-            let normal_map = match &m.normal {
-                Some((texture, scale)) if !posed.normals.is_empty() && !prim.uvs.is_empty() => {
-                    let tangents = if posed.tangents.is_empty() {
-                        crate::shape::normal_map::mikktspace_tangents(
-                            &posed.positions,
-                            &posed.normals,
-                            &prim.uvs,
-                            &posed.triangles,
-                        )
-                    } else {
-                        Some(posed.tangents.clone())
-                    };
-                    match tangents {
-                        Some(tangents) => Some(std::sync::Arc::new(crate::shape::normal_map::NormalMap {
-                            texture: texture.clone(),
-                            scale: *scale,
-                            tangents,
-                        })),
-                        None => {
-                            warn(format!("mesh {}: no tangent frame for its normal map", mesh.index()));
-                            None
-                        }
-                    }
-                }
-                Some(_) => {
-                    warn(format!("mesh {}: a normal map needs vertex normals and uvs", mesh.index()));
-                    None
-                }
-                None => None,
-            };
-            let skin_joints = match (node.skin(), joints) {
-                (Some(s), Some(_)) => s.joints().map(|j| j.index()).collect(),
-                _ => Vec::new(),
-            };
-            out.push(PosedPrimitive {
-                node: ni,
-                mesh: Mesh {
-                    id: Some(ids[ni].clone()),
-                    positions: posed.positions,
-                    normals: posed.normals,
-                    uvs: prim.uvs,
-                    triangles: posed.triangles,
-                    bsdf: m.bsdf.clone(),
-                    emitter: None,
-                    analytic: None,
-                    normal_map,
-                    alpha: m.alpha.clone(),
-                },
-                emission: m.emission,
-                emission_texture: m.emission_texture.clone(),
-                skin: if joints.is_some() { prim.skin } else { Vec::new() },
-                skin_joints,
-                material: prim.material,
-            });
         }
     }
     Ok((out, PosedNodes { world, parent, drawn }))
+}
+
+/// What the primitives of a drawn node share.
+struct DrawnNode<'a> {
+    index: usize,
+    mesh: gltf::Mesh<'a>,
+    /// Its id ([`node_ids`]).
+    id: &'a str,
+    /// Its world matrix.
+    world: Mat4,
+    /// Its morph targets' weights.
+    weights: Vec<f32>,
+    /// If it is skinned: the joint matrices of its skin ([`skin_matrices`]) and the joints'
+    /// nodes.
+    skin: Option<(&'a [Mat4], Vec<usize>)>,
+}
+
+/// Primitive `p` of `node`'s mesh, posed, with its material; `None` for one without triangles.
+fn posed_primitive(
+    doc: &Document,
+    node: &DrawnNode,
+    p: &gltf::Primitive,
+    material: &mut dyn FnMut(Option<usize>) -> Result<material::Material>,
+    warn: &mut dyn FnMut(String),
+) -> Result<Option<PosedPrimitive>> {
+    let mesh = &node.mesh;
+    let Some(prim) = geometry::read_primitive(doc, mesh, p)? else {
+        warn(format!("mesh {}: points and lines are not rendered", mesh.index()));
+        return Ok(None);
+    };
+    if prim.triangles.is_empty() {
+        return Ok(None);
+    }
+    let joints = node.skin.as_ref().map(|(matrices, _)| *matrices);
+    if let Some(j) = joints {
+        check_skin(doc, node.index, (mesh.index(), p.index()), &prim, j.len())?;
+    }
+    let posed = geometry::pose(&prim, &node.weights, joints, node.world);
+    if let Some(v) = crate::shape::mesh::first_out_of_range(&posed.positions) {
+        return Err(doc.error(format!(
+            "mesh {} primitive {}: vertex {v} is not finite, or beyond {:e}, once posed",
+            mesh.index(),
+            p.index(),
+            crate::shape::mesh::MAX_COORDINATE
+        )));
+    }
+    let m = material(prim.material)?;
+    for what in &m.ignored {
+        warn(format!("material {}: {what} not rendered", prim.material.map_or(-1, |i| i as i64)));
+    }
+    let normal_map = normal_map(&m, &posed, &prim.uvs, mesh.index(), warn);
+    Ok(Some(PosedPrimitive {
+        node: node.index,
+        mesh: Mesh {
+            id: Some(node.id.to_string()),
+            positions: posed.positions,
+            normals: posed.normals,
+            uvs: prim.uvs,
+            triangles: posed.triangles,
+            bsdf: m.bsdf.clone(),
+            emitter: None,
+            analytic: None,
+            normal_map,
+            alpha: m.alpha.clone(),
+        },
+        emission: m.emission,
+        emission_texture: m.emission_texture.clone(),
+        skin: if joints.is_some() { prim.skin } else { Vec::new() },
+        skin_joints: node.skin.as_ref().map(|(_, nodes)| nodes.clone()).unwrap_or_default(),
+        material: prim.material,
+    }))
+}
+
+/// Checks that primitive `prim` (mesh and primitive index `at`) of skinned node `ni` has a
+/// skin, and that it names only the skin's `joints` joints.
+fn check_skin(doc: &Document, ni: usize, at: (usize, usize), prim: &geometry::Primitive, joints: usize) -> Result<()> {
+    let (mesh, p) = at;
+    if prim.skin.is_empty() {
+        return Err(doc.error(format!("node {ni}: skinned, but mesh {mesh} has no JOINTS_0/WEIGHTS_0")));
+    }
+    if let Some((v, _)) = prim.skin.iter().enumerate().find(|(_, (jv, _))| jv.iter().any(|&x| x as usize >= joints)) {
+        return Err(doc.error(format!(
+            "mesh {mesh} primitive {p}: vertex {v} names joint {:?}, the skin has {joints} joints",
+            prim.skin[v].0,
+        )));
+    }
+    Ok(())
+}
+
+/// The normal map of material `m` on a posed primitive with texture coordinates `uvs`
+/// (of mesh `mesh`). It needs normals, uvs and tangents (the file's, else MikkTSpace's):
+/// without them, `None` and a warning.
+fn normal_map(
+    m: &material::Material,
+    posed: &geometry::Posed,
+    uvs: &[glam::Vec2],
+    mesh: usize,
+    warn: &mut dyn FnMut(String),
+) -> Option<std::sync::Arc<crate::shape::normal_map::NormalMap>> {
+    let (texture, scale) = m.normal.as_ref()?;
+    if posed.normals.is_empty() || uvs.is_empty() {
+        warn(format!("mesh {mesh}: a normal map needs vertex normals and uvs"));
+        return None;
+    }
+    let tangents = if posed.tangents.is_empty() {
+        crate::shape::normal_map::mikktspace_tangents(&posed.positions, &posed.normals, uvs, &posed.triangles)
+    } else {
+        Some(posed.tangents.clone())
+    };
+    let Some(tangents) = tangents else {
+        warn(format!("mesh {mesh}: no tangent frame for its normal map"));
+        return None;
+    };
+    Some(std::sync::Arc::new(crate::shape::normal_map::NormalMap { texture: texture.clone(), scale: *scale, tangents }))
 }
 
 fn build(doc: &Document, opts: &GltfOptions) -> Result<GltfScene> {
