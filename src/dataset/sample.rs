@@ -3,7 +3,7 @@
 
 use super::config::DatasetConfig;
 use super::draw::{SampleDraw, draw_sample};
-use super::frame::{DOG_ID, Frame, GROUND_ID, build_frame, parametric_dog};
+use super::frame::{DOG_ID, Frame, GROUND_ID, Placement, build_frame, parametric_dog};
 use super::labels::{Keypoint, PointKind, Visibility, joint_labels, part_ids, pixel_box};
 use crate::composite::background::{Background, BackgroundSet, load_background};
 use crate::composite::over::composite_srgb8;
@@ -118,30 +118,104 @@ impl Generator {
             *slot += clock.elapsed().as_secs_f64();
             clock = Instant::now();
         };
-        let cfg = &self.cfg;
         let d = self.draw(id)?;
         lap(&mut times.draw);
         let frame = self.frame(&d)?;
         lap(&mut times.frame);
-        let Frame { scene, dog, placement, camera_origin, .. } = &frame;
-        let accel = crate::accel::build_with(&scene.meshes, self.backend)?;
+        let accel = crate::accel::build_with(&frame.scene.meshes, self.backend)?;
         lap(&mut times.bvh);
         let opts = RenderOptions {
             mask: Some(vec![DOG_ID.to_string()]),
-            catcher: cfg.ground.shadow_catcher.then(|| GROUND_ID.to_string()),
+            catcher: self.cfg.ground.shadow_catcher.then(|| GROUND_ID.to_string()),
             ..Default::default()
         };
-        let mut aovs = render_with(scene, accel.as_ref(), &opts)?;
+        let mut aovs = render_with(&frame.scene, accel.as_ref(), &opts)?;
         lap(&mut times.render);
-        let (w, h) = (cfg.width, cfg.height);
-        let cam = &scene.camera;
-        let parts = part_ids(cam, accel.as_ref(), dog, w, h);
+        let (w, h) = (self.cfg.width, self.cfg.height);
+        let parts = part_ids(&frame.scene.camera, accel.as_ref(), &frame.dog, w, h);
         aovs.names.push("part".into());
         aovs.planes.push(parts.iter().map(|&p| p as f32).collect());
+        let points = PointLabels::new(&frame, accel.as_ref(), w, h);
+        lap(&mut times.labels);
+        let bg = self.background(&d)?;
+        let (image, mask) = composite(&aovs, &bg);
+        lap(&mut times.composite);
+        let labels = self.label_document(id, &d, &frame, &bg, points);
+        lap(&mut times.labels);
+        Ok((SampleOutput { id, image, mask, parts, aovs, labels }, times))
+    }
 
-        // Labels.
+    /// The label document of sample `id` (see docs/dataset.md).
+    fn label_document(&self, id: u64, d: &SampleDraw, frame: &Frame, bg: &Background, points: PointLabels) -> Value {
+        let cfg = &self.cfg;
+        let stem = file_stem(id);
+        json!({
+            "id": id,
+            "seed": cfg.seed,
+            "files": {
+                "image": format!("images/{stem}.png"),
+                "mask": format!("masks/{stem}.png"),
+                "parts": format!("parts/{stem}.png"),
+                "aovs": format!("aovs/{stem}.exr"),
+            },
+            "width": cfg.width,
+            "height": cfg.height,
+            "dog": self.dog_labels(d),
+            "pose": {
+                "clip": d.clip,
+                "time": d.time,
+                "theta_root_deg": {
+                    "yaw": d.root.yaw.to_degrees(),
+                    "pitch": d.root.pitch.to_degrees(),
+                    "roll": d.root.roll.to_degrees(),
+                },
+            },
+            "d_root": frame.placement.distance,
+            "placement": placement_labels(d, &frame.placement),
+            "camera": camera_labels(cfg, d, frame),
+            "lights": light_labels(cfg, d),
+            "background": {
+                "file": bg.file.to_string_lossy(),
+                "source_size": [bg.source_size.0, bg.source_size.1],
+                "crop": bg.crop,
+            },
+            "render": {"spp": cfg.spp, "max_depth": cfg.max_depth, "seed": d.render_seed, "backend": self.backend.name()},
+            "bbox": points.bbox,
+            "joints": points.joints,
+            "keypoints": points.keypoints,
+        })
+    }
+
+    /// The labels' `dog`: the user's files, or the draw of the parametric dog.
+    fn dog_labels(&self, d: &SampleDraw) -> Value {
+        match &self.user_dog {
+            Some(u) => json!({
+                "file": u.file().to_string_lossy(),
+                "joint_map": u.map_file().map(|p| p.to_string_lossy().into_owned()),
+            }),
+            None => json!({
+                "breed": d.dog.breed,
+                "coat": d.dog.coat,
+                "beta_shape": d.dog.shape,
+                "beta_tex": d.dog.texture,
+            }),
+        }
+    }
+}
+
+/// The labels of points in the image: the dog's box, joints and keypoints.
+struct PointLabels {
+    bbox: [f32; 4],
+    joints: Vec<Keypoint>,
+    /// By convention name.
+    keypoints: serde_json::Map<String, Value>,
+}
+
+impl PointLabels {
+    fn new(frame: &Frame, accel: &dyn crate::accel::Accel, w: u32, h: u32) -> Self {
+        let (dog, cam) = (&frame.dog, &frame.scene.camera);
         let (lo, hi) = crate::math::bounds(&dog.positions);
-        let vis = Visibility::new(cam, accel.as_ref(), dog, w, h, (hi - lo).length());
+        let vis = Visibility::new(cam, accel, dog, w, h, (hi - lo).length());
         let joints = joint_labels(&vis, &dog.joints);
         let mut keypoints = serde_json::Map::new();
         for conv in Convention::ALL {
@@ -160,98 +234,58 @@ impl Generator {
                 .collect();
             keypoints.insert(conv.name().into(), serde_json::to_value(kps).unwrap_or(Value::Null));
         }
-        let bbox = pixel_box(cam, &dog.positions, w, h);
-
-        lap(&mut times.labels);
-
-        // Composite.
-        let bg = self.background(&d)?;
-        let alpha = aovs.channel("A").map(<[f32]>::to_vec).unwrap_or_default();
-        let shadow = shadow_factor(&aovs);
-        let image = composite_srgb8(&aovs.rgb(), &alpha, &bg.linear, shadow.as_deref());
-        let mask: Vec<u8> =
-            aovs.channel("mask.Y").unwrap_or(&[]).iter().map(|&m| (m.clamp(0.0, 1.0) * 255.0 + 0.5) as u8).collect();
-
-        lap(&mut times.composite);
-        let k = cam.intrinsics(w, h);
-        let light = |s: &Option<super::draw::Sun>| {
-            s.map(|s| json!({"direction": s.direction.to_array(), "irradiance": s.irradiance.to_array()}))
-        };
-        let stem = file_stem(id);
-        let labels = json!({
-            "id": id,
-            "seed": cfg.seed,
-            "files": {
-                "image": format!("images/{stem}.png"),
-                "mask": format!("masks/{stem}.png"),
-                "parts": format!("parts/{stem}.png"),
-                "aovs": format!("aovs/{stem}.exr"),
-            },
-            "width": w,
-            "height": h,
-            "dog": match &self.user_dog {
-                Some(u) => json!({
-                    "file": u.file().to_string_lossy(),
-                    "joint_map": u.map_file().map(|p| p.to_string_lossy().into_owned()),
-                }),
-                None => json!({
-                    "breed": d.dog.breed,
-                    "coat": d.dog.coat,
-                    "beta_shape": d.dog.shape,
-                    "beta_tex": d.dog.texture,
-                }),
-            },
-            "pose": {
-                "clip": d.clip,
-                "time": d.time,
-                "theta_root_deg": {
-                    "yaw": d.root.yaw.to_degrees(),
-                    "pitch": d.root.pitch.to_degrees(),
-                    "roll": d.root.roll.to_degrees(),
-                },
-            },
-            "d_root": placement.distance,
-            "placement": {
-                "prior_record": d.size_record,
-                "target_size": placement.target_size,
-                "centred_box": [placement.centred_box.min.x, placement.centred_box.min.y,
-                                placement.centred_box.max.x, placement.centred_box.max.y],
-                "drawn_centre": placement.drawn_centre.to_array(),
-                "shift": placement.shift.to_array(),
-            },
-            "camera": {
-                "K": k,
-                "world_to_camera": cam.world_to_opencv(),
-                "position": camera_origin.to_array(),
-                "fov_x_deg": cfg.camera.fov,
-                "elevation_deg": d.elevation,
-                "convention": "OpenCV: x right, y down, z forward; pixel centres at +0.5",
-            },
-            "lights": {
-                "ambient": if d.envmap.is_some() { Value::Null } else { json!(d.ambient.to_array()) },
-                "sun": light(&d.sun),
-                "envmap": d.envmap.map(|e| json!({
-                    "file": cfg.lights.envmaps.get(e.index).map(|p| p.to_string_lossy().into_owned()),
-                    "scale": e.scale, "yaw_deg": e.yaw,
-                })),
-                "area": d.panel.map(|p| json!({
-                    "azimuth_deg": p.azimuth, "elevation_deg": p.elevation,
-                    "irradiance": p.irradiance.to_array(),
-                })),
-            },
-            "background": {
-                "file": bg.file.to_string_lossy(),
-                "source_size": [bg.source_size.0, bg.source_size.1],
-                "crop": bg.crop,
-            },
-            "render": {"spp": cfg.spp, "max_depth": cfg.max_depth, "seed": d.render_seed, "backend": self.backend.name()},
-            "bbox": bbox,
-            "joints": joints,
-            "keypoints": keypoints,
-        });
-        lap(&mut times.labels);
-        Ok((SampleOutput { id, image, mask, parts, aovs, labels }, times))
+        Self { bbox: pixel_box(cam, &dog.positions, w, h), joints, keypoints }
     }
+}
+
+/// The render over the background, 8-bit sRGB, and the silhouette mask, 8-bit.
+fn composite(aovs: &FilmImage, bg: &Background) -> (Vec<u8>, Vec<u8>) {
+    let alpha = aovs.channel("A").map(<[f32]>::to_vec).unwrap_or_default();
+    let shadow = shadow_factor(aovs);
+    let image = composite_srgb8(&aovs.rgb(), &alpha, &bg.linear, shadow.as_deref());
+    let mask = aovs.channel("mask.Y").unwrap_or(&[]).iter().map(|&m| (m.clamp(0.0, 1.0) * 255.0 + 0.5) as u8).collect();
+    (image, mask)
+}
+
+/// The labels' `placement`: how the dog's size and place in the frame were drawn.
+fn placement_labels(d: &SampleDraw, placement: &Placement) -> Value {
+    let b = &placement.centred_box;
+    json!({
+        "prior_record": d.size_record,
+        "target_size": placement.target_size,
+        "centred_box": [b.min.x, b.min.y, b.max.x, b.max.y],
+        "drawn_centre": placement.drawn_centre.to_array(),
+        "shift": placement.shift.to_array(),
+    })
+}
+
+/// The labels' `camera`: intrinsics, extrinsics and the drawn elevation.
+fn camera_labels(cfg: &DatasetConfig, d: &SampleDraw, frame: &Frame) -> Value {
+    let cam = &frame.scene.camera;
+    json!({
+        "K": cam.intrinsics(cfg.width, cfg.height),
+        "world_to_camera": cam.world_to_opencv(),
+        "position": frame.camera_origin.to_array(),
+        "fov_x_deg": cfg.camera.fov,
+        "elevation_deg": d.elevation,
+        "convention": "OpenCV: x right, y down, z forward; pixel centres at +0.5",
+    })
+}
+
+/// The labels' `lights`: the ambient light or the envmap, the sun and the area light drawn.
+fn light_labels(cfg: &DatasetConfig, d: &SampleDraw) -> Value {
+    json!({
+        "ambient": if d.envmap.is_some() { Value::Null } else { json!(d.ambient.to_array()) },
+        "sun": d.sun.map(|s| json!({"direction": s.direction.to_array(), "irradiance": s.irradiance.to_array()})),
+        "envmap": d.envmap.map(|e| json!({
+            "file": cfg.lights.envmaps.get(e.index).map(|p| p.to_string_lossy().into_owned()),
+            "scale": e.scale, "yaw_deg": e.yaw,
+        })),
+        "area": d.panel.map(|p| json!({
+            "azimuth_deg": p.azimuth, "elevation_deg": p.elevation,
+            "irradiance": p.irradiance.to_array(),
+        })),
+    })
 }
 
 /// Seconds spent per stage of a sample (what `cargo bench --bench dataset` reports).
