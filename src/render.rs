@@ -61,7 +61,47 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
     if spp == 0 || spp > MAX_SPP {
         return Err(Error::msg(format!("spp must be in 1..={MAX_SPP}, got {spp}")));
     }
-    let seed = opts.seed.unwrap_or(scene.sampler.seed);
+    let (masked, catcher) = named_meshes(scene, opts)?;
+    let tracer = PathTracer::new(scene, accel, masked).with_catcher(catcher);
+    let tiles = Tiles::new(scene, &tracer, spp, opts.seed.unwrap_or(scene.sampler.seed));
+    let (w, h) = (scene.film.width, scene.film.height);
+    let count = tiles.across * h.div_ceil(TILE);
+    let bar = crate::progress::bar(count as u64, "rendering tiles", opts.progress);
+    let mut sums = vec![PixelSum::default(); (w * h) as usize];
+    // Tiles are rendered in parallel a batch at a time (bounding the memory of tile buffers)
+    // and merged in tile order, so the floating-point sums never depend on scheduling.
+    // Batches are large because every batch ends with a wait for its slowest tile (see
+    // docs/benchmarks.md).
+    let run = |sums: &mut Vec<PixelSum>| {
+        let batch = (rayon::current_num_threads() * 64).max(1024) as u32;
+        let mut start = 0;
+        while start < count {
+            let end = (start + batch).min(count);
+            let buffers: Vec<TileBuffer> = (start..end)
+                .into_par_iter()
+                .map(|t| {
+                    let buf = tiles.render(t);
+                    bar.inc(1);
+                    buf
+                })
+                .collect();
+            for tile in buffers {
+                merge(sums, &tile, w as i64, h as i64);
+            }
+            start = end;
+        }
+    };
+    crate::threads::with_threads(opts.threads, || run(&mut sums))?;
+    bar.finish_and_clear();
+    let mut img = FilmImage::from_sums(w, h, &sums);
+    if catcher.is_some() {
+        img.add_catcher_channels(&sums);
+    }
+    Ok(img)
+}
+
+/// The meshes the options name: which count towards `mask.Y`, and the shadow catcher.
+fn named_meshes(scene: &Scene, opts: &RenderOptions) -> Result<(Vec<bool>, Option<u32>)> {
     // The mesh called `id`, for the options that name shapes.
     let mesh_index = |id: &str, option: &str| {
         scene
@@ -80,97 +120,110 @@ pub fn render_with(scene: &Scene, accel: &dyn accel::Accel, opts: &RenderOptions
         }
     };
     let catcher = opts.catcher.as_deref().map(|id| mesh_index(id, "catcher")).transpose()?.map(|i| i as u32);
-    let tracer = PathTracer::new(scene, accel, masked).with_catcher(catcher);
-    let (w, h) = (scene.film.width, scene.film.height);
-    let (tx, ty) = (w.div_ceil(TILE), h.div_ceil(TILE));
-    let bar = crate::progress::bar((tx * ty) as u64, "rendering tiles", opts.progress);
-    let filter = &scene.film.filter;
-    let margin = (filter.radius() - 0.5).ceil().max(0.0) as i64;
-    let inv = Vec2::new(1.0 / w as f32, 1.0 / h as f32);
-    let splatter = Splatter::detect();
-    let render_tile = |t: u32| -> TileBuffer {
-        let (x0, y0) = ((t % tx) * TILE, (t / tx) * TILE);
-        let side = TILE as i64 + 2 * margin;
+    Ok((masked, catcher))
+}
+
+/// What rendering a tile needs, the same for every tile.
+struct Tiles<'a> {
+    scene: &'a Scene,
+    tracer: &'a PathTracer<'a>,
+    spp: u32,
+    seed: u64,
+    /// Tiles across the image.
+    across: u32,
+    /// The filter's reach beyond a pixel, in whole pixels: the margin of a tile's buffer.
+    margin: i64,
+    /// One over the image's width and height.
+    inv: Vec2,
+    splatter: Splatter,
+}
+
+/// Per lane of a batch of samples: the filter taps (x, y), and what the path tracer found.
+struct Lanes {
+    taps: [(Taps, Taps); BATCH],
+    out: [(Rgb, Aov); BATCH],
+}
+
+impl<'a> Tiles<'a> {
+    fn new(scene: &'a Scene, tracer: &'a PathTracer<'a>, spp: u32, seed: u64) -> Self {
+        let (w, h) = (scene.film.width, scene.film.height);
+        Self {
+            scene,
+            tracer,
+            spp,
+            seed,
+            across: w.div_ceil(TILE),
+            margin: (scene.film.filter.radius() - 0.5).ceil().max(0.0) as i64,
+            inv: Vec2::new(1.0 / w as f32, 1.0 / h as f32),
+            splatter: Splatter::detect(),
+        }
+    }
+
+    /// Renders tile `t` (in raster order) into its own buffer.
+    fn render(&self, t: u32) -> TileBuffer {
+        let (w, h) = (self.scene.film.width, self.scene.film.height);
+        let (x0, y0) = ((t % self.across) * TILE, (t / self.across) * TILE);
+        let side = TILE as i64 + 2 * self.margin;
         let mut buf = TileBuffer {
-            x0: x0 as i64 - margin,
-            y0: y0 as i64 - margin,
+            x0: x0 as i64 - self.margin,
+            y0: y0 as i64 - self.margin,
             side,
             sums: vec![PixelSum::default(); (side * side) as usize],
         };
-        let mut taps = [(Taps::default(), Taps::default()); BATCH];
-        let mut out = [(Rgb::ZERO, Aov::default()); BATCH];
+        let mut lanes =
+            Lanes { taps: [(Taps::default(), Taps::default()); BATCH], out: [(Rgb::ZERO, Aov::default()); BATCH] };
         // Pixels both in the image and in the buffer (the margin covers every tap that
         // carries weight; the clip keeps zero-weight end taps from reaching past it).
-        let (xlo, xhi) = (buf.x0.max(0), (buf.x0 + side).min(w as i64));
-        let (ylo, yhi) = (buf.y0.max(0), (buf.y0 + side).min(h as i64));
+        let clip = [(buf.x0.max(0), (buf.x0 + side).min(w as i64)), (buf.y0.max(0), (buf.y0 + side).min(h as i64))];
         for y in y0..(y0 + TILE).min(h) {
             for x in x0..(x0 + TILE).min(w) {
-                let streams = PixelStreams::new(seed, (y * w + x) as u64);
-                let corner = Vec2::new(x as f32, y as f32);
-                // x + u can round up to x + 1 in f32; keep the sample inside its pixel.
-                let far = Vec2::new((x as f32 + 1.0).next_down(), (y as f32 + 1.0).next_down());
-                // Samples go through the path tracer a batch at a time (see
-                // PathTracer::li_batch), then into the film in their order: the same sums as
-                // one at a time. A sample's stream, film position (uniform in the pixel: the
-                // film is sampled inside the image only, as Mitsuba's, sample_border = false)
-                // and camera ray.
-                let mut s0 = 0;
-                while s0 < spp {
-                    let n = (spp - s0).min(BATCH as u32) as usize;
-                    let mut samplers: [Sampler; BATCH] =
-                        std::array::from_fn(|k| streams.sampler((s0 as usize + k) as u64));
-                    // (Lanes beyond the samples left get a ray that is never traced.)
-                    let mut film = [Vec2::ZERO; BATCH];
-                    for k in 0..n {
-                        let pos = (corner + samplers[k].next_2d()).min(far);
-                        film[k] = pos * inv;
-                        // The filter taps before the paths, so that they run alongside them
-                        // rather than stall the splats.
-                        filter.taps(pos.x, &mut taps[k].0);
-                        filter.taps(pos.y, &mut taps[k].1);
-                    }
-                    let cams = scene.camera.rays_x4(film);
-                    tracer.li_batch(&cams[..n], &mut samplers[..n], &mut out[..n]);
-                    for ((fx, fy), (l, aov)) in taps.iter().zip(&out[..n]) {
-                        let values = SampleValues::new(*l, aov);
-                        let (px, wxs) = fx.clipped(xlo, xhi);
-                        let (py, wys) = fy.clipped(ylo, yhi);
-                        let start = (py - buf.y0) * side + px - buf.x0;
-                        let at = Block { start: start as usize, stride: side as usize, wxs, wys };
-                        splatter.splat(&mut buf.sums, &at, &values);
-                    }
-                    s0 += n as u32;
-                }
+                self.pixel(x, y, &mut buf, clip, &mut lanes);
             }
         }
-        bar.inc(1);
         buf
-    };
-    let mut sums = vec![PixelSum::default(); (w * h) as usize];
-    // Tiles are rendered in parallel a batch at a time (bounding the memory of tile buffers:
-    // 1,024 tiles of 16 x 16 pixels and a margin of 2 take 26 MB) and merged in tile order,
-    // so the floating-point sums never depend on scheduling. Batches are large because every
-    // batch ends with a wait for its slowest tile (with 4 tiles per thread, 5-10% of the cores'
-    // time on small images).
-    let run = |sums: &mut Vec<PixelSum>| {
-        let batch = (rayon::current_num_threads() * 64).max(1024) as u32;
-        let mut start = 0;
-        while start < tx * ty {
-            let end = (start + batch).min(tx * ty);
-            let tiles: Vec<TileBuffer> = (start..end).into_par_iter().map(render_tile).collect();
-            for tile in tiles {
-                merge(sums, &tile, w as i64, h as i64);
-            }
-            start = end;
-        }
-    };
-    crate::threads::with_threads(opts.threads, || run(&mut sums))?;
-    bar.finish_and_clear();
-    let mut img = FilmImage::from_sums(w, h, &sums);
-    if catcher.is_some() {
-        img.add_catcher_channels(&sums);
     }
-    Ok(img)
+
+    /// Renders the samples of pixel (`x`, `y`) into `buf`, splatting only into the pixels
+    /// within `clip` (x and y ranges).
+    #[inline]
+    fn pixel(&self, x: u32, y: u32, buf: &mut TileBuffer, clip: [(i64, i64); 2], lanes: &mut Lanes) {
+        let Lanes { taps, out } = lanes;
+        let filter = &self.scene.film.filter;
+        let streams = PixelStreams::new(self.seed, (y * self.scene.film.width + x) as u64);
+        let corner = Vec2::new(x as f32, y as f32);
+        // x + u can round up to x + 1 in f32; keep the sample inside its pixel.
+        let far = Vec2::new((x as f32 + 1.0).next_down(), (y as f32 + 1.0).next_down());
+        // Samples go through the path tracer a batch at a time (see PathTracer::li_batch),
+        // then into the film in their order: the same sums as one at a time. A sample's
+        // stream, film position (uniform in the pixel: the film is sampled inside the image
+        // only, as Mitsuba's, sample_border = false) and camera ray.
+        let mut s0 = 0;
+        while s0 < self.spp {
+            let n = (self.spp - s0).min(BATCH as u32) as usize;
+            let mut samplers: [Sampler; BATCH] = std::array::from_fn(|k| streams.sampler((s0 as usize + k) as u64));
+            // (Lanes beyond the samples left get a ray that is never traced.)
+            let mut film = [Vec2::ZERO; BATCH];
+            for k in 0..n {
+                let pos = (corner + samplers[k].next_2d()).min(far);
+                film[k] = pos * self.inv;
+                // The filter taps before the paths, so that they run alongside them rather
+                // than stall the splats.
+                filter.taps(pos.x, &mut taps[k].0);
+                filter.taps(pos.y, &mut taps[k].1);
+            }
+            let cams = self.scene.camera.rays_x4(film);
+            self.tracer.li_batch(&cams[..n], &mut samplers[..n], &mut out[..n]);
+            for ((fx, fy), (l, aov)) in taps.iter().zip(&out[..n]) {
+                let values = SampleValues::new(*l, aov);
+                let (px, wxs) = fx.clipped(clip[0].0, clip[0].1);
+                let (py, wys) = fy.clipped(clip[1].0, clip[1].1);
+                let start = (py - buf.y0) * buf.side + px - buf.x0;
+                let at = Block { start: start as usize, stride: buf.side as usize, wxs, wys };
+                self.splatter.splat(&mut buf.sums, &at, &values);
+            }
+            s0 += n as u32;
+        }
+    }
 }
 
 /// Adds a tile's buffer into the film, dropping the parts outside the image.
