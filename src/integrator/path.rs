@@ -16,6 +16,8 @@ use crate::math::spectrum::finite_or_zero;
 use crate::math::{Frame, Rgb};
 use crate::sampler::Sampler;
 use crate::scene::Scene;
+use crate::shape::Mesh;
+use crate::shape::mesh::SurfacePoint;
 use glam::Vec3;
 
 /// Mitsuba's ray epsilon: spawned rays start this far (relative to the point's magnitude)
@@ -60,8 +62,8 @@ pub struct PathTracer<'a> {
     /// Per mesh: counts towards `mask.Y`.
     masked: Vec<bool>,
     /// Per mesh: its BSDF has a delta lobe whose emission is gathered at every visit, and rays
-    /// can find emission ([`crate::bsdf::Bsdf::delta_lobe`]; asking every BSDF cost about 1%
-    /// of cbox's instructions).
+    /// can find emission ([`crate::bsdf::Bsdf::delta_lobe`]; known per mesh, so that a BSDF
+    /// without one is not asked at every visit: see docs/benchmarks.md).
     gathers: Vec<bool>,
     /// The shadow catcher's mesh, if any.
     catcher: Option<u32>,
@@ -252,7 +254,8 @@ impl<'a> PathTracer<'a> {
             return;
         }
         // A ray that hits a surface is traced on at once (intersecting all four first, then
-        // tracing them, was 5-8% slower on scenes with few escapes: the hits go through memory).
+        // tracing them, was slower on scenes with few escapes, the hits going through memory:
+        // see docs/benchmarks.md).
         let mut escaped = [false; BATCH];
         for (k, (cam, sampler)) in cams.iter().zip(samplers).enumerate() {
             match self.accel.intersect(&camera_segment(cam)) {
@@ -279,192 +282,305 @@ impl<'a> PathTracer<'a> {
 
     /// [`Self::li`] for a camera ray whose first hit (`None`: it leaves the scene) is known.
     fn li_from(&self, cam: &CameraRay, first: Option<Hit>, sampler: &mut Sampler) -> (Rgb, Aov) {
-        let scene = self.scene;
-        let cfg = &scene.integrator;
+        let cfg = &self.scene.integrator;
+        let mut path = PathState::new(camera_segment(cam));
         let mut aov = Aov::default();
-        let mut l = Rgb::ZERO;
-        let mut throughput = Rgb::ONE;
-        let mut eta = 1.0f32;
-        let mut ray = camera_segment(cam);
-        // State of the previous vertex, for MIS of emitters found by BSDF sampling.
-        let mut prev_pdf = 1.0f32;
-        let mut prev_delta = true;
-        let mut prev_aim = Aim::NONE;
-        // The emitters' weights at the previous vertex, for the same MIS.
-        let mut prev_weights = Weights::default();
-        let mut depth: u32 = 0;
-        // What the ray of a delta lobe found when its emission was gathered (see below), for
-        // the path to go on from if the lobe is then picked; and whether it was, so that the
-        // emission of the vertex it finds is already counted.
-        let mut gathered: Option<Next> = None;
-        let mut emission_counted = false;
         loop {
             // What `trace_next` finds, as the closest hit straight from the accelerator on the
-            // common path (going through `Next` there cost 3-4% more instructions on cbox and
-            // glass: the hit is moved twice); `None` when the ray escapes.
+            // common path (through `Next` the hit is moved twice: see docs/benchmarks.md);
+            // `None` when the ray escapes.
             let ahead = match &self.last_ray {
-                _ if depth == 0 => first,
-                _ if emission_counted => match gathered.take() {
+                _ if path.depth == 0 => first,
+                _ if path.emission_counted => match path.gathered.take() {
                     Some(Next::Hit(hit)) => Some(hit),
                     // (Its emission was gathered: nothing more to add.)
                     _ => break,
                 },
-                Some(last) if depth + 1 >= self.max_depth => match self.emitter_ahead(&ray, last) {
+                Some(last) if path.depth + 1 >= self.max_depth => match self.emitter_ahead(&path.ray, last) {
                     Next::Hit(hit) => Some(hit),
                     Next::Escaped => None,
                     Next::Blocked => break,
                 },
-                _ => self.accel.intersect(&ray),
+                _ => self.accel.intersect(&path.ray),
             };
-            let show_emitters = (depth > 0 || !cfg.hide_emitters) && !emission_counted;
+            let show_emitters = (path.depth > 0 || !cfg.hide_emitters) && !path.emission_counted;
             let Some(hit) = ahead else {
-                if show_emitters && let Some(ei) = scene.environment {
-                    let (le, env_pdf) = scene.emitters[ei].eval_pdf_env(&prev_aim, ray.dir, !prev_delta);
-                    let w = if prev_delta {
-                        1.0
-                    } else {
-                        power_heuristic(prev_pdf, self.selection.pdf(&prev_weights, ei) * env_pdf)
-                    };
-                    l += throughput * le * w;
+                if show_emitters {
+                    self.add_environment(&mut path);
                 }
                 break;
             };
-            let mesh = &scene.meshes[hit.mesh as usize];
-            let p = ray.origin + ray.dir * hit.t;
+            let mesh = &self.scene.meshes[hit.mesh as usize];
+            let p = path.ray.origin + path.ray.dir * hit.t;
             let sp = mesh.surface_with_normal(hit.triangle as usize, hit.b1, hit.b2, p, hit.face_normal);
-            if depth == 0 && self.catcher == Some(hit.mesh) {
-                // Seen directly, the catcher is transparent (alpha 0, no radiance): it only
-                // records how much light the other shapes take from it.
-                let n = if sp.ng.dot(ray.dir) < 0.0 { sp.ng } else { -sp.ng };
-                let (with, without) = self.catcher_light(p, n, sampler);
-                aov.catcher = 1.0;
-                aov.shadow_with = with;
-                aov.shadow_without = without;
-                return (l, aov);
+            if path.depth == 0 && self.catcher == Some(hit.mesh) {
+                return (path.l, self.catcher_aov(p, sp.ng, path.ray.dir, sampler));
             }
-            let frame = Frame::from_normal(sp.ns);
-            let wi = frame.to_local(-ray.dir);
-            if depth == 0 {
+            let v = Vertex::new(mesh, p, &sp, path.ray.dir);
+            if path.depth == 0 {
+                // What the camera ray saw first.
                 aov = Aov {
                     hit: 1.0,
                     depth: hit.t * cam.cos_view,
                     mask: if self.masked[hit.mesh as usize] { 1.0 } else { 0.0 },
                     normal: sp.ns,
-                    albedo: mesh.bsdf.albedo(sp.uv, wi),
+                    albedo: mesh.bsdf.albedo(sp.uv, v.wi),
                     ..Aov::default()
                 };
             }
-
-            // Emission found by the previous bounce (or seen directly).
-            if show_emitters
-                && let Some(ei) = mesh.emitter
-                && let Emitter::Area(area) = &scene.emitters[ei]
-            {
-                let le = area.eval(sp.ns, ray.dir, sp.uv);
-                if le != Rgb::ZERO {
-                    let w = if prev_delta {
-                        1.0
-                    } else {
-                        let pick = self.selection.pdf(&prev_weights, ei);
-                        power_heuristic(prev_pdf, pick * area.pdf_hit(ray.origin, hit.t, ray.dir, sp.ng))
-                    };
-                    l += throughput * le * w;
-                }
+            if show_emitters {
+                self.add_emission(&mut path, &hit, &v);
             }
-
-            if depth + 1 >= self.max_depth {
+            if path.depth + 1 >= self.max_depth {
                 break;
             }
-            let bsdf = &mesh.bsdf;
-            // The side of the surface light is gathered on.
-            let side_n = if wi.z < 0.0 { -sp.ns } else { sp.ns };
-            // Where the envmap aims its samples (the density of a BSDF-sampled ray that escapes
-            // is then looked up with the same aim).
-            let aim = match bsdf.glossy_lobe(sp.uv, wi) {
-                Some((axis, alpha)) => Aim::glossy(side_n, frame.to_world(axis), alpha),
-                None => Aim::surface(side_n),
-            };
-
-            // Next-event estimation.
-            let mut weights = None;
-            if bsdf.has_smooth() && !scene.emitters.is_empty() {
-                // One emitter needs no choice (and no random number).
-                let u_pick = if scene.emitters.len() == 1 { 0.0 } else { sampler.next_1d() };
-                let w = self.selection.at(p, side_n);
-                weights = Some(w);
-                let (idx, pick_pdf) = self.selection.pick(&w, u_pick);
-                let u2 = sampler.next_2d();
-                if let Some(es) = scene.emitters[idx].sample(&scene.meshes, p, &aim, u2) {
-                    let wo = frame.to_local(es.wi);
-                    let (f, bsdf_pdf) = bsdf.eval_pdf(sp.uv, wi, wo);
-                    if f != Rgb::ZERO && !self.accel.occluded(&shadow_ray(p, sp.ng, &es)) {
-                        let light_pdf = es.pdf * pick_pdf;
-                        let w = if es.delta { 1.0 } else { power_heuristic(light_pdf, bsdf_pdf) };
-                        l += throughput * f * es.value * (w / light_pdf);
-                    }
-                }
-            }
-
+            let aim = v.aim();
+            let weights = self.sample_emitter(&mut path, &v, &aim, sampler);
             // BSDF sampling, unless the next vertex is the last and could only add emission
             // the scene does not have (the image is the same, with one ray less per path).
-            if depth + 2 >= self.max_depth && !self.emission_on_rays {
+            if path.depth + 2 >= self.max_depth && !self.emission_on_rays {
                 break;
             }
-            // A delta lobe picked at random among others (a plastic's coating) sees its
-            // emission on every visit: traced here, weighed by the lobe's whole weight. If the
-            // lobe is then picked, the path goes on along the same ray, and the emission of the
-            // vertex it finds is not counted again. Against counting it only when picked (with
-            // weight over probability), this takes away the variance of the pick from
-            // reflections of lights and of the environment in the coating.
-            gathered = None;
-            if self.gathers[hit.mesh as usize]
-                && let Some((wo, lobe_weight)) = bsdf.delta_lobe(sp.uv, wi)
+            self.gather_delta_lobe(&mut path, hit.mesh, &v);
+            if !self.sample_bsdf(&mut path, &v, aim, weights, sampler) || !path.survives_roulette(cfg.rr_depth, sampler)
             {
-                let d = frame.to_world(wo);
-                let r = RaySegment { origin: offset_origin(p, sp.ng, d), dir: d, t_min: 0.0, t_max: f32::INFINITY };
-                let next = self.trace_next(&r, depth + 1);
-                l += throughput * finite_or_zero(lobe_weight) * self.emission_along(&r, &next);
-                gathered = Some(next);
-            }
-            let u_lobe = sampler.next_1d();
-            let u = sampler.next_2d();
-            let Some(bs) = bsdf.sample(sp.uv, wi, u_lobe, u) else { break };
-            let weight = finite_or_zero(bs.weight);
-            if weight == Rgb::ZERO {
-                break;
-            }
-            throughput *= weight;
-            eta *= bs.eta;
-            // (When the gathered lobe is picked, this is the ray it was gathered along, bit for
-            // bit: the sample has the lobe's direction exactly.)
-            emission_counted = bs.delta && gathered.is_some();
-            // Unit to rounding (bs.wo is, and the frame is orthonormal), as Mitsuba's spawned
-            // rays are: renormalising cost a sqrt and a division a bounce.
-            let d = frame.to_world(bs.wo);
-            ray = RaySegment { origin: offset_origin(p, sp.ng, d), dir: d, t_min: 0.0, t_max: f32::INFINITY };
-            prev_pdf = bs.pdf;
-            prev_delta = bs.delta;
-            prev_aim = aim;
-            if !bs.delta {
-                // (Computed above whenever the BSDF has a smooth lobe to sample.)
-                prev_weights = weights.unwrap_or_else(|| self.selection.at(p, side_n));
-            }
-            depth += 1;
-
-            // Russian roulette.
-            if depth as i64 >= cfg.rr_depth as i64 {
-                let q = (throughput.max_element() * eta * eta).min(0.95);
-                // Written so that a NaN survival probability also ends the path.
-                if sampler.next_1d() >= q || q.is_nan() {
-                    break;
-                }
-                throughput /= q;
-            }
-            if throughput == Rgb::ZERO {
                 break;
             }
         }
-        (finite_or_zero(l), aov)
+        (finite_or_zero(path.l), aov)
+    }
+
+    /// The environment's radiance along a ray that left the scene, weighed by MIS against
+    /// sampling the environment at the vertex the ray left.
+    #[inline]
+    fn add_environment(&self, path: &mut PathState) {
+        let Some(ei) = self.scene.environment else { return };
+        let prev = &path.prev;
+        let (le, env_pdf) = self.scene.emitters[ei].eval_pdf_env(&prev.aim, path.ray.dir, !prev.delta);
+        let w = prev.mis(|| self.selection.pdf(&prev.weights, ei) * env_pdf);
+        path.l += path.throughput * le * w;
+    }
+
+    /// The emission of the area light the path's ray found (by BSDF sampling, or seen
+    /// directly), weighed by MIS against sampling that light at the vertex the ray left.
+    #[inline]
+    fn add_emission(&self, path: &mut PathState, hit: &Hit, v: &Vertex) {
+        let Some(ei) = v.mesh.emitter else { return };
+        let Emitter::Area(area) = &self.scene.emitters[ei] else { return };
+        let le = area.eval(v.sp.ns, path.ray.dir, v.sp.uv);
+        if le == Rgb::ZERO {
+            return;
+        }
+        let (prev, ray) = (&path.prev, &path.ray);
+        let w = prev.mis(|| self.selection.pdf(&prev.weights, ei) * area.pdf_hit(ray.origin, hit.t, ray.dir, v.sp.ng));
+        path.l += path.throughput * le * w;
+    }
+
+    /// Next-event estimation: one emitter picked by its weight at `v`, a sample of it, and its
+    /// light if unoccluded, weighed by MIS against BSDF sampling. Returns the emitters'
+    /// weights at `v` when it computed them (when the BSDF has a smooth lobe to light).
+    #[inline]
+    fn sample_emitter(&self, path: &mut PathState, v: &Vertex, aim: &Aim, sampler: &mut Sampler) -> Option<Weights> {
+        let scene = self.scene;
+        let bsdf = &v.mesh.bsdf;
+        if !bsdf.has_smooth() || scene.emitters.is_empty() {
+            return None;
+        }
+        // One emitter needs no choice (and no random number).
+        let u_pick = if scene.emitters.len() == 1 { 0.0 } else { sampler.next_1d() };
+        let weights = self.selection.at(v.p, v.side_n);
+        let (idx, pick_pdf) = self.selection.pick(&weights, u_pick);
+        let u2 = sampler.next_2d();
+        if let Some(es) = scene.emitters[idx].sample(&scene.meshes, v.p, aim, u2) {
+            let wo = v.frame.to_local(es.wi);
+            let (f, bsdf_pdf) = bsdf.eval_pdf(v.sp.uv, v.wi, wo);
+            if f != Rgb::ZERO && !self.accel.occluded(&shadow_ray(v.p, v.sp.ng, &es)) {
+                let light_pdf = es.pdf * pick_pdf;
+                let w = if es.delta { 1.0 } else { power_heuristic(light_pdf, bsdf_pdf) };
+                path.l += path.throughput * f * es.value * (w / light_pdf);
+            }
+        }
+        Some(weights)
+    }
+
+    /// A delta lobe picked at random among others (a plastic's coating) sees its emission on
+    /// every visit: traced here, weighed by the lobe's whole weight, and what its ray found
+    /// kept in `path.gathered`. If the lobe is then picked, the path goes on along the same
+    /// ray, and the emission of the vertex it finds is not counted again. Against counting it
+    /// only when picked (with weight over probability), this takes away the variance of the
+    /// pick from reflections of lights and of the environment in the coating.
+    #[inline]
+    fn gather_delta_lobe(&self, path: &mut PathState, mesh: u32, v: &Vertex) {
+        path.gathered = None;
+        if self.gathers[mesh as usize]
+            && let Some((wo, lobe_weight)) = v.mesh.bsdf.delta_lobe(v.sp.uv, v.wi)
+        {
+            let r = v.spawn(v.frame.to_world(wo));
+            let next = self.trace_next(&r, path.depth + 1);
+            path.l += path.throughput * finite_or_zero(lobe_weight) * self.emission_along(&r, &next);
+            path.gathered = Some(next);
+        }
+    }
+
+    /// BSDF sampling: the direction the path goes on in, its weight, and what MIS needs of `v`
+    /// (`aim`, and the emitters' `weights` if [`Self::sample_emitter`] computed them). False
+    /// when the path ends at `v`.
+    #[inline]
+    fn sample_bsdf(
+        &self,
+        path: &mut PathState,
+        v: &Vertex,
+        aim: Aim,
+        weights: Option<Weights>,
+        sampler: &mut Sampler,
+    ) -> bool {
+        let u_lobe = sampler.next_1d();
+        let u = sampler.next_2d();
+        let Some(bs) = v.mesh.bsdf.sample(v.sp.uv, v.wi, u_lobe, u) else { return false };
+        let weight = finite_or_zero(bs.weight);
+        if weight == Rgb::ZERO {
+            return false;
+        }
+        path.throughput *= weight;
+        path.eta *= bs.eta;
+        // (When the gathered lobe is picked, this is the ray it was gathered along, bit for
+        // bit: the sample has the lobe's direction exactly.)
+        path.emission_counted = bs.delta && path.gathered.is_some();
+        // Unit to rounding (bs.wo is, and the frame is orthonormal), as Mitsuba's spawned
+        // rays are: renormalising would cost a sqrt and a division a bounce.
+        path.ray = v.spawn(v.frame.to_world(bs.wo));
+        path.prev.pdf = bs.pdf;
+        path.prev.delta = bs.delta;
+        path.prev.aim = aim;
+        if !bs.delta {
+            // (Computed already whenever the BSDF has a smooth lobe to sample.)
+            path.prev.weights = weights.unwrap_or_else(|| self.selection.at(v.p, v.side_n));
+        }
+        path.depth += 1;
+        true
+    }
+
+    /// The shadow catcher seen directly: transparent (alpha 0, no radiance), it only records
+    /// how much light the other shapes take from it at `p` (geometric normal `ng`, seen along
+    /// `dir`).
+    fn catcher_aov(&self, p: Vec3, ng: Vec3, dir: Vec3, sampler: &mut Sampler) -> Aov {
+        let n = if ng.dot(dir) < 0.0 { ng } else { -ng };
+        let (with, without) = self.catcher_light(p, n, sampler);
+        Aov { catcher: 1.0, shadow_with: with, shadow_without: without, ..Aov::default() }
+    }
+}
+
+/// A path between two vertices: what it has gathered and carries, the ray to its next vertex,
+/// and what MIS needs of the vertex it left.
+struct PathState {
+    /// The radiance gathered so far.
+    l: Rgb,
+    throughput: Rgb,
+    /// Product of the relative indices of refraction crossed, for Russian roulette.
+    eta: f32,
+    ray: RaySegment,
+    /// Vertices left behind (0: the ray is the camera's).
+    depth: u32,
+    prev: PrevVertex,
+    /// What the ray of a delta lobe found when its emission was gathered
+    /// ([`PathTracer::gather_delta_lobe`]), for the path to go on from if the lobe is then
+    /// picked; and whether it was, so that the emission of the vertex it finds is already
+    /// counted.
+    gathered: Option<Next>,
+    emission_counted: bool,
+}
+
+impl PathState {
+    /// A path about to leave the camera along `ray`.
+    #[inline]
+    fn new(ray: RaySegment) -> Self {
+        Self {
+            l: Rgb::ZERO,
+            throughput: Rgb::ONE,
+            eta: 1.0,
+            ray,
+            depth: 0,
+            prev: PrevVertex { pdf: 1.0, delta: true, aim: Aim::NONE, weights: Weights::default() },
+            gathered: None,
+            emission_counted: false,
+        }
+    }
+
+    /// Russian roulette, from depth `rr_depth` on, as Mitsuba's: the path survives with
+    /// probability its throughput times eta squared (at most 0.95), and is divided by it.
+    /// False when the path ends (also when its throughput is zero).
+    #[inline]
+    fn survives_roulette(&mut self, rr_depth: i32, sampler: &mut Sampler) -> bool {
+        if self.depth as i64 >= rr_depth as i64 {
+            let q = (self.throughput.max_element() * self.eta * self.eta).min(0.95);
+            // Written so that a NaN survival probability also ends the path.
+            if sampler.next_1d() >= q || q.is_nan() {
+                return false;
+            }
+            self.throughput /= q;
+        }
+        self.throughput != Rgb::ZERO
+    }
+}
+
+/// What MIS needs of the vertex a path's ray left.
+struct PrevVertex {
+    /// The density the ray's direction was sampled with.
+    pdf: f32,
+    /// Whether a delta lobe chose it (no emitter sampling to weigh against): true for a camera
+    /// ray.
+    delta: bool,
+    /// Where the envmap aimed its samples there.
+    aim: Aim,
+    /// The emitters' weights there.
+    weights: Weights,
+}
+
+impl PrevVertex {
+    /// The MIS weight of emission the ray found, against sampling it at this vertex with the
+    /// density `light_pdf` gives (asked only after a smooth lobe).
+    #[inline]
+    fn mis(&self, light_pdf: impl FnOnce() -> f32) -> f32 {
+        if self.delta { 1.0 } else { power_heuristic(self.pdf, light_pdf()) }
+    }
+}
+
+/// A surface point a path reached, with its shading frame.
+struct Vertex<'s> {
+    mesh: &'s Mesh,
+    p: Vec3,
+    sp: &'s SurfacePoint,
+    frame: Frame,
+    /// Towards where the path came from, in the shading frame.
+    wi: Vec3,
+    /// The shading normal on the side light is gathered on.
+    side_n: Vec3,
+}
+
+impl<'s> Vertex<'s> {
+    /// The point `p` of `mesh` (surface `sp`) a ray reached along `dir`.
+    #[inline]
+    fn new(mesh: &'s Mesh, p: Vec3, sp: &'s SurfacePoint, dir: Vec3) -> Self {
+        let frame = Frame::from_normal(sp.ns);
+        let wi = frame.to_local(-dir);
+        let side_n = if wi.z < 0.0 { -sp.ns } else { sp.ns };
+        Self { mesh, p, sp, frame, wi, side_n }
+    }
+
+    /// Where the envmap aims its samples (the density of a BSDF-sampled ray that escapes is
+    /// then looked up with the same aim).
+    #[inline]
+    fn aim(&self) -> Aim {
+        match self.mesh.bsdf.glossy_lobe(self.sp.uv, self.wi) {
+            Some((axis, alpha)) => Aim::glossy(self.side_n, self.frame.to_world(axis), alpha),
+            None => Aim::surface(self.side_n),
+        }
+    }
+
+    /// The ray leaving the vertex along world direction `d`.
+    #[inline]
+    fn spawn(&self, d: Vec3) -> RaySegment {
+        RaySegment { origin: offset_origin(self.p, self.sp.ng, d), dir: d, t_min: 0.0, t_max: f32::INFINITY }
     }
 }
 
