@@ -293,9 +293,25 @@ fn cli_refuses(path: &Path, extra: &[&str], what: &str) {
     assert!(!out.exists(), "an output was written");
 }
 
+/// The skinned test scene with `edit` applied, saved as `NAME.gltf`, must be refused by the
+/// CLI with one line containing `what`.
+fn refuses_edited(dir: &Path, name: &str, what: &str, edit: impl FnOnce(&mut Value, &mut Bin)) {
+    let p = skinned_scene(dir, edit);
+    let file = dir.join(format!("{name}.gltf"));
+    std::fs::rename(&p, &file).unwrap();
+    cli_refuses(&file, &[], what);
+}
+
+/// `image` as the base colour texture of the skinned scene's material.
+fn textured_with(r: &mut Value, image: Value) {
+    r["images"] = json!([image]);
+    r["textures"] = json!([{"source": 0}]);
+    r["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
+}
+
 #[test]
-fn bad_gltf_input_is_one_line_naming_the_file_and_the_object() {
-    let dir = common::scratch("gltf", "bad");
+fn a_file_that_is_not_gltf_is_one_line_naming_it() {
+    let dir = common::scratch("gltf", "bad-file");
     // A truncated GLB (the project's own dog, cut in half).
     let glb =
         std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/gltf/reference/dachshund_trot.glb")).unwrap();
@@ -310,93 +326,72 @@ fn bad_gltf_input_is_one_line_naming_the_file_and_the_object() {
     let junk = dir.join("junk.gltf");
     std::fs::write(&junk, "{\"asset\": 3").unwrap();
     cli_refuses(&junk, &[], "not a valid glTF");
+    // A missing file.
+    cli_refuses(&dir.join("absent.glb"), &[], "cannot read");
+}
 
-    // An accessor that runs past its buffer view.
-    let p = skinned_scene(&dir, |r, _| r["accessors"][0]["count"] = json!(60));
-    std::fs::rename(&p, dir.join("long_accessor.gltf")).unwrap();
-    cli_refuses(&dir.join("long_accessor.gltf"), &[], "accessor 0 (POSITION of mesh 0 primitive 0)");
+#[test]
+fn bad_gltf_data_is_one_line_naming_the_file_and_the_object() {
+    let dir = common::scratch("gltf", "bad-data");
+    refuses_edited(&dir, "long_accessor", "accessor 0 (POSITION of mesh 0 primitive 0)", |r, _| {
+        r["accessors"][0]["count"] = json!(60)
+    });
     // Joint 7 in a skin of two.
-    let p = skinned_scene(&dir, |r, b| {
-        let v = b.view(&[7u8, 0, 0, 0].repeat(6));
-        r["accessors"][1]["bufferView"] = json!(v);
+    refuses_edited(&dir, "joint_range", "the skin has 2 joints", |r, b| {
+        r["accessors"][1]["bufferView"] = json!(b.view(&[7u8, 0, 0, 0].repeat(6)));
     });
-    std::fs::rename(&p, dir.join("joint_range.gltf")).unwrap();
-    cli_refuses(&dir.join("joint_range.gltf"), &[], "the skin has 2 joints");
-    // All-zero weights.
-    let p = skinned_scene(&dir, |r, b| {
-        let v = b.f32s(&[0.0; 24]);
-        r["accessors"][2]["bufferView"] = json!(v);
+    refuses_edited(&dir, "zero_weights", "vertex 0 has skin weights [0.0, 0.0, 0.0, 0.0]", |r, b| {
+        r["accessors"][2]["bufferView"] = json!(b.f32s(&[0.0; 24]));
     });
-    std::fs::rename(&p, dir.join("zero_weights.gltf")).unwrap();
-    cli_refuses(&dir.join("zero_weights.gltf"), &[], "vertex 0 has skin weights [0.0, 0.0, 0.0, 0.0]");
     // NaN in an inverse bind matrix (JSON has no NaN; binary data can).
-    let p = skinned_scene(&dir, |r, b| {
+    refuses_edited(&dir, "nan_matrix", "inverseBindMatrices of skin 0", |r, b| {
         let mut m = glam::Mat4::IDENTITY.to_cols_array().to_vec();
         m[5] = f32::NAN;
         m.extend(glam::Mat4::IDENTITY.to_cols_array());
-        let v = b.view(&f32_bytes(&m));
-        r["accessors"][3]["bufferView"] = json!(v);
+        r["accessors"][3]["bufferView"] = json!(b.view(&f32_bytes(&m)));
     });
-    std::fs::rename(&p, dir.join("nan_matrix.gltf")).unwrap();
-    cli_refuses(&dir.join("nan_matrix.gltf"), &[], "inverseBindMatrices of skin 0");
-    // A texture whose image file is missing.
-    let p = skinned_scene(&dir, |r, _| {
-        r["images"] = json!([{"uri": "no%20such.png"}]);
-        r["textures"] = json!([{"source": 0}]);
-        r["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
+    // A count of 2^32 is refused before its 64 GB are allocated (the process used to abort).
+    refuses_edited(&dir, "huge_count", "its count 4294967296 does not fit its data", |r, _| {
+        r["accessors"][2]["count"] = json!(4_294_967_296u64)
     });
-    std::fs::rename(&p, dir.join("missing_texture.gltf")).unwrap();
-    cli_refuses(&dir.join("missing_texture.gltf"), &[], "image 0: cannot read");
-    // A corrupt embedded image.
-    let p = skinned_scene(&dir, |r, _| {
-        r["images"] = json!([{"uri": "data:image/png;base64,aGVsbG8="}]);
-        r["textures"] = json!([{"source": 0}]);
-        r["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
-    });
-    std::fs::rename(&p, dir.join("corrupt_texture.gltf")).unwrap();
-    cli_refuses(&dir.join("corrupt_texture.gltf"), &[], "material 0: image 0");
     // What the glTF crate's validation lets through and its readers would unwrap (each found
     // by mutating the project's dog GLB): an animation channel with an unknown target path or
-    // node, an image without a source or without the mimeType a bufferView needs.
+    // node.
     for (name, target, what) in [
         ("bad_path", json!({"node": 1, "path": "rotationinf"}), "animation 0 channel 0: unknown target path"),
         ("bad_node", json!({"node": 9, "path": "rotation"}), "animation 0 channel 0: target node 9 does not exist"),
     ] {
-        let p = skinned_scene(&dir, |r, _| {
+        refuses_edited(&dir, name, what, |r, _| {
             r["animations"] =
                 json!([{"channels": [{"sampler": 0, "target": target}], "samplers": [{"input": 0, "output": 2}]}]);
         });
-        let file = dir.join(format!("{name}.gltf"));
-        std::fs::rename(&p, &file).unwrap();
-        cli_refuses(&file, &[], what);
     }
+}
+
+#[test]
+fn bad_gltf_images_are_one_line_naming_the_file_and_the_image() {
+    let dir = common::scratch("gltf", "bad-image");
+    // A missing file, a corrupt embedded image, and (let through by the glTF crate's
+    // validation) an image without a source or without the mimeType a bufferView needs.
     for (name, image, what) in [
+        ("missing_texture", json!({"uri": "no%20such.png"}), "image 0: cannot read"),
+        ("corrupt_texture", json!({"uri": "data:image/png;base64,aGVsbG8="}), "material 0: image 0"),
         ("no_source", json!({"mimeType": "image/png"}), "image 0 has neither a uri nor a bufferView"),
         ("no_mime", json!({"bufferView": 0}), "image 0 is in a bufferView but has no mimeType"),
     ] {
-        let p = skinned_scene(&dir, |r, _| {
-            r["images"] = json!([image]);
-            r["textures"] = json!([{"source": 0}]);
-            r["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"] = json!({"index": 0});
-        });
-        let file = dir.join(format!("{name}.gltf"));
-        std::fs::rename(&p, &file).unwrap();
-        cli_refuses(&file, &[], what);
+        refuses_edited(&dir, name, what, |r, _| textured_with(r, image));
     }
-    // A count of 2^32 is refused before its 64 GB are allocated (the process used to abort).
-    let p = skinned_scene(&dir, |r, _| r["accessors"][2]["count"] = json!(4_294_967_296u64));
-    std::fs::rename(&p, dir.join("huge_count.gltf")).unwrap();
-    cli_refuses(&dir.join("huge_count.gltf"), &[], "its count 4294967296 does not fit its data");
+}
 
-    // Unknown names and indices on the command line.
+#[test]
+fn unknown_names_and_indices_on_the_command_line_are_one_line() {
+    let dir = common::scratch("gltf", "bad-options");
     let ok = skinned_scene(&dir, |_, _| {});
     cli_refuses(&ok, &["--mask", "tail"], "no node is called \"tail\"");
     cli_refuses(&ok, &["--animation", "gallop"], "the file has no animations");
     cli_refuses(&ok, &["--camera", "3"], "--camera 3: the scene has 1 camera");
     let q = quantized_morph_scene(&dir);
     cli_refuses(&q, &["--animation", "gallop"], "no such animation (it has: bend)");
-    // A missing file.
-    cli_refuses(&dir.join("absent.glb"), &[], "cannot read");
 }
 
 /// A Lambertian quad facing +z (base colour 0.5, KHR_materials_specular factor 0) under a

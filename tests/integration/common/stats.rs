@@ -276,93 +276,111 @@ pub fn correlation_inflation(a: &RgbImage, b: &RgbImage, block: usize) -> f64 {
     if den > 0.0 { (num / den).clamp(1.0, 16.0) } else { 1.0 }
 }
 
-/// Compares the candidate renders `c1`, `c2` with the reference halves `r1`, `r2` (all four
-/// independent); see the module documentation.
-pub fn compare(c1: &RgbImage, c2: &RgbImage, r1: &RgbImage, r2: &RgbImage, th: &Thresholds) -> Report {
-    let (w, h) = (r1.width, r1.height);
-    for (name, img) in [("candidate 1", c1), ("candidate 2", c2), ("reference b", r2)] {
-        assert_eq!((img.width, img.height), (w, h), "{name} is {}x{}, reference a {w}x{h}", img.width, img.height);
-    }
-    let n = (w * h) as f64;
-    let mut failures = Vec::new();
-    for (name, img) in [("candidate 1", c1), ("candidate 2", c2), ("reference a", r1), ("reference b", r2)] {
-        let bad = img.non_finite();
-        if bad > 0 {
-            failures.push(format!("{name} has {bad} non-finite values"));
+/// The two estimates being compared, the candidate's mean `m` and the reference's `r`, with
+/// their per-pixel variances and the correlation of each one's noise.
+struct Estimates {
+    m: RgbImage,
+    r: RgbImage,
+    vm: [Vec<f64>; 3],
+    vr: [Vec<f64>; 3],
+    kappa_c: f64,
+    kappa_r: f64,
+    /// The smallest difference worth failing on: a fraction of the image's level.
+    abs_floor: f64,
+}
+
+impl Estimates {
+    fn new(c1: &RgbImage, c2: &RgbImage, r1: &RgbImage, r2: &RgbImage, th: &Thresholds) -> Self {
+        // Per-pixel variance estimates of the mean of two independent renders.
+        let var_of = |a: &RgbImage, b: &RgbImage| -> [Vec<f64>; 3] {
+            [0, 1, 2].map(|c| a.planes[c].iter().zip(&b.planes[c]).map(|(x, y)| 0.25 * (x - y) * (x - y)).collect())
+        };
+        let r = RgbImage::average(r1, r2);
+        let level = (r.mean().iter().map(|v| v.abs()).sum::<f64>() / 3.0).max(1e-6);
+        Self {
+            m: RgbImage::average(c1, c2),
+            r,
+            vm: var_of(c1, c2),
+            vr: var_of(r1, r2),
+            kappa_c: correlation_inflation(c1, c2, th.block),
+            kappa_r: correlation_inflation(r1, r2, th.block),
+            abs_floor: th.abs_floor_frac * level,
         }
     }
+}
 
-    let m = RgbImage::average(c1, c2);
-    let r = RgbImage::average(r1, r2);
-    // Per-pixel variance estimates of m and r.
-    let var_of = |a: &RgbImage, b: &RgbImage| -> [Vec<f64>; 3] {
-        [0, 1, 2].map(|c| a.planes[c].iter().zip(&b.planes[c]).map(|(x, y)| 0.25 * (x - y) * (x - y)).collect())
-    };
-    let vm = var_of(c1, c2);
-    let vr = var_of(r1, r2);
-    let kappa_c = correlation_inflation(c1, c2, th.block);
-    let kappa_r = correlation_inflation(r1, r2, th.block);
-    let ref_mean = r.mean();
-    let cand_mean = m.mean();
-    let level = (ref_mean.iter().map(|v| v.abs()).sum::<f64>() / 3.0).max(1e-6);
-    let abs_floor = th.abs_floor_frac * level;
+/// What the block test found.
+struct BlockTest {
+    z_threshold: f64,
+    max_z: f64,
+    worst: (usize, usize, usize),
+    worst_means: (f64, f64),
+    over: usize,
+    tests: usize,
+}
 
-    // 1. Block means.
+/// 1. Block means: every block and channel within the z bound of a Bonferroni family.
+fn block_test(e: &Estimates, th: &Thresholds, failures: &mut Vec<String>) -> BlockTest {
+    let (w, h) = (e.r.width, e.r.height);
     let tiles = blocks(w, h, th.block);
-    let block_tests = tiles.len() * 3;
+    let tests = tiles.len() * 3;
     let z_threshold =
-        th.z_margin * dynadog::math::statistics::normal_upper_quantile(th.family_alpha / (2.0 * block_tests as f64));
-    let mut max_z = 0.0f64;
-    let mut worst = (0, 0, 0);
-    let mut worst_means = (0.0, 0.0);
-    let mut over = 0;
+        th.z_margin * dynadog::math::statistics::normal_upper_quantile(th.family_alpha / (2.0 * tests as f64));
+    let mut t = BlockTest { z_threshold, max_z: 0.0, worst: (0, 0, 0), worst_means: (0.0, 0.0), over: 0, tests };
     for (bx, by, idx) in &tiles {
         let k = idx.len() as f64;
         for c in 0..3 {
             let (mut sm, mut sr, mut svm, mut svr) = (0.0, 0.0, 0.0, 0.0);
             for &i in idx {
-                sm += m.planes[c][i];
-                sr += r.planes[c][i];
-                svm += vm[c][i];
-                svr += vr[c][i];
+                sm += e.m.planes[c][i];
+                sr += e.r.planes[c][i];
+                svm += e.vm[c][i];
+                svr += e.vr[c][i];
             }
             let (mm, mr) = (sm / k, sr / k);
-            let var = kappa_c * svm / (k * k)
-                + kappa_r * svr / (k * k)
+            let var = e.kappa_c * svm / (k * k)
+                + e.kappa_r * svr / (k * k)
                 + (th.block_rel_floor * mr).powi(2)
-                + abs_floor * abs_floor;
+                + e.abs_floor * e.abs_floor;
             let z = (mm - mr).abs() / var.sqrt();
             if z > z_threshold {
-                over += 1;
+                t.over += 1;
             }
-            if z > max_z || !z.is_finite() {
-                max_z = z;
-                worst = (*bx, *by, c);
-                worst_means = (mm, mr);
+            if z > t.max_z || !z.is_finite() {
+                t.max_z = z;
+                t.worst = (*bx, *by, c);
+                t.worst_means = (mm, mr);
             }
         }
     }
-    if max_z.is_nan() || max_z > z_threshold {
-        let (bx, by, c) = worst;
+    if t.max_z.is_nan() || t.max_z > z_threshold {
+        let (bx, by, c) = t.worst;
         failures.push(format!(
-            "block means: {over} of {block_tests} block/channel tests above z {z_threshold:.2}; worst z {max_z:.2} at block ({bx},{by}) \
+            "block means: {} of {tests} block/channel tests above z {z_threshold:.2}; worst z {:.2} at block ({bx},{by}) \
              (pixels x {}..{}, y {}..{}) channel {}: candidate {:.5} vs reference {:.5}",
+            t.over,
+            t.max_z,
             bx * th.block,
             ((bx + 1) * th.block).min(w),
             by * th.block,
             ((by + 1) * th.block).min(h),
             CH[c],
-            worst_means.0,
-            worst_means.1
+            t.worst_means.0,
+            t.worst_means.1
         ));
     }
+    t
+}
 
-    // 2. Whole-image means.
+/// 2. Whole-image means: each channel's within a relative tolerance and its standard error.
+fn mean_test(e: &Estimates, th: &Thresholds, failures: &mut Vec<String>) -> [ChannelMean; 3] {
+    let n = (e.r.width * e.r.height) as f64;
+    let (ref_mean, cand_mean) = (e.r.mean(), e.m.mean());
     let mut means = [ChannelMean::default(); 3];
     for c in 0..3 {
-        let se = ((kappa_c * vm[c].iter().sum::<f64>() + kappa_r * vr[c].iter().sum::<f64>()) / (n * n)).sqrt();
+        let se = ((e.kappa_c * e.vm[c].iter().sum::<f64>() + e.kappa_r * e.vr[c].iter().sum::<f64>()) / (n * n)).sqrt();
         let d = cand_mean[c] - ref_mean[c];
-        let tol = ((th.mean_rel_tol * ref_mean[c]).powi(2) + (th.mean_sigmas * se).powi(2)).sqrt() + abs_floor;
+        let tol = ((th.mean_rel_tol * ref_mean[c]).powi(2) + (th.mean_sigmas * se).powi(2)).sqrt() + e.abs_floor;
         let rel = if ref_mean[c].abs() > 0.0 { d / ref_mean[c] } else { 0.0 };
         means[c] = ChannelMean { candidate: cand_mean[c], reference: ref_mean[c], rel_diff: rel, se, tol };
         if d.is_nan() || d.abs() > tol {
@@ -378,56 +396,92 @@ pub fn compare(c1: &RgbImage, c2: &RgbImage, r1: &RgbImage, r2: &RgbImage, th: &
             ));
         }
     }
+    means
+}
 
-    // 3. MSE against the MSE noise explains.
-    let pix_abs = abs_floor * 0.5;
-    let mut mse_ratio = [0.0; 3];
-    let mut mse_ratio_interior = [0.0; 3];
-    let (mut tot_vm, mut tot_vr) = (0.0, 0.0);
+/// What the MSE test found: per channel, the MSE over what noise explains, on the whole image
+/// and inside [`BORDER`]; and the summed variances of the candidate and the reference.
+struct MseTest {
+    ratio: [f64; 3],
+    ratio_interior: [f64; 3],
+    candidate_variance: f64,
+    reference_variance: f64,
+}
+
+/// 3. The MSE against the MSE that noise explains.
+fn mse_test(e: &Estimates, th: &Thresholds, failures: &mut Vec<String>) -> MseTest {
+    let (w, h) = (e.r.width, e.r.height);
+    let n = (w * h) as f64;
+    let pix_abs = e.abs_floor * 0.5;
+    let mut t = MseTest { ratio: [0.0; 3], ratio_interior: [0.0; 3], candidate_variance: 0.0, reference_variance: 0.0 };
     for c in 0..3 {
-        let (mut e, mut v, mut ei, mut vi) = (0.0, 0.0, 0.0, 0.0);
+        let (mut err, mut v, mut ei, mut vi) = (0.0, 0.0, 0.0, 0.0);
         for i in 0..w * h {
-            let d = m.planes[c][i] - r.planes[c][i];
-            let ev = vm[c][i] + vr[c][i] + (th.pixel_rel_floor * r.planes[c][i]).powi(2) + pix_abs * pix_abs;
-            e += d * d;
+            let d = e.m.planes[c][i] - e.r.planes[c][i];
+            let ev = e.vm[c][i] + e.vr[c][i] + (th.pixel_rel_floor * e.r.planes[c][i]).powi(2) + pix_abs * pix_abs;
+            err += d * d;
             v += ev;
             let (x, y) = (i % w, i / w);
             if x >= BORDER && y >= BORDER && x + BORDER < w && y + BORDER < h {
                 ei += d * d;
                 vi += ev;
             }
-            tot_vm += vm[c][i];
-            tot_vr += vr[c][i];
+            t.candidate_variance += e.vm[c][i];
+            t.reference_variance += e.vr[c][i];
         }
-        mse_ratio[c] = if v > 0.0 { e / v } else { 0.0 };
-        mse_ratio_interior[c] = if vi > 0.0 { ei / vi } else { 0.0 };
-        if mse_ratio[c].is_nan() || mse_ratio[c] > th.mse_ratio_max {
+        t.ratio[c] = if v > 0.0 { err / v } else { 0.0 };
+        t.ratio_interior[c] = if vi > 0.0 { ei / vi } else { 0.0 };
+        if t.ratio[c].is_nan() || t.ratio[c] > th.mse_ratio_max {
             failures.push(format!(
                 "MSE {}: {:.3e} is {:.2}x the {:.3e} that noise explains (max {:.2}x)",
                 CH[c],
-                e / n,
-                mse_ratio[c],
+                err / n,
+                t.ratio[c],
                 v / n,
                 th.mse_ratio_max
             ));
         }
     }
+    t
+}
 
+/// Compares the candidate renders `c1`, `c2` with the reference halves `r1`, `r2` (all four
+/// independent); see the module documentation.
+pub fn compare(c1: &RgbImage, c2: &RgbImage, r1: &RgbImage, r2: &RgbImage, th: &Thresholds) -> Report {
+    let (w, h) = (r1.width, r1.height);
+    for (name, img) in [("candidate 1", c1), ("candidate 2", c2), ("reference b", r2)] {
+        assert_eq!((img.width, img.height), (w, h), "{name} is {}x{}, reference a {w}x{h}", img.width, img.height);
+    }
+    let mut failures = Vec::new();
+    for (name, img) in [("candidate 1", c1), ("candidate 2", c2), ("reference a", r1), ("reference b", r2)] {
+        let bad = img.non_finite();
+        if bad > 0 {
+            failures.push(format!("{name} has {bad} non-finite values"));
+        }
+    }
+    let e = Estimates::new(c1, c2, r1, r2, th);
+    let blocks = block_test(&e, th, &mut failures);
+    let means = mean_test(&e, th, &mut failures);
+    let mse = mse_test(&e, th, &mut failures);
     Report {
         width: w,
         height: h,
-        z_threshold,
-        max_block_z: max_z,
-        worst_block: worst,
-        worst_block_means: worst_means,
-        blocks_over: over,
-        block_tests,
+        z_threshold: blocks.z_threshold,
+        max_block_z: blocks.max_z,
+        worst_block: blocks.worst,
+        worst_block_means: blocks.worst_means,
+        blocks_over: blocks.over,
+        block_tests: blocks.tests,
         means,
-        mse_ratio,
-        mse_ratio_interior,
-        kappa_candidate: kappa_c,
-        kappa_reference: kappa_r,
-        ref_noise_share: if tot_vm > 0.0 { tot_vr / tot_vm } else { 0.0 },
+        mse_ratio: mse.ratio,
+        mse_ratio_interior: mse.ratio_interior,
+        kappa_candidate: e.kappa_c,
+        kappa_reference: e.kappa_r,
+        ref_noise_share: if mse.candidate_variance > 0.0 {
+            mse.reference_variance / mse.candidate_variance
+        } else {
+            0.0
+        },
         failures,
     }
 }
