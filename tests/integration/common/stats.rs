@@ -414,7 +414,7 @@ fn mse_test(e: &Estimates, th: &Thresholds, failures: &mut Vec<String>) -> MseTe
     let n = (w * h) as f64;
     let pix_abs = e.abs_floor * 0.5;
     let mut t = MseTest { ratio: [0.0; 3], ratio_interior: [0.0; 3], candidate_variance: 0.0, reference_variance: 0.0 };
-    for c in 0..3 {
+    for (c, channel) in CH.iter().enumerate() {
         let (mut err, mut v, mut ei, mut vi) = (0.0, 0.0, 0.0, 0.0);
         for i in 0..w * h {
             let d = e.m.planes[c][i] - e.r.planes[c][i];
@@ -434,7 +434,7 @@ fn mse_test(e: &Estimates, th: &Thresholds, failures: &mut Vec<String>) -> MseTe
         if t.ratio[c].is_nan() || t.ratio[c] > th.mse_ratio_max {
             failures.push(format!(
                 "MSE {}: {:.3e} is {:.2}x the {:.3e} that noise explains (max {:.2}x)",
-                CH[c],
+                channel,
                 err / n,
                 t.ratio[c],
                 v / n,
