@@ -61,6 +61,28 @@ fn slug(heading: &str) -> String {
         .collect()
 }
 
+/// The index of the `)` that closes the parenthesis opened just before `start` (nested
+/// parentheses and backslash escapes skipped), or the length of `chars` if none does.
+fn closing_paren(chars: &[char], start: usize) -> usize {
+    let mut depth = 1;
+    let mut j = start;
+    while j < chars.len() {
+        match chars[j] {
+            '\\' => j += 1,
+            '(' => depth += 1,
+            ')' => {
+                depth -= 1;
+                if depth == 0 {
+                    return j;
+                }
+            }
+            _ => {}
+        }
+        j += 1;
+    }
+    chars.len()
+}
+
 /// The text a heading shows: links and images reduced to their text, code spans to their
 /// content, emphasis markers dropped.
 fn heading_text(raw: &str) -> String {
@@ -71,25 +93,8 @@ fn heading_text(raw: &str) -> String {
         match chars[i] {
             '!' if chars.get(i + 1) == Some(&'[') => i += 1,
             '[' => i += 1,
-            ']' if chars.get(i + 1) == Some(&'(') => {
-                // Skip the target.
-                let mut depth = 0;
-                i += 1;
-                while i < chars.len() {
-                    match chars[i] {
-                        '(' => depth += 1,
-                        ')' => {
-                            depth -= 1;
-                            if depth == 0 {
-                                break;
-                            }
-                        }
-                        _ => {}
-                    }
-                    i += 1;
-                }
-                i += 1;
-            }
+            // Skip the target.
+            ']' if chars.get(i + 1) == Some(&'(') => i = closing_paren(&chars, i + 2) + 1,
             '`' | '*' => i += 1,
             c => {
                 out.push(c);
@@ -156,22 +161,7 @@ fn inline_targets(line: &str) -> Vec<String> {
                 if chars.get(i + 1) == Some(&'(') {
                     // The destination runs to the matching `)`; a title may follow it.
                     let start = i + 2;
-                    let mut depth = 1;
-                    let mut j = start;
-                    while j < chars.len() {
-                        match chars[j] {
-                            '\\' => j += 1,
-                            '(' => depth += 1,
-                            ')' => {
-                                depth -= 1;
-                                if depth == 0 {
-                                    break;
-                                }
-                            }
-                            _ => {}
-                        }
-                        j += 1;
-                    }
+                    let j = closing_paren(&chars, start);
                     let inside: String = chars[start..j.min(chars.len())].iter().collect();
                     let inside = inside.trim();
                     let target = match inside.strip_prefix('<') {
